@@ -1,0 +1,19 @@
+# GoogleTest suites. talus_add_test(name SOURCES a.cpp ... LIBS lib ...)
+# builds one executable whose main initialises Kokkos (tests/kokkos_main.cpp).
+# Discovery happens when ctest runs, so a CUDA build links here without a GPU.
+include(GoogleTest)
+
+add_library(talus_test_main STATIC kokkos_main.cpp)
+target_link_libraries(talus_test_main PUBLIC GTest::gtest talus_kernels)
+
+function(talus_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE talus_test_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  talus_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endfunction()
+
+talus_add_test(test_backend SOURCES backend_test.cpp)
