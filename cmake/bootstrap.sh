@@ -84,10 +84,11 @@ build_kokkos() {
               -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_TESTS=OFF)
   case "$variant" in
     openmp) args+=(-DKokkos_ENABLE_OPENMP=ON) ;;
-    cuda)   command -v nvcc >/dev/null || die "nvcc not found: install the CUDA toolkit (13.x) for the cuda variant"
+    cuda)   if ! command -v nvcc >/dev/null && [ -x /usr/local/cuda/bin/nvcc ]; then export PATH="$PATH:/usr/local/cuda/bin"; fi
+            command -v nvcc >/dev/null || die "nvcc not found: install the CUDA toolkit (13.x) for the cuda variant"
             args+=(-DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON -DKokkos_ARCH_HOPPER90=ON
                    -DCMAKE_CXX_COMPILER="$src/bin/nvcc_wrapper") ;;
-    hip)    args+=(-DKokkos_ENABLE_HIP=ON -DKokkos_ARCH_VEGA90A=ON -DCMAKE_CXX_COMPILER=hipcc) ;;
+    hip)    args+=(-DKokkos_ENABLE_HIP=ON -DKokkos_ARCH_VEGA908=ON -DCMAKE_CXX_COMPILER=hipcc) ;;
   esac
   log "building Kokkos $kokkos_version ($variant) into $prefix"
   rm -rf "$build"

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The README's main command: installs what is missing, builds talus (OpenMP)
+# and runs the default scene with its run-out analysis.
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$top"
+bash cmake/bootstrap.sh openmp
+cmake --preset openmp
+cmake --build --preset openmp --target talus -j "$(nproc)"
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(nproc)} OMP_PROC_BIND=${OMP_PROC_BIND:-spread} OMP_PLACES=${OMP_PLACES:-threads}
+talus=build/openmp/app/talus
+"$talus" --version
+"$talus" selftest
