@@ -1,8 +1,15 @@
 # The `talus` command line and the host-side run-out analysis.
+# Run-out analysis (host only, no Kokkos): a library so tests link it too.
+add_library(talus_analysis STATIC
+  analysis/runout.cpp
+)
+target_include_directories(talus_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+talus_warnings(talus_analysis)
+
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.hpp @ONLY)
 add_executable(talus
   main.cpp
 )
 target_include_directories(talus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(talus PRIVATE talus_io CLI11::CLI11)
+target_link_libraries(talus PRIVATE talus_io talus_analysis CLI11::CLI11)
 talus_warnings(talus)

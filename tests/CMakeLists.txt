@@ -17,3 +17,4 @@ function(talus_add_test name)
 endfunction()
 
 talus_add_test(test_backend SOURCES backend_test.cpp)
+talus_add_test(test_runout SOURCES analysis/runout_test.cpp LIBS talus_analysis)

@@ -1,0 +1,73 @@
+#pragma once
+// Run-out analysis of a granular deposit (DESIGN.md §2), host side.
+//
+// Frame: the column axis is vertical through the cross-section's centroid
+// (axis_x, axis_y); a direction angle theta is measured in the horizontal
+// plane, counter-clockwise from +x, in radians.
+//
+// The deposit rule (documented here and configurable through DepositRule):
+//  1. Grains are linked when their centres are closer than
+//     link_factor * (radius_a + radius_b). The deposit is the connected cluster
+//     holding the most grains; grains of other clusters (ballistic grains,
+//     isolated rollers) are excluded from R_inf.
+//  2. R_inf(theta) is the largest horizontal distance from the axis reached by
+//     a deposit grain whose centre lies in the sector |phi - theta| <=
+//     sector_half_width; with count_grain_extent the grain's radius is added
+//     (the deposit's outer edge rather than the outermost centre).
+//  3. A sector with no deposit grain has no run-out (reported as NaN).
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace talus::analysis {
+
+struct GrainPoint {
+  double x, y, z;  // centre of mass [m]
+  double radius;   // bounding (or equivalent) radius [m]
+};
+
+struct DepositRule {
+  double link_factor = 1.2;                       // link when |c_a - c_b| < link_factor (r_a + r_b)
+  double sector_half_width = 1.8 * 3.14159265358979323846 / 180.0;  // [rad], half of the paper's 3.6° bin
+  bool count_grain_extent = true;                 // add the grain radius to its centre's distance
+};
+
+// Flags (1 = in the deposit) per grain, by rule 1. Cost O(N) with a cell grid.
+std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grains, const DepositRule& rule);
+
+// R_inf(theta) by rules 2 and 3; `in_deposit` from DepositMembership.
+double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                   double axis_x, double axis_y, double theta, const DepositRule& rule);
+
+// Fraction of grains (all grains, as the paper's figures) whose centre's angle
+// lies in each of `bins` equal sectors (theta_k, theta_k + 2 pi / bins],
+// theta_k = k 2 pi / bins. The paper uses 100 bins of 3.6°.
+std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
+                                   int bins = 100);
+
+// Dimensionless measures of one direction (DESIGN.md §2).
+struct DirectionMeasures {
+  double theta;          // [rad]
+  double R_i;            // initial radius along theta [m]
+  double R_inf;          // final run-out along theta [m]
+  double alpha;          // H / R_i
+  double alpha_eff;      // alpha * sqrt(1 / (mu_w + beta mu_p))
+  double Rn;             // (R_inf - R_i) / R_i
+  double Rt;             // (R_inf - R_i) / R_equiv
+  double fss_y;          // Rt (R_i/d)^(beta1/nu)
+  std::optional<double> fss_x;  // (alpha_eff - alpha_c_inf) (R_i/d)^(1/nu), only when alpha_c_inf is given
+};
+
+struct ScalingParameters {
+  double mu_w = 0.4;
+  double mu_p = 0.4;
+  double beta = 2.0;
+  double nu = 1.39;
+  double beta1 = 0.28;
+  std::optional<double> alpha_c_inf;  // transitional alpha_eff for infinite size; no default in the paper
+};
+
+DirectionMeasures MeasureDirection(double theta, double R_i, double R_inf, double height, double R_equiv,
+                                   double grain_size, const ScalingParameters& scaling);
+
+}  // namespace talus::analysis

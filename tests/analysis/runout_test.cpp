@@ -1,0 +1,119 @@
+// Run-out analysis against deposits whose answer is known by construction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "app/analysis/runout.hpp"
+
+namespace {
+
+using talus::analysis::DepositMembership;
+using talus::analysis::DepositRule;
+using talus::analysis::GrainPoint;
+using talus::analysis::MeasureDirection;
+using talus::analysis::PolarHistogram;
+using talus::analysis::RunoutAlong;
+using talus::analysis::ScalingParameters;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// One layer of touching grains (spacing 2 r) filling a square of half-side h
+// centred at (cx, cy).
+std::vector<GrainPoint> SquareLayer(double h, double r, double cx, double cy) {
+  std::vector<GrainPoint> grains;
+  const int n = static_cast<int>(std::round(h / r));
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j) grains.push_back({cx + i * r, cy + j * r, r, r});
+  return grains;
+}
+
+TEST(Runout, SquareDepositGivesEdgeAndVertexRadii) {
+  const double h = 0.05, r = 0.001;  // half-side 5 cm, grains of 2 mm at 1 mm pitch (overlapping: linked)
+  auto grains = SquareLayer(h, r, 0.3, -0.2);
+  DepositRule rule;
+  const auto member = DepositMembership(grains, rule);
+  ASSERT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(grains.size()));
+  // Edge direction: the sector (half-width 1.8°) holds the edge grains (h, j r)
+  // with j r / h <= tan 1.8°, i.e. j <= 1 here; the farthest is (h, r).
+  const double edge = std::hypot(h, r) + r;
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, 0.0, rule), edge, 1e-12);
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 2, rule), edge, 1e-12);
+  // Vertex direction: the corner grain at (h, h).
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 4, rule), std::sqrt(2.0) * h + r, 1e-12);
+  // Without the grain extent the outermost centre counts.
+  rule.count_grain_extent = false;
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, -3 * kPi / 4, rule), std::sqrt(2.0) * h, 1e-12);
+}
+
+TEST(Runout, IsolatedGrainsDoNotCount) {
+  const double h = 0.02, r = 0.001;
+  auto grains = SquareLayer(h, r, 0.0, 0.0);
+  const std::size_t body = grains.size();
+  const std::vector<unsigned char> all_body(body, 1);
+  const double body_runout = RunoutAlong(grains, all_body, 0.0, 0.0, 0.0, DepositRule{});
+  EXPECT_NEAR(body_runout, h + r, 1e-12);  // r / h = 0.05: only (h, 0) lies within 1.8°
+  grains.push_back({0.1, 0.0, r, r});  // a ballistic grain far out along +x
+  grains.push_back({0.1 + 1.5 * r, 0.0, r, r});  // and its partner: a pair is still not the deposit
+  const auto member = DepositMembership(grains, DepositRule{});
+  EXPECT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(body));
+  EXPECT_EQ(member[body], 0);
+  EXPECT_EQ(member[body + 1], 0);
+  EXPECT_EQ(RunoutAlong(grains, member, 0.0, 0.0, 0.0, DepositRule{}), body_runout);
+}
+
+TEST(Runout, EmptySectorHasNoRunout) {
+  std::vector<GrainPoint> grains{{0.01, 0.0, 0.0, 0.001}, {0.011, 0.0, 0.0, 0.001}};
+  const auto member = DepositMembership(grains, DepositRule{});
+  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi / 2, DepositRule{})));
+}
+
+TEST(Runout, NonFiniteGrainIsAnError) {
+  std::vector<GrainPoint> grains{{std::nan(""), 0.0, 0.0, 0.001}};
+  EXPECT_THROW(DepositMembership(grains, DepositRule{}), std::invalid_argument);
+}
+
+TEST(PolarHistogramTest, UniformRingFillsEveryBinEqually) {
+  // 1000 grains at the centres of 100 bins, 10 per bin: each bin holds 1 %.
+  std::vector<GrainPoint> grains;
+  for (int k = 0; k < 100; ++k)
+    for (int m = 0; m < 10; ++m) {
+      const double phi = (k + 0.05 + 0.09 * m) * 2 * kPi / 100;
+      grains.push_back({1.0 + std::cos(phi), 2.0 + std::sin(phi), 0.0, 0.001});
+    }
+  const auto fraction = PolarHistogram(grains, 1.0, 2.0, 100);
+  ASSERT_EQ(fraction.size(), 100u);
+  for (double f : fraction) EXPECT_NEAR(f, 0.01, 1e-15);
+  EXPECT_NEAR(std::accumulate(fraction.begin(), fraction.end(), 0.0), 1.0, 1e-12);
+}
+
+TEST(PolarHistogramTest, BinsAreOpenBelowAndClosedAbove) {
+  // A grain exactly at 3.6° belongs to (0°, 3.6°], bin 0; one at 0° to (356.4°, 360°], bin 99.
+  const double w = 2 * kPi / 100;
+  std::vector<GrainPoint> grains{{std::cos(w), std::sin(w), 0.0, 0.001}, {1.0, 0.0, 0.0, 0.001}};
+  const auto fraction = PolarHistogram(grains, 0.0, 0.0, 100);
+  EXPECT_DOUBLE_EQ(fraction[0], 0.5);
+  EXPECT_DOUBLE_EQ(fraction[99], 0.5);
+}
+
+TEST(MeasureDirectionTest, MatchesTheDefinitions) {
+  ScalingParameters s;
+  s.mu_w = 0.4;
+  s.mu_p = 0.2;
+  s.alpha_c_inf = 1.0;
+  // Square of side 5 cm, edge direction: R_i = 2.5 cm; H = 10 cm; d = 2 mm.
+  const double R_i = 0.025, R_equiv = std::sqrt(0.05 * 0.05 / kPi), H = 0.10, d = 0.002;
+  const auto m = MeasureDirection(0.0, R_i, 0.07, H, R_equiv, d, s);
+  EXPECT_DOUBLE_EQ(m.alpha, 4.0);
+  EXPECT_NEAR(m.alpha_eff, 4.0 / std::sqrt(0.8), 1e-14);
+  EXPECT_NEAR(m.Rn, (0.07 - 0.025) / 0.025, 1e-14);
+  EXPECT_NEAR(m.Rt, (0.07 - 0.025) / R_equiv, 1e-14);
+  EXPECT_NEAR(m.fss_y, m.Rt * std::pow(12.5, 0.28 / 1.39), 1e-12);
+  ASSERT_TRUE(m.fss_x.has_value());
+  EXPECT_NEAR(*m.fss_x, (m.alpha_eff - 1.0) * std::pow(12.5, 1.0 / 1.39), 1e-12);
+  s.alpha_c_inf.reset();
+  EXPECT_FALSE(MeasureDirection(0.0, R_i, 0.07, H, R_equiv, d, s).fss_x.has_value());
+  EXPECT_THROW(MeasureDirection(0.0, 0.0, 0.07, H, R_equiv, d, s), std::invalid_argument);
+}
+
+}  // namespace
