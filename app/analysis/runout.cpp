@@ -119,6 +119,39 @@ std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double
   return fraction;
 }
 
+HeightMap DepositHeightMap(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                           double cell) {
+  if (!(cell > 0.0)) throw std::invalid_argument("DepositHeightMap: cell size must be > 0");
+  if (in_deposit.size() != grains.size())
+    throw std::invalid_argument("DepositHeightMap: membership flags and grains differ in length");
+  HeightMap map;
+  map.cell = cell;
+  double x_lo = std::numeric_limits<double>::infinity(), y_lo = x_lo, x_hi = -x_lo, y_hi = -x_lo;
+  for (std::size_t a = 0; a < grains.size(); ++a) {
+    if (!in_deposit[a]) continue;
+    x_lo = std::min(x_lo, grains[a].x);
+    x_hi = std::max(x_hi, grains[a].x);
+    y_lo = std::min(y_lo, grains[a].y);
+    y_hi = std::max(y_hi, grains[a].y);
+  }
+  if (!(x_hi >= x_lo)) return map;  // no deposit grain
+  map.x0 = std::floor(x_lo / cell) * cell;
+  map.y0 = std::floor(y_lo / cell) * cell;
+  map.nx = static_cast<int>(std::floor((x_hi - map.x0) / cell)) + 1;
+  map.ny = static_cast<int>(std::floor((y_hi - map.y0) / cell)) + 1;
+  map.top.assign(static_cast<std::size_t>(map.nx) * static_cast<std::size_t>(map.ny),
+                 std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t a = 0; a < grains.size(); ++a) {
+    if (!in_deposit[a]) continue;
+    const int i = std::min(map.nx - 1, static_cast<int>(std::floor((grains[a].x - map.x0) / cell)));
+    const int j = std::min(map.ny - 1, static_cast<int>(std::floor((grains[a].y - map.y0) / cell)));
+    double& top = map.top[static_cast<std::size_t>(j) * map.nx + i];
+    const double grain_top = grains[a].z + grains[a].radius;
+    if (std::isnan(top) || grain_top > top) top = grain_top;
+  }
+  return map;
+}
+
 DirectionMeasures MeasureDirection(double theta, double R_i, double R_inf, double height, double R_equiv,
                                    double grain_size, const ScalingParameters& s) {
   if (!(R_i > 0.0) || !(R_equiv > 0.0) || !(grain_size > 0.0) || !(height > 0.0))

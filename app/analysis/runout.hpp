@@ -45,6 +45,17 @@ double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsi
 std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
                                    int bins = 100);
 
+// Height map of a deposit on a square grid (for contour plots): cell (i, j)
+// covers [x0 + i h, x0 + (i+1) h) x [y0 + j h, y0 + (j+1) h) and holds the
+// highest grain top (z + radius) whose centre lies in it, NaN where none does.
+struct HeightMap {
+  double x0 = 0, y0 = 0, cell = 0;
+  int nx = 0, ny = 0;
+  std::vector<double> top;  // nx * ny, row-major in x: top[j * nx + i]
+};
+HeightMap DepositHeightMap(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                           double cell);
+
 // Dimensionless measures of one direction (DESIGN.md §2).
 struct DirectionMeasures {
   double theta;          // [rad]

@@ -8,6 +8,7 @@
 
 namespace {
 
+using talus::analysis::DepositHeightMap;
 using talus::analysis::DepositMembership;
 using talus::analysis::DepositRule;
 using talus::analysis::GrainPoint;
@@ -94,6 +95,34 @@ TEST(PolarHistogramTest, BinsAreOpenBelowAndClosedAbove) {
   const auto fraction = PolarHistogram(grains, 0.0, 0.0, 100);
   EXPECT_DOUBLE_EQ(fraction[0], 0.5);
   EXPECT_DOUBLE_EQ(fraction[99], 0.5);
+}
+
+TEST(HeightMapTest, HoldsTheHighestTopPerCell) {
+  // A cone of grains: a grain at horizontal distance rho sits at z = 0.01 - rho.
+  std::vector<GrainPoint> grains;
+  for (int i = -10; i <= 10; ++i)
+    for (int j = -10; j <= 10; ++j) {
+      const double x = 0.001 * i + 0.0005, y = 0.001 * j + 0.0005;  // one grain per 1 mm cell, at its centre
+      grains.push_back({x, y, 0.01 - std::hypot(x, y), 0.0005});
+    }
+  const std::vector<unsigned char> all(grains.size(), 1);
+  const auto map = DepositHeightMap(grains, all, 0.001);
+  ASSERT_EQ(map.nx, 21);
+  ASSERT_EQ(map.ny, 21);
+  EXPECT_NEAR(map.x0, -0.010, 1e-15);
+  for (const auto& g : grains) {
+    const int i = static_cast<int>(std::floor((g.x - map.x0) / map.cell));
+    const int j = static_cast<int>(std::floor((g.y - map.y0) / map.cell));
+    EXPECT_DOUBLE_EQ(map.top[static_cast<std::size_t>(j) * map.nx + i], g.z + g.radius);
+  }
+  // A grain above another in the same cell: the higher top wins; cells without grains are NaN.
+  grains.push_back({0.0005, 0.0005, 0.02, 0.0005});
+  grains.push_back({0.0305, 0.0005, 0.0, 0.0005});
+  const auto with_stack = DepositHeightMap(grains, std::vector<unsigned char>(grains.size(), 1), 0.001);
+  EXPECT_DOUBLE_EQ(with_stack.top[10 * with_stack.nx + 10], 0.0205);
+  EXPECT_TRUE(std::isnan(with_stack.top[10 * with_stack.nx + 25]));
+  EXPECT_THROW(DepositHeightMap(grains, std::vector<unsigned char>(grains.size(), 1), 0.0), std::invalid_argument);
+  EXPECT_THROW(DepositHeightMap(grains, all, 0.001), std::invalid_argument);  // flags of the wrong length
 }
 
 TEST(MeasureDirectionTest, MatchesTheDefinitions) {
