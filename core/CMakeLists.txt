@@ -1,4 +1,15 @@
 # talus_core: host model (Eigen): shapes and mass properties, packings, the
-# time loop that drives the kernels.
-add_library(talus_core INTERFACE)
-target_link_libraries(talus_core INTERFACE talus_kernels Eigen3::Eigen talus_voro)
+# time loop that drives the kernels. One source per line.
+add_library(talus_core STATIC
+  convex_hull.cpp
+  cross_section.cpp
+  erosion.cpp
+  mass_properties.cpp
+  packing_report.cpp
+  shape.cpp
+  simulation.cpp
+  voronoi_packing.cpp
+)
+target_include_directories(talus_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(talus_core PUBLIC talus_kernels Eigen3::Eigen talus_voro)
+talus_warnings(talus_core)

@@ -18,3 +18,5 @@ endfunction()
 
 talus_add_test(test_backend SOURCES backend_test.cpp)
 talus_add_test(test_runout SOURCES analysis/runout_test.cpp LIBS talus_analysis)
+talus_add_test(test_core_shape SOURCES core/shape_test.cpp LIBS talus_core)
+talus_add_test(test_core_mass_properties SOURCES core/mass_properties_test.cpp LIBS talus_core)
