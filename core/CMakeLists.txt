@@ -7,6 +7,7 @@ add_library(talus_core STATIC
   mass_properties.cpp
   packing_report.cpp
   shape.cpp
+  simulation.cpp
   voronoi_packing.cpp
 )
 target_include_directories(talus_core PUBLIC ${PROJECT_SOURCE_DIR})

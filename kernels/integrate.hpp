@@ -1,0 +1,66 @@
+#pragma once
+// Velocity Verlet in kick-drift-kick form. Translation: v += (F/m + g) dt/2,
+// x += v dt, forces at the new positions, v += (F/m + g) dt/2: second order.
+// Rotation in the body frame: Euler's equations I dw/dt = T_b - w x (I w) for
+// the half kicks, and the orientation advanced by the exact rotation of the
+// half-step angular velocity, q <- q * exp(w dt / 2), renormalised. For a
+// sphere (isotropic I) the gyroscopic term vanishes and the rotation is exact;
+// for anisotropic bodies the explicit gyroscopic term makes the kicks first
+// order in that term only.
+#include <kernels/pair_list.hpp>
+#include <kernels/state.hpp>
+
+namespace talus {
+
+KOKKOS_INLINE_FUNCTION void half_kick(const Real h, const Real m, const Vec3& inertia, const Quat& q, const Vec3& force,
+                                      const Vec3& torque_world, const Vec3& gravity, Vec3& v, Vec3& w_body) {
+  v += h * (force / m + gravity);
+  const Vec3 tb = rotate_inverse(q, torque_world);
+  const Vec3 iw{inertia.x * w_body.x, inertia.y * w_body.y, inertia.z * w_body.z};
+  const Vec3 rhs = tb - cross(w_body, iw);
+  w_body += h * Vec3{rhs.x / inertia.x, rhs.y / inertia.y, rhs.z / inertia.z};
+}
+
+// q * exp(w dt / 2): rotation by |w| dt about w (body frame), exact for constant w.
+KOKKOS_INLINE_FUNCTION Quat advance_orientation(const Quat& q, const Vec3& w_body, const Real dt) {
+  const Real angle = norm(w_body) * dt;
+  if (angle < Real(1e-300)) return q;
+  const Real half = Real(0.5) * angle;
+  const Real s = compat::sin(half) / norm(w_body);
+  const Quat dq{compat::cos(half), s * w_body.x, s * w_body.y, s * w_body.z};
+  return normalized(q * dq);
+}
+
+// First half kick and drift for every grain. Returns the largest squared
+// displacement from the pair list's reference positions (for the rebuild test).
+inline Real kick_drift(const GrainState& s, const DeviceView<Vec3*>& reference, const Vec3 gravity, const Real dt) {
+  auto position = s.position;
+  auto orientation = s.orientation;
+  auto velocity = s.velocity;
+  auto angular_velocity = s.angular_velocity;
+  auto force = s.force;
+  auto torque = s.torque;
+  auto mass = s.mass;
+  auto inertia = s.principal_inertia;
+  const Real h = Real(0.5) * dt;
+  Real max_d2 = 0;
+  Kokkos::parallel_reduce(
+      "talus::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i, Real& m) {
+        Vec3 v = velocity(i);
+        Vec3 w = angular_velocity(i);
+        const Quat q = orientation(i);
+        half_kick(h, mass(i), inertia(i), q, force(i), torque(i), gravity, v, w);
+        const Vec3 x = position(i) + dt * v;
+        velocity(i) = v;
+        angular_velocity(i) = w;
+        position(i) = x;
+        orientation(i) = advance_orientation(q, w, dt);
+        const Real d2 = norm2(x - reference(i));
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<Real>(max_d2));
+  return max_d2;
+}
+
+}  // namespace talus

@@ -1,0 +1,170 @@
+#pragma once
+// Candidate pairs (i < j) whose bounding spheres are closer than the skin, in
+// compressed rows by first grain; each row sorted by second grain. A second
+// index, by second grain, lists the pairs in which a grain is the second one
+// (in increasing pair order), so a per-grain gather visits every pair of a
+// grain in a fixed order without atomics.
+//
+// Validity: built at positions x0 with cutoff r_i + r_j + skin, the list holds
+// every touching pair as long as no grain has moved more than skin / 2 from
+// x0 (the gap of a pair closes by at most the sum of the two displacements).
+#include <kernels/binning.hpp>
+
+namespace talus {
+
+struct PairList {
+  int grain_count = 0;
+  int pair_count = 0;
+  int capacity = 0;
+  DeviceView<int*> row_offset;        // grain_count + 1: pairs of grain i as first
+  DeviceView<int*> first;             // capacity
+  DeviceView<int*> second;            // capacity
+  DeviceView<int*> as_second_offset;  // grain_count + 1
+  DeviceView<int*> as_second_pair;    // capacity: pair indices, ascending
+  DeviceView<int*> row_count;         // grain_count + 1 (scratch)
+  DeviceView<Vec3*> reference_position;  // positions the list was built at
+
+  PairList() = default;
+  PairList(int grains, int pair_capacity)
+      : grain_count(grains),
+        capacity(pair_capacity),
+        row_offset("pair_row_offset", grains + 1),
+        first("pair_first", pair_capacity),
+        second("pair_second", pair_capacity),
+        as_second_offset("pair_as_second_offset", grains + 1),
+        as_second_pair("pair_as_second", pair_capacity),
+        row_count("pair_row_count", grains + 1),
+        reference_position("pair_reference_position", grains) {}
+};
+
+namespace detail {
+// Calls visit(j) for every grain j > i of the 27 cells around grain i whose
+// bounding sphere is within skin of grain i's, in a fixed order.
+template <class Visit>
+KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const GridSpec& g, const DeviceView<int*>& cell_start,
+                                               const DeviceView<int*>& sorted_grain,
+                                               const DeviceView<Vec3*>& position, const DeviceView<Real*>& radius,
+                                               const Real skin, Visit&& visit) {
+  const Vec3 pi = position(i);
+  const Real ri = radius(i);
+  const int cx = GridSpec::axis_cell(pi.x, g.lo.x, g.cell_size.x, g.nx);
+  const int cy = GridSpec::axis_cell(pi.y, g.lo.y, g.cell_size.y, g.ny);
+  const int cz = GridSpec::axis_cell(pi.z, g.lo.z, g.cell_size.z, g.nz);
+  for (int z = (cz > 0 ? cz - 1 : 0); z <= (cz + 1 < g.nz ? cz + 1 : cz); ++z)
+    for (int y = (cy > 0 ? cy - 1 : 0); y <= (cy + 1 < g.ny ? cy + 1 : cy); ++y)
+      for (int x = (cx > 0 ? cx - 1 : 0); x <= (cx + 1 < g.nx ? cx + 1 : cx); ++x) {
+        const int c = g.cell_index(x, y, z);
+        for (int k = cell_start(c); k < cell_start(c + 1); ++k) {
+          const int j = sorted_grain(k);
+          if (j <= i) continue;
+          const Real cutoff = ri + radius(j) + skin;
+          if (norm2(position(j) - pi) < cutoff * cutoff) visit(j);
+        }
+      }
+}
+
+// Insertion sort of a short run of ints.
+KOKKOS_INLINE_FUNCTION void sort_run(const DeviceView<int*>& v, const int begin, const int end) {
+  for (int a = begin + 1; a < end; ++a) {
+    const int key = v(a);
+    int b = a - 1;
+    while (b >= begin && v(b) > key) {
+      v(b + 1) = v(b);
+      --b;
+    }
+    v(b + 1) = key;
+  }
+}
+
+// Exclusive scan of counts[0..n) into offsets[0..n]; returns the total.
+inline int exclusive_scan(const DeviceView<int*>& counts, const DeviceView<int*>& offsets, const int n) {
+  Kokkos::parallel_scan(
+      "talus::pair_scan", Kokkos::RangePolicy<ExecSpace>(0, n + 1),
+      KOKKOS_LAMBDA(const int i, int& running, const bool final) {
+        const int here = i < n ? counts(i) : 0;
+        if (final) offsets(i) = running;
+        running += here;
+      });
+  int total = 0;
+  Kokkos::deep_copy(total, Kokkos::subview(offsets, n));
+  return total;
+}
+}  // namespace detail
+
+// Builds the candidate pairs at the current positions from freshly binned
+// grains. Returns the number of pairs found; when it exceeds list.capacity the
+// list is left without pairs (pair_count = 0) and the caller must report the
+// overflow (nothing is truncated silently).
+inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& position,
+                           const DeviceView<Real*>& radius, const Real skin, PairList& list) {
+  const int n = list.grain_count;
+  const GridSpec g = bins.grid;
+  auto cell_start = bins.cell_start;
+  auto sorted_grain = bins.sorted_grain;
+  auto row_count = list.row_count;
+  auto row_offset = list.row_offset;
+  using Policy = Kokkos::RangePolicy<ExecSpace>;
+
+  Kokkos::parallel_for(
+      "talus::pair_count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
+        int count = 0;
+        detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin,
+                                   [&](const int) { ++count; });
+        row_count(i) = count;
+      });
+  const int total = detail::exclusive_scan(row_count, row_offset, n);
+  list.pair_count = 0;
+  if (total > list.capacity) return total;
+
+  auto first = list.first;
+  auto second = list.second;
+  Kokkos::parallel_for(
+      "talus::pair_fill", Policy(0, n), KOKKOS_LAMBDA(const int i) {
+        int k = row_offset(i);
+        detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin, [&](const int j) {
+          first(k) = i;
+          second(k) = j;
+          ++k;
+        });
+        detail::sort_run(second, row_offset(i), row_offset(i + 1));
+      });
+
+  // Index by second grain: count, scan, place (integer atomics hand out
+  // slots), then sort each run by pair index so the order is fixed.
+  auto as_second_offset = list.as_second_offset;
+  auto as_second_pair = list.as_second_pair;
+  Kokkos::deep_copy(row_count, 0);
+  Kokkos::parallel_for(
+      "talus::pair_count_second", Policy(0, total),
+      KOKKOS_LAMBDA(const int k) { Kokkos::atomic_fetch_add(&row_count(second(k)), 1); });
+  detail::exclusive_scan(row_count, as_second_offset, n);
+  Kokkos::deep_copy(row_count, 0);
+  Kokkos::parallel_for(
+      "talus::pair_place_second", Policy(0, total), KOKKOS_LAMBDA(const int k) {
+        const int j = second(k);
+        as_second_pair(as_second_offset(j) + Kokkos::atomic_fetch_add(&row_count(j), 1)) = k;
+      });
+  Kokkos::parallel_for(
+      "talus::pair_sort_second", Policy(0, n),
+      KOKKOS_LAMBDA(const int j) { detail::sort_run(as_second_pair, as_second_offset(j), as_second_offset(j + 1)); });
+
+  Kokkos::deep_copy(list.reference_position, position);
+  list.pair_count = total;
+  return total;
+}
+
+// Largest squared displacement of any grain since the list was built.
+inline Real max_displacement_squared(const DeviceView<Vec3*>& position, const PairList& list) {
+  auto reference = list.reference_position;
+  Real result = 0;
+  Kokkos::parallel_reduce(
+      "talus::max_displacement", Kokkos::RangePolicy<ExecSpace>(0, list.grain_count),
+      KOKKOS_LAMBDA(const int i, Real& m) {
+        const Real d2 = norm2(position(i) - reference(i));
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<Real>(result));
+  return result;
+}
+
+}  // namespace talus

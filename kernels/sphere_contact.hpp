@@ -1,0 +1,291 @@
+#pragma once
+// Sphere-sphere narrow phase and contact evaluation over the candidate pairs.
+// Each pair writes its own record (force on the second grain, torques on both)
+// into its slot; grains gather their records afterwards (step.hpp), so no
+// floating-point atomics are needed and the sums are in a fixed order.
+#include <kernels/contact_history.hpp>
+#include <kernels/contact_law.hpp>
+#include <kernels/state.hpp>
+
+namespace talus {
+
+struct PairForce {
+  Vec3 force_on_second;  // the first grain receives -force_on_second
+  Vec3 torque_on_first;
+  Vec3 torque_on_second;
+};
+
+// Geometry of two overlapping spheres. n from i to j; the contact point lies
+// on the centre line at (ri^2 - rj^2 + d^2) / (2 d) from i's centre (DESIGN.md,
+// the midpoint of the overlap for equal radii). Coincident centres (d = 0)
+// take n = +z so the force stays finite.
+struct SphereSphereGeometry {
+  Vec3 normal;
+  Vec3 point;
+  Real overlap;
+};
+
+KOKKOS_INLINE_FUNCTION SphereSphereGeometry sphere_sphere_geometry(const Vec3& xi, const Vec3& xj, const Real ri,
+                                                                    const Real rj) {
+  const Vec3 d = xj - xi;
+  const Real dist = norm(d);
+  SphereSphereGeometry g;
+  g.overlap = ri + rj - dist;
+  g.normal = dist > Real(1e-12) * (ri + rj) ? d / dist : Vec3{0, 0, 1};
+  const Real a = dist > 0 ? (ri * ri - rj * rj + dist * dist) / (2 * dist) : ri;
+  g.point = xi + a * g.normal;
+  return g;
+}
+
+// Evaluates every candidate pair: force records into `forces`, history updated
+// in place, energy lost this step into `dissipation` (only with TrackEnergy;
+// the view is empty otherwise). history_dt is the time over which the
+// tangential displacement grows (the step; 0 when forces are only primed);
+// prediction_dt the time over which velocities are extrapolated with the last
+// accelerations for the dashpot (dt/2; 0 when primed from full-step
+// velocities). For spheres the arm is along n, so rotation adds nothing to the
+// normal velocity and the prediction needs the translational part only
+// (gravity cancels in a pair).
+template <bool Friction, bool Damping, bool TrackEnergy>
+void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const ContactHistory& history,
+                           const MaterialTable& table, const DeviceView<PairForce*>& forces,
+                           const DeviceView<ContactDissipation*>& dissipation, const Real history_dt,
+                           const Real prediction_dt) {
+  auto first = list.first;
+  auto second = list.second;
+  auto position = s.position;
+  auto orientation = s.orientation;
+  auto velocity = s.velocity;
+  auto angular_velocity = s.angular_velocity;
+  auto radius = s.bounding_radius;
+  auto mass = s.mass;
+  auto force = s.force;
+  auto material = s.material_id;
+  auto laws = table.grain_grain;
+  auto xi_view = history.tangential_displacement;
+  Kokkos::parallel_for(
+      "talus::sphere_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        const int i = first(k), j = second(k);
+        const Vec3 xi_pos = position(i), xj_pos = position(j);
+        const SphereSphereGeometry g = sphere_sphere_geometry(xi_pos, xj_pos, radius(i), radius(j));
+        const PairLaw law = laws(material(i), material(j));
+        ContactDissipation lost{0, 0};
+        PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        Vec3 xi{0, 0, 0};
+        if constexpr (Friction) xi = xi_view(k);
+        if (g.overlap > 0) {
+          const Vec3 arm_i = g.point - xi_pos, arm_j = g.point - xj_pos;
+          const Vec3 wi = rotate(orientation(i), angular_velocity(i));
+          const Vec3 wj = rotate(orientation(j), angular_velocity(j));
+          const Real mi = mass(i), mj = mass(j);
+          const Vec3 vi = velocity(i), vj = velocity(j);
+          const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
+          Real vn_predicted = 0;
+          if constexpr (Damping)
+            vn_predicted = dot(vj - vi + prediction_dt * (force(j) / mj - force(i) / mi), g.normal);
+          const Vec3 f = contact_force<Friction, Damping, TrackEnergy>(law, reduced_mass(mi, mj), g.normal, g.overlap,
+                                                                       v_rel, vn_predicted, history_dt, xi, lost);
+          rec.force_on_second = f;
+          rec.torque_on_first = cross(arm_i, -f);
+          rec.torque_on_second = cross(arm_j, f);
+        } else {
+          end_contact<Friction, TrackEnergy>(law, xi, lost);
+        }
+        forces(k) = rec;
+        if constexpr (Friction) xi_view(k) = xi;
+        if constexpr (TrackEnergy) dissipation(k) = lost;
+      });
+}
+
+}  // namespace talus
+
+#include <kernels/energy.hpp>
+#include <kernels/plane_wall.hpp>
+
+#include <utility>
+#include <vector>
+
+namespace talus {
+
+// Wall contacts of one sphere, evaluated inside the per-grain gather (each
+// grain owns its (grain, wall) history, so no other thread touches it).
+template <class Physics>
+struct SphereWallContacts {
+  int wall_count;
+  DeviceView<PlaneWall*> walls;
+  DeviceView<PairLaw**> laws;    // [wall][material]
+  DeviceView<Vec3**> history;    // [grain][wall], empty without friction
+  DeviceView<Vec3*> position;
+  DeviceView<Quat*> orientation;
+  DeviceView<Vec3*> velocity;
+  DeviceView<Vec3*> angular_velocity;
+  DeviceView<Real*> radius;
+  DeviceView<Real*> mass;
+  DeviceView<int*> material;
+  DeviceView<Vec3*> last_force;
+  Vec3 gravity;
+
+  // Called before the gather stores the new force: last_force(i) is still the
+  // previous step's, used to predict the dashpot's velocity (contact_law.hpp).
+  KOKKOS_INLINE_FUNCTION void add(const int i, const Real history_dt, const Real prediction_dt, Vec3& force,
+                                  Vec3& torque, ContactDissipation& lost) const {
+    const Vec3 x = position(i);
+    const Vec3 v = velocity(i);
+    Vec3 v_predicted = v;
+    if constexpr (Physics::damping) v_predicted = v + prediction_dt * (last_force(i) / mass(i) + gravity);
+    const Vec3 w = rotate(orientation(i), angular_velocity(i));
+    const Real r = radius(i), m = mass(i);
+    const int mat = material(i);
+    for (int k = 0; k < wall_count; ++k) {
+      Vec3 h{0, 0, 0};
+      if constexpr (Physics::friction) h = history(i, k);
+      force += sphere_plane_force<Physics::friction, Physics::damping, Physics::track_energy>(
+          walls(k), laws(k, mat), x, r, v, v_predicted, w, m, history_dt, h, torque, lost);
+      if constexpr (Physics::friction) history(i, k) = h;
+    }
+  }
+};
+
+// The sphere family's contact model: sphere-sphere pairs and sphere-plane
+// walls, with their histories. A shape family provides the same members:
+// on_rebuild, evaluate, wall_contacts, measure, forces, pair_lost.
+template <class Physics>
+class SphereContacts {
+ public:
+  DeviceView<PairForce*> forces;               // one record per candidate pair
+  DeviceView<ContactDissipation*> pair_lost;   // this step, per pair (TrackEnergy only)
+
+  SphereContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls)
+      : forces("pair_forces", pair_capacity), wall_count_(static_cast<int>(walls.size())) {
+    if constexpr (Physics::friction) {
+      history_[0] = ContactHistory(pair_capacity);
+      history_[1] = ContactHistory(pair_capacity);
+    }
+    if constexpr (Physics::track_energy) pair_lost = DeviceView<ContactDissipation*>("pair_lost", pair_capacity);
+    if constexpr (Physics::walls) {
+      walls_ = DeviceView<PlaneWall*>("walls", walls.size());
+      auto host = Kokkos::create_mirror_view(walls_);
+      for (std::size_t k = 0; k < walls.size(); ++k) host(k) = walls[k];
+      Kokkos::deep_copy(walls_, host);
+      if constexpr (Physics::friction) wall_history_ = DeviceView<Vec3**>("wall_history", s.count, walls.size());
+    }
+  }
+
+  // The pair list was rebuilt from `old_list` into `new_list`.
+  HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
+    if constexpr (Physics::friction) {
+      const HistoryStatus st = carry_history(old_list, history_[current_], new_list, history_[1 - current_]);
+      if (st.ok) current_ = 1 - current_;
+      return st;
+    } else {
+      const int cap = static_cast<int>(forces.extent(0));
+      return {new_list.pair_count <= cap, new_list.pair_count, cap};
+    }
+  }
+
+  void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
+                const Real prediction_dt) {
+    evaluate_sphere_pairs<Physics::friction, Physics::damping, Physics::track_energy>(
+        s, list, history_[current_], table, forces, pair_lost, history_dt, prediction_dt);
+  }
+
+  SphereWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
+                                            const Vec3& gravity) const {
+    return {wall_count_, walls_, table.wall_grain, wall_history_, s.position, s.orientation, s.velocity,
+            s.angular_velocity, s.bounding_radius, s.mass, s.material_id, s.force, gravity};
+  }
+
+  // Elastic energy, contact counts and the largest overlap.
+  void measure(const GrainState& s, const PairList& list, const MaterialTable& table, EnergyReport& r) const {
+    auto first = list.first;
+    auto second = list.second;
+    auto position = s.position;
+    auto radius = s.bounding_radius;
+    auto material = s.material_id;
+    auto laws = table.grain_grain;
+    auto xi_view = history_[current_].tangential_displacement;
+    using Policy = Kokkos::RangePolicy<ExecSpace>;
+    const int np = list.pair_count;
+    Real elastic = 0, max_overlap = 0;
+    int contacts = 0;
+    Kokkos::parallel_reduce(
+        "talus::pair_elastic", Policy(0, np),
+        KOKKOS_LAMBDA(const int k, Real& e) {
+          const int i = first(k), j = second(k);
+          const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
+          if (overlap > 0) {
+            Vec3 xi{0, 0, 0};
+            if constexpr (Physics::friction) xi = xi_view(k);
+            e += contact_elastic_energy<Physics::friction>(laws(material(i), material(j)), overlap, xi);
+          }
+        },
+        elastic);
+    Kokkos::parallel_reduce(
+        "talus::pair_count_touching", Policy(0, np),
+        KOKKOS_LAMBDA(const int k, int& c) {
+          const int i = first(k), j = second(k);
+          if (radius(i) + radius(j) - norm(position(j) - position(i)) > 0) ++c;
+        },
+        contacts);
+    Kokkos::parallel_reduce(
+        "talus::pair_max_overlap", Policy(0, np),
+        KOKKOS_LAMBDA(const int k, Real& m) {
+          const int i = first(k), j = second(k);
+          const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
+          if (overlap > m) m = overlap;
+        },
+        Kokkos::Max<Real>(max_overlap));
+    r.elastic += elastic;
+    r.pair_contacts += contacts;
+    if (max_overlap > r.max_overlap) r.max_overlap = max_overlap;
+    if constexpr (Physics::walls) {
+      auto walls = walls_;
+      auto wall_laws = table.wall_grain;
+      auto wall_history = wall_history_;
+      const int nw = wall_count_;
+      Real wall_elastic = 0, wall_max = 0;
+      int wall_contacts = 0;
+      Kokkos::parallel_reduce(
+          "talus::wall_elastic", Policy(0, s.count),
+          KOKKOS_LAMBDA(const int i, Real& e) {
+            for (int k = 0; k < nw; ++k) {
+              const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
+              if (overlap > 0) {
+                Vec3 xi{0, 0, 0};
+                if constexpr (Physics::friction) xi = wall_history(i, k);
+                e += contact_elastic_energy<Physics::friction>(wall_laws(k, material(i)), overlap, xi);
+              }
+            }
+          },
+          wall_elastic);
+      Kokkos::parallel_reduce(
+          "talus::wall_count_touching", Policy(0, s.count),
+          KOKKOS_LAMBDA(const int i, int& c) {
+            for (int k = 0; k < nw; ++k)
+              if (sphere_plane_overlap(walls(k), position(i), radius(i)) > 0) ++c;
+          },
+          wall_contacts);
+      Kokkos::parallel_reduce(
+          "talus::wall_max_overlap", Policy(0, s.count),
+          KOKKOS_LAMBDA(const int i, Real& m) {
+            for (int k = 0; k < nw; ++k) {
+              const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
+              if (overlap > m) m = overlap;
+            }
+          },
+          Kokkos::Max<Real>(wall_max));
+      r.elastic += wall_elastic;
+      r.wall_contacts += wall_contacts;
+      if (wall_max > r.max_overlap) r.max_overlap = wall_max;
+    }
+  }
+
+ private:
+  int wall_count_ = 0;
+  int current_ = 0;
+  ContactHistory history_[2];
+  DeviceView<PlaneWall*> walls_;
+  DeviceView<Vec3**> wall_history_;
+};
+
+}  // namespace talus

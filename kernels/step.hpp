@@ -1,0 +1,244 @@
+#pragma once
+// The DEM time step as a template on a physics policy. What a scene does not
+// use is compiled out: without friction there is no history buffer and no
+// tangential code, without damping no dashpot term, without walls no wall
+// loop or wall history, without energy tracking no dissipation records. The
+// shape family supplies the narrow phase and contact model (sphere-sphere
+// here; polyhedra plug in a different Contacts type) over the same state,
+// binning, pair list, gather and integration.
+//
+// One step (velocity Verlet, kick-drift-kick):
+//   1. kick + drift of every grain, max displacement since the last list build;
+//   2. rebuild bins, pairs and carried history if a grain moved > skin / 2;
+//   3. each candidate pair writes its force record into its own slot;
+//   4. each grain gathers its records (as first grain, then as second, in
+//      pair order) and its wall contacts, then takes the second half kick.
+// No floating-point atomics anywhere: the same scene on the same backend and
+// thread count gives bitwise identical trajectories.
+#include <kernels/binning.hpp>
+#include <kernels/energy.hpp>
+#include <kernels/integrate.hpp>
+#include <kernels/pair_list.hpp>
+#include <kernels/sphere_contact.hpp>
+#include <kernels/state.hpp>
+
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace talus {
+
+// Shape families. Each names its contact model.
+struct SphereFamily {
+  template <class Physics>
+  using Contacts = SphereContacts<Physics>;
+  static constexpr const char* name = "spheres";
+};
+
+template <bool Friction, bool Damping, bool Walls, bool TrackEnergy, class ShapeFamily>
+struct PhysicsPolicy {
+  static constexpr bool friction = Friction;
+  static constexpr bool damping = Damping;
+  static constexpr bool walls = Walls;
+  static constexpr bool track_energy = TrackEnergy;
+  using Family = ShapeFamily;
+
+  static std::string name() {
+    return std::string(ShapeFamily::name) + (Friction ? "+friction" : "") + (Damping ? "+damping" : "") +
+           (Walls ? "+walls" : "") + (TrackEnergy ? "+energy" : "");
+  }
+};
+
+struct StepSettings {
+  Real dt = 0;
+  Real skin = 0;  // pair list margin, m
+  Vec3 gravity{0, 0, 0};
+  Vec3 domain_lo{0, 0, 0};  // every grain centre must stay inside [lo, hi]
+  Vec3 domain_hi{0, 0, 0};
+  int pair_capacity = 0;  // candidate pairs (and history slots) the buffers hold
+};
+
+// Host-side interface: the time loop holds one instantiation through it.
+class StepEngine {
+ public:
+  virtual ~StepEngine() = default;
+  virtual void advance(long steps) = 0;
+  virtual EnergyReport energy() const = 0;
+  virtual const GrainState& state() const = 0;
+  virtual long rebuild_count() const = 0;
+  virtual int pair_count() const = 0;
+  virtual std::string physics_name() const = 0;
+};
+
+// Per-grain gather over the pair records, plus walls, then (Kick) the second
+// half kick. Pair records of grain i: rows as first grain in pair order, then
+// its pairs as second grain in pair order.
+template <class Physics, bool Kick, class WallContacts>
+void gather_forces(const GrainState& s, const PairList& list, const DeviceView<PairForce*>& forces,
+                   const DeviceView<ContactDissipation*>& pair_lost, const DeviceView<ContactDissipation*>& grain_lost,
+                   const WallContacts& walls, const Vec3 gravity, const Real dt, const Real history_dt,
+                   const Real prediction_dt) {
+  auto row_offset = list.row_offset;
+  auto as_second_offset = list.as_second_offset;
+  auto as_second_pair = list.as_second_pair;
+  auto force = s.force;
+  auto torque = s.torque;
+  auto velocity = s.velocity;
+  auto angular_velocity = s.angular_velocity;
+  auto orientation = s.orientation;
+  auto mass = s.mass;
+  auto inertia = s.principal_inertia;
+  const Real h = Real(0.5) * dt;
+  Kokkos::parallel_for(
+      "talus::gather_kick", Kokkos::RangePolicy<ExecSpace>(0, s.count), KOKKOS_LAMBDA(const int i) {
+        Vec3 f{0, 0, 0}, t{0, 0, 0};
+        ContactDissipation lost{0, 0};
+        for (int k = row_offset(i); k < row_offset(i + 1); ++k) {
+          const PairForce& rec = forces(k);
+          f -= rec.force_on_second;
+          t += rec.torque_on_first;
+          if constexpr (Physics::track_energy) {
+            lost.damping += pair_lost(k).damping;
+            lost.friction += pair_lost(k).friction;
+          }
+        }
+        for (int m = as_second_offset(i); m < as_second_offset(i + 1); ++m) {
+          const PairForce& rec = forces(as_second_pair(m));
+          f += rec.force_on_second;
+          t += rec.torque_on_second;
+        }
+        if constexpr (Physics::walls) walls.add(i, history_dt, prediction_dt, f, t, lost);
+        (void)history_dt;
+        (void)prediction_dt;
+        if constexpr (Physics::track_energy) {
+          ContactDissipation total = grain_lost(i);
+          total.damping += lost.damping;
+          total.friction += lost.friction;
+          grain_lost(i) = total;
+        }
+        force(i) = f;
+        torque(i) = t;
+        if constexpr (Kick) {
+          Vec3 v = velocity(i), w = angular_velocity(i);
+          half_kick(h, mass(i), inertia(i), orientation(i), f, t, gravity, v, w);
+          velocity(i) = v;
+          angular_velocity(i) = w;
+        }
+        (void)h;
+      });
+}
+
+struct NoWallContacts {};
+
+inline Real max_bounding_radius(const GrainState& s) {
+  Real r_max = 0;
+  auto radius = s.bounding_radius;
+  Kokkos::parallel_reduce(
+      "talus::max_radius", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i, Real& m) {
+        if (radius(i) > m) m = radius(i);
+      },
+      Kokkos::Max<Real>(r_max));
+  return r_max;
+}
+
+template <class Physics>
+class Step final : public StepEngine {
+ public:
+  using Contacts = typename Physics::Family::template Contacts<Physics>;
+
+  Step(GrainState state, const std::vector<PlaneWall>& walls, MaterialTable table, const StepSettings& settings)
+      : s_(std::move(state)),
+        table_(std::move(table)),
+        settings_(settings),
+        bins_(make_grid_spec(settings.domain_lo, settings.domain_hi, 2 * max_bounding_radius(s_) + settings.skin),
+              s_.count),
+        lists_{PairList(s_.count, settings.pair_capacity), PairList(s_.count, settings.pair_capacity)},
+        contacts_(s_, settings.pair_capacity, walls) {
+    if (!(settings.dt > 0)) throw std::invalid_argument("Step: time step must be > 0");
+    if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
+    if (Physics::walls != !walls.empty())
+      throw std::invalid_argument("Step: the physics policy's walls flag does not match the walls given");
+    if constexpr (Physics::track_energy) grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
+    rebuild();
+    // Forces at t = 0 for the first half kick; history does not grow (dt 0).
+    contacts_.evaluate(s_, lists_[current_], table_, 0, 0);
+    gather<false>(0);
+  }
+
+  void advance(long steps) override {
+    const Real dt = settings_.dt;
+    const Real half_skin2 = Real(0.25) * settings_.skin * settings_.skin;
+    for (long n = 0; n < steps; ++n) {
+      const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt);
+      if (moved2 > half_skin2) rebuild();
+      contacts_.evaluate(s_, lists_[current_], table_, dt, Real(0.5) * dt);
+      gather<true>(dt);
+    }
+  }
+
+  EnergyReport energy() const override {
+    EnergyReport r;
+    measure_grain_energy(s_, settings_.gravity, r);
+    contacts_.measure(s_, lists_[current_], table_, r);
+    if constexpr (Physics::track_energy) measure_dissipation(grain_lost_, r);
+    return r;
+  }
+
+  const GrainState& state() const override { return s_; }
+  long rebuild_count() const override { return rebuilds_; }
+  int pair_count() const override { return lists_[current_].pair_count; }
+  std::string physics_name() const override { return Physics::name(); }
+
+ private:
+  // dt = 0 primes the forces at t = 0 (no kick, no history growth, full-step
+  // velocities need no prediction).
+  template <bool Kick>
+  void gather(Real dt) {
+    const Real history_dt = dt, prediction_dt = Real(0.5) * dt;
+    if constexpr (Physics::walls)
+      gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
+                                   contacts_.wall_contacts(s_, table_, settings_.gravity), settings_.gravity, dt,
+                                   history_dt, prediction_dt);
+    else
+      gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
+                                   NoWallContacts{}, settings_.gravity, dt, history_dt, prediction_dt);
+  }
+
+  void rebuild() {
+    const int outside = bin_grains(s_.position, bins_);
+    if (outside >= 0) {
+      Vec3 p;
+      Kokkos::deep_copy(p, Kokkos::subview(s_.position, outside));
+      std::ostringstream msg;
+      msg << "grain " << outside << " at (" << p.x << ", " << p.y << ", " << p.z
+          << ") m left the simulation domain [(" << settings_.domain_lo.x << ", " << settings_.domain_lo.y << ", "
+          << settings_.domain_lo.z << "), (" << settings_.domain_hi.x << ", " << settings_.domain_hi.y << ", "
+          << settings_.domain_hi.z << ")]; enlarge the domain or contain the grains with walls";
+      throw std::runtime_error(msg.str());
+    }
+    PairList& fresh = lists_[1 - current_];
+    const int needed = build_pair_list(bins_, s_.position, s_.bounding_radius, settings_.skin, fresh);
+    if (needed > fresh.capacity)
+      throw std::runtime_error(HistoryStatus{false, needed, fresh.capacity}.message());
+    const HistoryStatus st = contacts_.on_rebuild(lists_[current_], fresh);
+    if (!st.ok) throw std::runtime_error(st.message());
+    current_ = 1 - current_;
+    ++rebuilds_;
+  }
+
+  GrainState s_;
+  MaterialTable table_;
+  StepSettings settings_;
+  CellBins bins_;
+  PairList lists_[2];
+  int current_ = 0;
+  Contacts contacts_;
+  DeviceView<ContactDissipation*> grain_lost_;
+  long rebuilds_ = 0;
+};
+
+}  // namespace talus
