@@ -1,3 +1,7 @@
 # Benchmarks (Google Benchmark) and performance/accuracy studies. Results are
 # recorded with the machine they ran on in bench/README.md; never timed in tests.
 find_package(benchmark REQUIRED)
+
+add_executable(talus_packing_figures packing_figures.cpp)
+target_link_libraries(talus_packing_figures PRIVATE talus_core)
+talus_warnings(talus_packing_figures)

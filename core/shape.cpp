@@ -6,7 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -88,7 +88,13 @@ Shape make_polyhedron_shape(std::vector<Eigen::Vector3d> vertices, const std::ve
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : s.vertices) mean += v;
   mean /= static_cast<double>(s.vertices.size());
-  const double size = core_diameter(s);
+  Eigen::Vector3d lo = s.vertices[0];
+  Eigen::Vector3d hi = s.vertices[0];
+  for (const auto& v : s.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double size = (hi - lo).norm();
   if (!(size > 0.0)) throw std::invalid_argument("make_polyhedron_shape: all vertices coincide");
 
   for (std::size_t f = 0; f < s.faces.size(); ++f) {
@@ -147,38 +153,53 @@ void validate_shape(const Shape& shape, double tolerance) {
   }
   const int nv = static_cast<int>(shape.vertices.size());
   if (nv < 4 || shape.faces.size() < 4) invalid("a polyhedral core needs >= 4 vertices and >= 4 faces");
-  const double tol = tolerance * core_diameter(shape);
-  // Directed edge (a, b) -> how often it appears in a loop.
-  std::map<std::array<int, 2>, int> directed;
+  // Size scale for the tolerance: the bounding-box diagonal (O(V)).
+  Eigen::Vector3d lo = shape.vertices[0];
+  Eigen::Vector3d hi = shape.vertices[0];
+  for (const auto& v : shape.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double tol = tolerance * (hi - lo).norm();
+  // Directed edges (a, b) of all loops, sorted: each must appear once, with
+  // its reverse (two faces per edge, opposite orientation).
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b); };
+  std::vector<std::uint64_t> directed;
   for (std::size_t f = 0; f < shape.faces.size(); ++f) {
     const Face& face = shape.faces[f];
-    const std::string tag = "face " + std::to_string(f) + ": ";
-    if (face.loop.size() < 3) invalid(tag + "fewer than 3 vertices");
-    if (std::abs(face.normal.norm() - 1.0) > 1e-12) invalid(tag + "normal is not unit");
+    auto tag = [f](const char* what) { return "face " + std::to_string(f) + ": " + what; };
+    if (face.loop.size() < 3) invalid(tag("fewer than 3 vertices"));
+    if (std::abs(face.normal.norm() - 1.0) > 1e-12) invalid(tag("normal is not unit"));
     const int n = static_cast<int>(face.loop.size());
+    for (int i = 0; i < n; ++i)
+      if (face.loop[i] < 0 || face.loop[i] >= nv) invalid(tag("vertex index out of range"));
     for (int i = 0; i < n; ++i) {
       const int a = face.loop[i];
       const int b = face.loop[(i + 1) % n];
       const int c = face.loop[(i + 2) % n];
-      if (a < 0 || a >= nv) invalid(tag + "vertex index out of range");
-      if (std::abs(face.normal.dot(shape.vertices[a]) - face.offset) > tol) invalid(tag + "vertex off the face plane");
+      if (std::abs(face.normal.dot(shape.vertices[a]) - face.offset) > tol) invalid(tag("vertex off the face plane"));
       // Convex and counter-clockwise seen from outside: every turn is left
       // about the outward normal.
       const Eigen::Vector3d turn = (shape.vertices[b] - shape.vertices[a]).cross(shape.vertices[c] - shape.vertices[b]);
-      if (turn.dot(face.normal) < -tol * tol) invalid(tag + "loop not convex counter-clockwise seen from outside");
-      ++directed[{a, b}];
+      if (turn.dot(face.normal) < -tol * tol) invalid(tag("loop not convex counter-clockwise seen from outside"));
+      directed.push_back(key(a, b));
     }
     for (const auto& v : shape.vertices)
-      if (face.normal.dot(v) - face.offset > tol) invalid(tag + "a vertex lies outside the face plane (not convex)");
+      if (face.normal.dot(v) - face.offset > tol) invalid(tag("a vertex lies outside the face plane (not convex)"));
   }
-  for (const auto& [edge, count] : directed) {
-    if (count != 1) invalid("directed edge used twice (inconsistent orientation)");
-    if (directed.find({edge[1], edge[0]}) == directed.end()) invalid("edge bordered by only one face (core not closed)");
+  std::sort(directed.begin(), directed.end());
+  for (std::size_t i = 0; i < directed.size(); ++i) {
+    if (i > 0 && directed[i] == directed[i - 1]) invalid("directed edge used twice (inconsistent orientation)");
+    const std::uint64_t reverse = (directed[i] << 32) | (directed[i] >> 32);
+    if (!std::binary_search(directed.begin(), directed.end(), reverse))
+      invalid("edge bordered by only one face (core not closed)");
   }
   if (directed.size() != 2 * shape.edges.size()) invalid("edge list does not match the face loops");
-  for (const auto& e : shape.edges) {
+  for (std::size_t i = 0; i < shape.edges.size(); ++i) {
+    const auto& e = shape.edges[i];
     if (!(e[0] < e[1])) invalid("edge indices not ordered a < b");
-    if (directed.find(e) == directed.end()) invalid("edge not on any face");
+    if (i > 0 && !(shape.edges[i - 1] < e)) invalid("edge list not sorted and unique");
+    if (!std::binary_search(directed.begin(), directed.end(), key(e[0], e[1]))) invalid("edge not on any face");
   }
   const long euler = static_cast<long>(nv) - static_cast<long>(shape.edges.size()) +
                      static_cast<long>(shape.faces.size());

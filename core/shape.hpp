@@ -5,7 +5,8 @@
 //
 // Layout contract (flattened later into device CSR tables, keep it plain):
 //   vertices  core vertex positions.
-//   edges     unique vertex index pairs {a, b} with a < b, one per core edge.
+//   edges     vertex index pairs {a, b} with a < b, one per core edge, sorted
+//             ascending (lexicographic) and unique.
 //   faces     convex polygons: `loop` lists vertex indices counter-clockwise
 //             seen from outside (right-hand rule gives `normal`); `normal` is
 //             the outward unit normal and `offset` the plane offset, so points
@@ -66,7 +67,7 @@ Shape make_polyhedron_shape(std::vector<Eigen::Vector3d> vertices, const std::ve
 Shape make_voro_cell_shape(voro::voronoicell_neighbor& cell, const Eigen::Vector3d& particle, double sphero_radius);
 
 // Checks the layout contract above (indices in range, unit normals, vertices on
-// their face planes, all vertices inside every face plane, Euler V - E + F = 2,
+// their face planes, convex counter-clockwise loops, all vertices inside every face plane, Euler V - E + F = 2,
 // each edge shared by exactly two faces). Throws std::invalid_argument naming
 // the first violation. `tolerance` is relative to the core's size.
 void validate_shape(const Shape& shape, double tolerance = 1e-9);

@@ -1,5 +1,6 @@
 #include "core/voronoi_packing.hpp"
 
+#include "core/convex_hull.hpp"
 #include "core/erosion.hpp"
 
 #include <voro++/voro++.hh>
@@ -110,29 +111,39 @@ static Tessellation tessellate_with(const PackingParams& p, std::mt19937_64& rng
   for (std::size_t i = 0; i < t.seeds.size(); ++i)
     con.put(static_cast<int>(i), t.seeds[i].x(), t.seeds[i].y(), t.seeds[i].z());
 
+  // voro++ computes the cells serially; turning them into Shapes (checks
+  // included) runs in threads with OpenMP, into per-seed slots.
   std::vector<RawCell> by_id(t.seeds.size());
-  std::vector<char> have(t.seeds.size(), 0);
+  std::vector<Polyhedron> raw(t.seeds.size());
+  std::vector<std::string> why(t.seeds.size(), "voro++ computed no cell for the seed");
   voro::c_loop_all loop(con);
   voro::voronoicell_neighbor c;
   if (loop.start()) do {
       if (!con.compute_cell(c, loop)) continue;
-      const int id = loop.pid();
-      RawCell& rc = by_id[static_cast<std::size_t>(id)];
-      rc.id = id;
-      rc.seed = t.seeds[static_cast<std::size_t>(id)];
-      rc.volume = c.volume();
-      try {
-        rc.cell = make_voro_cell_shape(c, rc.seed, 0.0);
-        have[static_cast<std::size_t>(id)] = 1;
-      } catch (const std::invalid_argument& e) {
-        t.invalid.emplace_back(id, e.what());
-        have[static_cast<std::size_t>(id)] = 2;
-      }
+      const auto id = static_cast<std::size_t>(loop.pid());
+      by_id[id].id = loop.pid();
+      by_id[id].seed = t.seeds[id];
+      by_id[id].volume = c.volume();
+      raw[id] = polyhedron_from_voro_cell(c, t.seeds[id]);
+      why[id].clear();
     } while (loop.inc());
+  const long n = static_cast<long>(t.seeds.size());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 64)
+#endif
+  for (long i = 0; i < n; ++i) {
+    const auto id = static_cast<std::size_t>(i);
+    if (!why[id].empty()) continue;
+    try {
+      by_id[id].cell = make_polyhedron_shape(std::move(raw[id].vertices), raw[id].loops, 0.0);
+    } catch (const std::exception& e) {
+      why[id] = e.what();
+    }
+  }
   t.cells.reserve(t.seeds.size());
   for (std::size_t i = 0; i < by_id.size(); ++i) {
-    if (have[i] == 1) t.cells.push_back(std::move(by_id[i]));
-    else if (have[i] == 0) t.invalid.emplace_back(static_cast<int>(i), "voro++ computed no cell for the seed");
+    if (why[i].empty()) t.cells.push_back(std::move(by_id[i]));
+    else t.invalid.emplace_back(static_cast<int>(i), why[i]);
   }
   std::sort(t.invalid.begin(), t.invalid.end());
   return t;
@@ -148,28 +159,45 @@ Packing generate_voronoi_packing(const PackingParams& p) {
   for (const auto& [id, reason] : t.invalid) out.rejected.push_back({id, 0.0, "raw Voronoi cell: " + reason});
   const double r = p.sphero_ratio * p.cell_size;
 
+  // Each cell becomes a grain independently (threads when built with
+  // OpenMP); results land in per-cell slots, so the order, and the packing,
+  // do not depend on the thread count.
+  const long ncells = static_cast<long>(t.cells.size());
+  std::vector<Grain> slot(t.cells.size());
+  std::vector<std::string> why(t.cells.size());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 64)
+#endif
+  for (long i = 0; i < ncells; ++i) {
+    const RawCell& rc = t.cells[static_cast<std::size_t>(i)];
+    std::string& reason = why[static_cast<std::size_t>(i)];
+    try {
+      ErosionResult eroded = erode(rc.cell, r);
+      if (!eroded.shape) {
+        reason = eroded.reason;
+        continue;
+      }
+      BodyFrameShape body = to_body_frame(*eroded.shape);
+      if (!(body.mass.principal_moments.minCoeff() > 0.0) || !body.mass.inertia.allFinite()) {
+        reason = "inertia not positive-definite";
+        continue;
+      }
+      Grain& g = slot[static_cast<std::size_t>(i)];
+      g.cell_id = rc.id;
+      g.shape = std::move(body.shape);
+      g.position = body.position;
+      g.orientation = body.orientation;
+      g.mass = body.mass;
+    } catch (const std::exception& e) {
+      reason = std::string("grain construction failed: ") + e.what();
+    }
+  }
   std::vector<Grain> valid;
   valid.reserve(t.cells.size());
-  for (RawCell& rc : t.cells) {
-    out.cell_volume_sum += rc.volume;
-    ErosionResult eroded = erode(rc.cell, r);
-    if (!eroded.shape) {
-      out.rejected.push_back({rc.id, rc.volume, eroded.reason});
-      continue;
-    }
-    BodyFrameShape body = to_body_frame(*eroded.shape);
-    const Eigen::Vector3d& moments = body.mass.principal_moments;
-    if (!(moments.minCoeff() > 0.0) || !body.mass.inertia.allFinite()) {
-      out.rejected.push_back({rc.id, rc.volume, "inertia not positive-definite"});
-      continue;
-    }
-    Grain g;
-    g.cell_id = rc.id;
-    g.shape = std::move(body.shape);
-    g.position = body.position;
-    g.orientation = body.orientation;
-    g.mass = body.mass;
-    valid.push_back(std::move(g));
+  for (std::size_t i = 0; i < t.cells.size(); ++i) {
+    out.cell_volume_sum += t.cells[i].volume;
+    if (why[i].empty()) valid.push_back(std::move(slot[i]));
+    else out.rejected.push_back({t.cells[i].id, t.cells[i].volume, why[i]});
   }
   std::sort(out.rejected.begin(), out.rejected.end(),
             [](const RejectedCell& a, const RejectedCell& b) { return a.cell_id < b.cell_id; });
