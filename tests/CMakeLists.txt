@@ -24,3 +24,6 @@ talus_add_test(test_physics_impact SOURCES physics/sphere_impact_test.cpp LIBS t
 talus_add_test(test_core_erosion SOURCES core/erosion_test.cpp LIBS talus_core)
 talus_add_test(test_core_cross_section SOURCES core/cross_section_test.cpp LIBS talus_core)
 talus_add_test(test_core_voronoi_packing SOURCES core/voronoi_packing_test.cpp LIBS talus_core)
+talus_add_test(test_narrow_distance SOURCES narrow/feature_distance_test.cpp)
+talus_add_test(test_narrow_pairs SOURCES narrow/feature_pairs_test.cpp)
+talus_add_test(test_narrow_shape_table SOURCES narrow/shape_table_test.cpp)

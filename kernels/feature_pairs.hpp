@@ -1,0 +1,529 @@
+#pragma once
+// Feature pairs of one pair of sphero-polyhedral grains: listing (at a pair
+// list rebuild) and evaluation (every step), device functions.
+//
+// LISTING. A feature pair is listed when the exact distance between the two
+// CLOSED features (vertex, segment, convex polygon) is at most
+// r_i + r_j + margin; the margin is the Verlet margin (DESIGN.md: 2 alpha).
+// Listing uses no region rule, so a pair that becomes the owner of a contact
+// while the grains move within the margin is already in the list. Before any
+// exact distance, bounding spheres cull: the two cores' spheres (core_radius),
+// each feature's sphere (vertex: radius 0, edge: half its length around its
+// midpoint, face: face_radius around face_centre) against the other core's
+// sphere, then feature sphere against feature sphere. Listing order is fixed
+// (kinds in FeatureKind order, then feature index on i, then on j), so a count
+// pass and a fill pass agree and the list is the same on every backend.
+//
+// EVALUATION: the exclusive rules. Each contact region belongs to exactly one
+// feature pair. For a vertex v and the other grain's core the space around
+// that core is split into closed face prisms, open edge wedges and vertex
+// cones (the core's Voronoi regions), each decided by the SAME predicate call
+// on both sides of a shared boundary, so the split is exact in floating point:
+//  V–F (vertex v of i, face f of j): v's projection on f's plane lies in the
+//      closed polygon (every polygon_side >= 0), and v is not deeper behind the
+//      plane than half the core's depth behind f (face_depth / 2). No condition
+//      on v's own edges: all four corners of a tilted cube over a face are
+//      contacts, as the dilated vertices all overlap the face.
+//  V–E (vertex v of i, edge e of j): v projects strictly inside e
+//      (projects_past false at both ends), v is strictly outside the prism of
+//      each face adjacent to e (polygon_side < 0 for that side: the complement
+//      of V–F), and no edge of i at v approaches e (approaches() false; its
+//      complement is the E–E rule, so a vertex hands over to its edge, or back,
+//      with the same contact point).
+//  V–V (vertex v of i, vertex w of j): v lies in w's cone (projects_past true
+//      along every edge at w: the complement of V–E), w lies in v's cone,
+//      neither vertex lies in the closed corner of a face at the other vertex
+//      (both polygon_side of the face's sides at that vertex >= 0 gives it to
+//      V–F), and no edge at v runs parallel to an edge at w with an overlap
+//      (then v and w are the ends of a parallel E–E, which owns them).
+//      Spheres (point cores) fall here with no condition.
+//  E–E, non-parallel edges: the closest points of the two lines are strictly
+//      inside both edges, written as approaches() true at all four endpoints.
+//  E–E, parallel edges (edges_parallel, relative tolerance kParallelSine):
+//      projections overlap with positive length; the contact sits at the
+//      midpoint of the overlap; p_j is strictly outside the prism of each face
+//      adjacent to e_i and p_i strictly outside each face prism at e_j.
+//      Otherwise the edge lies over a face, whose region V–F/F–V and the
+//      crossing E–E pairs already carry. approaches() is true for parallel
+//      edges, so the endpoints of a parallel pair are not also V–E contacts.
+//  F–V, E–V: the mirror images of V–F and V–E.
+//  Tie: where a vertex of each grain projects exactly onto the other's
+//      corner (two aligned cubes stacked without offset), V–F and F–V would
+//      both hold at one point; the V–F (vertex on grain i) keeps it.
+// Consequence on a flat face-to-face contact: the contacts are the corners of
+// the overlap polygon of the two faces (vertices of either face inside the
+// other, and crossings of their edges), each once.
+// Normals (from i to j): V–F uses -n_f and F–V +n_f (signed, outward); E–E uses
+// the common perpendicular u x w; V–E, V–V and parallel E–E use p_j - p_i.
+// Where the latter two are oriented, the sign is chosen so that n points out of
+// grain i at p_i and into grain j at p_j (dot with (p_i - c_i) - (p_j - c_j)
+// positive), and distance = dot(p_j - p_i, n) is signed: a deep contact that
+// pushed the cores through each other keeps its direction instead of flipping.
+// Known limits: a pair whose region decision is a near-tie within roundoff
+// can, for that step only, be decided differently by two DIFFERENT predicates
+// (e.g. F–V at a vertex and the E–E crossing next to it, decided by
+// polygon_side and approaches); exact ties (aligned cubes) resolve exactly. A
+// compiler that contracts the same expression into FMAs differently at two
+// inlined call sites could break the bitwise complement; talus builds with the
+// default contraction on each backend.
+#include <cstdint>
+
+#include <kernels/config.hpp>
+#include <kernels/feature_distance.hpp>
+#include <kernels/shape_table.hpp>
+#include <kernels/vec3.hpp>
+
+namespace talus {
+
+enum class FeatureKind : int {
+  VertexFace = 0,
+  FaceVertex = 1,
+  EdgeEdge = 2,
+  VertexEdge = 3,
+  EdgeVertex = 4,
+  VertexVertex = 5,
+};
+
+// Stable id of a feature pair within its grain pair: kind and the two features'
+// indices LOCAL to their shapes (the same after every rebuild).
+using FeaturePairId = std::uint64_t;
+
+KOKKOS_INLINE_FUNCTION FeaturePairId make_feature_pair_id(FeatureKind kind, int feature_i, int feature_j) {
+  return (static_cast<std::uint64_t>(kind) << 56) | (static_cast<std::uint64_t>(feature_i) << 28) |
+         static_cast<std::uint64_t>(feature_j);
+}
+KOKKOS_INLINE_FUNCTION FeatureKind feature_pair_kind(FeaturePairId id) { return static_cast<FeatureKind>(id >> 56); }
+KOKKOS_INLINE_FUNCTION int feature_pair_i(FeaturePairId id) { return static_cast<int>((id >> 28) & 0xFFFFFFFu); }
+KOKKOS_INLINE_FUNCTION int feature_pair_j(FeaturePairId id) { return static_cast<int>(id & 0xFFFFFFFu); }
+
+// A grain's pose: centre of mass, body-to-world rotation, shape index.
+struct GrainPose {
+  Vec3 position;
+  Quat orientation;
+  int shape;
+};
+
+// Feature pair geometry: the contact (valid = the exclusive rule holds) and the
+// distance between the closed features used for listing.
+struct FeaturePairGeometry {
+  FeatureDistance contact;
+  Real separation;
+};
+
+namespace narrow {
+
+KOKKOS_INLINE_FUNCTION Vec3 world_vertex(const ShapeTable& t, const GrainPose& g, int v) {
+  return g.position + rotate(g.orientation, t.vertices(v));
+}
+KOKKOS_INLINE_FUNCTION Vec3 world_face_normal(const ShapeTable& t, const GrainPose& g, int f) {
+  return rotate(g.orientation, t.face_normal(f));
+}
+KOKKOS_INLINE_FUNCTION Vec3 world_face_centre(const ShapeTable& t, const GrainPose& g, int f) {
+  return g.position + rotate(g.orientation, t.face_centre(f));
+}
+KOKKOS_INLINE_FUNCTION int other_vertex(const ShapeTable& t, int e, int v) {
+  return t.edge_vertex(e, 0) == v ? t.edge_vertex(e, 1) : t.edge_vertex(e, 0);
+}
+
+// Loop vertex k of face f in world frame (the accessor point_polygon_distance
+// and face_side share, so both compute bitwise the same side values).
+struct WorldLoopVertex {
+  const ShapeTable& t;
+  const GrainPose& g;
+  int begin;
+  KOKKOS_INLINE_FUNCTION Vec3 operator()(int k) const { return world_vertex(t, g, t.face_loop(begin + k)); }
+};
+
+KOKKOS_INLINE_FUNCTION Real face_side(const ShapeTable& t, const GrainPose& g, int f, int slot, const Vec3& p) {
+  const int begin = t.face_loop_begin(f), n = t.face_loop_begin(f + 1) - begin;
+  const WorldLoopVertex loop{t, g, begin};
+  return polygon_side(loop(slot), loop(slot + 1 < n ? slot + 1 : 0), world_face_normal(t, g, f), p);
+}
+
+// dot(p - a, b - a) <= 0: p projects at or before a along a -> b (p is in a's
+// half of the space cut at a, perpendicular to the edge).
+KOKKOS_INLINE_FUNCTION bool projects_past(const Vec3& p, const Vec3& a, const Vec3& b) {
+  return dot(p - a, b - a) <= Real(0);
+}
+
+// Does moving from v towards v_other bring the point closer to the line
+// b0 -> b1? True for edges parallel to the line: a parallel edge, not its end
+// vertex, owns such a contact.
+KOKKOS_INLINE_FUNCTION bool approaches(const Vec3& v, const Vec3& v_other, const Vec3& b0, const Vec3& b1) {
+  const Vec3 u = v_other - v, w = b1 - b0;
+  if (edges_parallel(u, w)) return true;
+  const Vec3 q = b0 + (dot(v - b0, w) / dot(w, w)) * w;
+  return dot(u, q - v) > Real(0);
+}
+
+// Orientation reference for n at p_i (on grain a) and p_j (on grain b).
+KOKKOS_INLINE_FUNCTION Vec3 orientation_reference(const Vec3& p_i, const Vec3& c_a, const Vec3& p_j, const Vec3& c_b) {
+  const Vec3 ref = (p_i - c_a) - (p_j - c_b);
+  const Real scale = max_abs_coordinate(p_i) + max_abs_coordinate(p_j);
+  return norm(ref) > kNormalRoundoff * scale ? ref : c_b - c_a;
+}
+
+// Signed distance along n, with n turned to agree with ref.
+KOKKOS_INLINE_FUNCTION void orient(FeatureDistance& d, const Vec3& ref) {
+  if (dot(d.normal, ref) < Real(0)) d.normal = -d.normal;
+  d.distance = dot(d.p_j - d.p_i, d.normal);
+}
+
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry mirrored(FeaturePairGeometry g) {
+  const Vec3 p = g.contact.p_i;
+  g.contact.p_i = g.contact.p_j;
+  g.contact.p_j = p;
+  g.contact.normal = -g.contact.normal;
+  return g;
+}
+
+// Loop slot of the vertex of face f (grain g) that p projects exactly onto
+// (both sides at that vertex exactly zero), or -1.
+KOKKOS_INLINE_FUNCTION int exact_face_corner(const ShapeTable& t, const GrainPose& g, int f, const Vec3& p) {
+  const int n = t.face_loop_begin(f + 1) - t.face_loop_begin(f);
+  for (int k = 0; k < n; ++k)
+    if (face_side(t, g, f, k, p) == Real(0) && face_side(t, g, f, k > 0 ? k - 1 : n - 1, p) == Real(0)) return k;
+  return -1;
+}
+
+// Vertex v (global index) of grain a against face f of grain b: the face-prism
+// rule alone.
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_face_prism(const ShapeTable& t, const GrainPose& a,
+                                                             const GrainPose& b, int v, int f) {
+  const Vec3 p = world_vertex(t, a, v);
+  const Vec3 n = world_face_normal(t, b, f);
+  const int begin = t.face_loop_begin(f);
+  const PointPolygonDistance pp =
+      point_polygon_distance(p, n, t.face_loop_begin(f + 1) - begin, WorldLoopVertex{t, b, begin});
+  FeaturePairGeometry g;
+  g.separation = pp.distance;
+  g.contact.p_i = p;
+  g.contact.p_j = pp.closest;
+  g.contact.normal = -n;
+  g.contact.distance = pp.inside ? pp.height : pp.distance;
+  g.contact.valid = pp.inside && pp.height > Real(-0.5) * t.face_depth(f);
+  return g;
+}
+
+// Coincident corners: vertex v of grain a projects exactly onto vertex w of
+// face f of grain b, and w projects exactly onto v in a face of a at v that
+// counts w as a vertex–face contact. Both V–F and F–V would hold at one point;
+// the pair whose vertex is on grain i keeps it.
+KOKKOS_INLINE_FUNCTION bool corner_owned_by_other(const ShapeTable& t, const GrainPose& a, const GrainPose& b, int v,
+                                                  int f, const Vec3& p) {
+  const int slot = exact_face_corner(t, b, f, p);
+  if (slot < 0) return false;
+  const int w = t.face_loop(t.face_loop_begin(f) + slot);
+  const Vec3 q = world_vertex(t, b, w);
+  for (int k = t.vertex_face_begin(v); k < t.vertex_face_begin(v + 1); ++k) {
+    const int g = t.vertex_faces(k);
+    const int corner = exact_face_corner(t, a, g, q);
+    if (corner >= 0 && t.face_loop(t.face_loop_begin(g) + corner) == v && vertex_face_prism(t, b, a, w, g).contact.valid)
+      return true;
+  }
+  return false;
+}
+
+// Vertex v (global index) of grain a against face f of grain b; vertex_on_i
+// says whether a is grain i of the pair (V–F) or grain j (F–V).
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_face(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
+                                                       int v, int f, bool vertex_on_i) {
+  FeaturePairGeometry g = vertex_face_prism(t, a, b, v, f);
+  if (g.contact.valid && !vertex_on_i && corner_owned_by_other(t, a, b, v, f, g.contact.p_i)) g.contact.valid = false;
+  return g;
+}
+
+// Vertex v of grain a against edge e of grain b.
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_edge(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
+                                                       int v, int e) {
+  const Vec3 p = world_vertex(t, a, v);
+  const Vec3 b0 = world_vertex(t, b, t.edge_vertex(e, 0)), b1 = world_vertex(t, b, t.edge_vertex(e, 1));
+  Real s;
+  const Vec3 q = b0 + clamp01(dot(p - b0, b1 - b0) / dot(b1 - b0, b1 - b0)) * (b1 - b0);
+  const Vec3 ref = orientation_reference(p, a.position, q, b.position);
+  FeaturePairGeometry g;
+  g.contact = point_segment_distance(p, b0, b1, ref, s);
+  g.separation = g.contact.distance;
+  orient(g.contact, ref);
+  bool rule = !projects_past(p, b0, b1) && !projects_past(p, b1, b0);
+  for (int k = 0; k < 2 && rule; ++k) {
+    const int f = t.edge_face(e, k);
+    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < Real(0))) rule = false;
+  }
+  for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1) && rule; ++k)
+    if (approaches(p, world_vertex(t, a, other_vertex(t, t.vertex_edges(k), v)), b0, b1)) rule = false;
+  g.contact.valid = g.contact.valid && rule;
+  return g;
+}
+
+// Is p in the closed corner, at vertex w, of one of w's faces (grain b)?
+KOKKOS_INLINE_FUNCTION bool in_face_corner(const ShapeTable& t, const GrainPose& b, int w, const Vec3& p) {
+  for (int k = t.vertex_face_begin(w); k < t.vertex_face_begin(w + 1); ++k) {
+    const int f = t.vertex_faces(k), slot = t.vertex_face_slot(k);
+    const int n = t.face_loop_begin(f + 1) - t.face_loop_begin(f);
+    if (face_side(t, b, f, slot, p) >= Real(0) && face_side(t, b, f, slot > 0 ? slot - 1 : n - 1, p) >= Real(0))
+      return true;
+  }
+  return false;
+}
+
+// Is p in the cone of vertex w of grain b (behind w along each of w's edges)?
+KOKKOS_INLINE_FUNCTION bool in_vertex_cone(const ShapeTable& t, const GrainPose& b, int w, const Vec3& q,
+                                           const Vec3& p) {
+  for (int k = t.vertex_edge_begin(w); k < t.vertex_edge_begin(w + 1); ++k)
+    if (!projects_past(p, q, world_vertex(t, b, other_vertex(t, t.vertex_edges(k), w)))) return false;
+  return true;
+}
+
+// Do an edge at v (grain a) and an edge at w (grain b) run parallel with an
+// overlap of positive length? Then v and w are the ends of a parallel
+// edge–edge contact, which owns them. Same call as the E–E evaluation.
+KOKKOS_INLINE_FUNCTION bool ends_parallel_overlap(const ShapeTable& t, const GrainPose& a, const GrainPose& b, int v,
+                                                  int w) {
+  for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1); ++k) {
+    const int ea = t.vertex_edges(k);
+    const Vec3 a0 = world_vertex(t, a, t.edge_vertex(ea, 0)), a1 = world_vertex(t, a, t.edge_vertex(ea, 1));
+    for (int m = t.vertex_edge_begin(w); m < t.vertex_edge_begin(w + 1); ++m) {
+      const int eb = t.vertex_edges(m);
+      const Vec3 b0 = world_vertex(t, b, t.edge_vertex(eb, 0)), b1 = world_vertex(t, b, t.edge_vertex(eb, 1));
+      if (edges_parallel(a1 - a0, b1 - b0) && segment_segment_distance(a0, a1, b0, b1, Vec3{0, 0, 0}).overlap)
+        return true;
+    }
+  }
+  return false;
+}
+
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_vertex(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
+                                                         int v, int w) {
+  const Vec3 p = world_vertex(t, a, v), q = world_vertex(t, b, w);
+  const Vec3 ref = orientation_reference(p, a.position, q, b.position);
+  FeaturePairGeometry g;
+  g.contact = point_point_distance(p, q, ref);
+  g.separation = g.contact.distance;
+  orient(g.contact, ref);
+  const bool rule = in_vertex_cone(t, b, w, q, p) && in_vertex_cone(t, a, v, p, q) && !in_face_corner(t, b, w, p) &&
+                    !in_face_corner(t, a, v, q) && !ends_parallel_overlap(t, a, b, v, w);
+  g.contact.valid = g.contact.valid && rule;
+  return g;
+}
+
+// Strictly outside the prisms of the faces adjacent to edge e of grain b?
+KOKKOS_INLINE_FUNCTION bool outside_edge_faces(const ShapeTable& t, const GrainPose& b, int e, const Vec3& p) {
+  for (int k = 0; k < 2; ++k) {
+    const int f = t.edge_face(e, k);
+    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < Real(0))) return false;
+  }
+  return true;
+}
+
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry edge_edge(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
+                                                     int ea, int eb) {
+  const Vec3 a0 = world_vertex(t, a, t.edge_vertex(ea, 0)), a1 = world_vertex(t, a, t.edge_vertex(ea, 1));
+  const Vec3 b0 = world_vertex(t, b, t.edge_vertex(eb, 0)), b1 = world_vertex(t, b, t.edge_vertex(eb, 1));
+  const Vec3 mid_a = Real(0.5) * (a0 + a1), mid_b = Real(0.5) * (b0 + b1);
+  const Vec3 u = a1 - a0, w = b1 - b0;
+  // Fallback where the closest points meet: the common perpendicular, or for
+  // parallel edges the grains' reference direction without its part along u.
+  Vec3 ref = orientation_reference(mid_a, a.position, mid_b, b.position);
+  const Vec3 perp = cross(u, w);
+  const bool parallel = edges_parallel(u, w);
+  const Vec3 fallback = parallel ? ref - (dot(ref, u) / dot(u, u)) * u : perp;
+  const SegmentSegmentDistance ss = segment_segment_distance(a0, a1, b0, b1, fallback);
+  FeaturePairGeometry g;
+  g.separation = ss.distance;
+  g.contact.p_i = ss.p_i;
+  g.contact.p_j = ss.p_j;
+  g.contact.valid = ss.valid;
+  ref = orientation_reference(ss.p_i, a.position, ss.p_j, b.position);
+  bool rule;
+  if (parallel) {
+    g.contact.normal = ss.normal;
+    rule = ss.overlap && outside_edge_faces(t, a, ea, ss.p_j) && outside_edge_faces(t, b, eb, ss.p_i);
+  } else {
+    g.contact.normal = perp / norm(perp);
+    rule = approaches(a0, a1, b0, b1) && approaches(a1, a0, b0, b1) && approaches(b0, b1, a0, a1) &&
+           approaches(b1, b0, a0, a1);
+  }
+  orient(g.contact, ref);
+  g.contact.valid = g.contact.valid && rule;
+  return g;
+}
+
+// Bounding sphere of edge e of grain g.
+KOKKOS_INLINE_FUNCTION void edge_sphere(const ShapeTable& t, const GrainPose& g, int e, Vec3& centre, Real& radius) {
+  const Vec3 p = world_vertex(t, g, t.edge_vertex(e, 0)), q = world_vertex(t, g, t.edge_vertex(e, 1));
+  centre = Real(0.5) * (p + q);
+  radius = Real(0.5) * norm(q - p);
+}
+
+KOKKOS_INLINE_FUNCTION bool spheres_within(const Vec3& c1, Real r1, const Vec3& c2, Real r2, Real gap) {
+  const Real reach = r1 + r2 + gap;
+  return norm2(c2 - c1) <= reach * reach;
+}
+
+}  // namespace narrow
+
+// Geometry of listed feature pair `id` between grain i and grain j.
+KOKKOS_INLINE_FUNCTION FeaturePairGeometry evaluate_feature_pair(const ShapeTable& t, const GrainPose& gi,
+                                                                 const GrainPose& gj, FeaturePairId id) {
+  const int fi = feature_pair_i(id), fj = feature_pair_j(id);
+  const int vi = t.vertex_begin(gi.shape), vj = t.vertex_begin(gj.shape);
+  const int ei = t.edge_begin(gi.shape), ej = t.edge_begin(gj.shape);
+  const int si = t.face_begin(gi.shape), sj = t.face_begin(gj.shape);
+  switch (feature_pair_kind(id)) {
+    case FeatureKind::VertexFace: return narrow::vertex_face(t, gi, gj, vi + fi, sj + fj, true);
+    case FeatureKind::FaceVertex: return narrow::mirrored(narrow::vertex_face(t, gj, gi, vj + fj, si + fi, false));
+    case FeatureKind::EdgeEdge: return narrow::edge_edge(t, gi, gj, ei + fi, ej + fj);
+    case FeatureKind::VertexEdge: return narrow::vertex_edge(t, gi, gj, vi + fi, ej + fj);
+    case FeatureKind::EdgeVertex: return narrow::mirrored(narrow::vertex_edge(t, gj, gi, vj + fj, ei + fi));
+    case FeatureKind::VertexVertex:
+    default: return narrow::vertex_vertex(t, gi, gj, vi + fi, vj + fj);
+  }
+}
+
+// Counts what a listing does: pairs listed and exact distance tests made.
+struct FeaturePairCounter {
+  int listed = 0;
+  int exact_tests = 0;
+  KOKKOS_INLINE_FUNCTION void exact_test() { ++exact_tests; }
+  KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId, const FeaturePairGeometry&) { ++listed; }
+};
+
+// Writes the listed ids to ids(begin), ids(begin + 1), ... (fill pass).
+template <class IdView>
+struct FeaturePairWriter {
+  IdView ids;
+  int next;
+  KOKKOS_INLINE_FUNCTION void exact_test() {}
+  KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry&) { ids(next++) = id; }
+};
+
+// Lists the feature pairs of grains i and j within r_i + r_j + margin, calling
+// visit(id, geometry) in the fixed listing order and visit.exact_test() once
+// per exact feature distance computed.
+template <class Visitor>
+KOKKOS_INLINE_FUNCTION void for_each_feature_pair(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                                  Real margin, Visitor& visit) {
+  using namespace narrow;
+  const Real cutoff = t.sphero_radius(gi.shape) + t.sphero_radius(gj.shape) + margin;
+  const Real Ri = t.core_radius(gi.shape), Rj = t.core_radius(gj.shape);
+  const Vec3 ci = gi.position, cj = gj.position;
+  if (!spheres_within(ci, Ri, cj, Rj, cutoff)) return;
+  const int vi0 = t.vertex_begin(gi.shape), vi1 = t.vertex_begin(gi.shape + 1);
+  const int vj0 = t.vertex_begin(gj.shape), vj1 = t.vertex_begin(gj.shape + 1);
+  const int ei0 = t.edge_begin(gi.shape), ei1 = t.edge_begin(gi.shape + 1);
+  const int ej0 = t.edge_begin(gj.shape), ej1 = t.edge_begin(gj.shape + 1);
+  const int fi0 = t.face_begin(gi.shape), fi1 = t.face_begin(gi.shape + 1);
+  const int fj0 = t.face_begin(gj.shape), fj1 = t.face_begin(gj.shape + 1);
+
+  auto emit = [&](FeatureKind kind, int a, int b, const FeaturePairGeometry& g) {
+    visit.exact_test();
+    if (g.separation <= cutoff) visit(make_feature_pair_id(kind, a, b), g);
+  };
+
+  // V–F: vertices of i near j's core, faces of j near i's core.
+  for (int v = vi0; v < vi1; ++v) {
+    const Vec3 p = world_vertex(t, gi, v);
+    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
+    for (int f = fj0; f < fj1; ++f) {
+      const Vec3 c = world_face_centre(t, gj, f);
+      if (!spheres_within(c, t.face_radius(f), ci, Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff))
+        continue;
+      emit(FeatureKind::VertexFace, v - vi0, f - fj0, vertex_face(t, gi, gj, v, f, true));
+    }
+  }
+  // F–V.
+  for (int f = fi0; f < fi1; ++f) {
+    const Vec3 c = world_face_centre(t, gi, f);
+    if (!spheres_within(c, t.face_radius(f), cj, Rj, cutoff)) continue;
+    for (int v = vj0; v < vj1; ++v) {
+      const Vec3 p = world_vertex(t, gj, v);
+      if (!spheres_within(p, 0, ci, Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff)) continue;
+      emit(FeatureKind::FaceVertex, f - fi0, v - vj0, mirrored(vertex_face(t, gj, gi, v, f, false)));
+    }
+  }
+  // E–E.
+  for (int e = ei0; e < ei1; ++e) {
+    Vec3 c;
+    Real r;
+    edge_sphere(t, gi, e, c, r);
+    if (!spheres_within(c, r, cj, Rj, cutoff)) continue;
+    for (int k = ej0; k < ej1; ++k) {
+      Vec3 c2;
+      Real r2;
+      edge_sphere(t, gj, k, c2, r2);
+      if (!spheres_within(c2, r2, ci, Ri, cutoff) || !spheres_within(c, r, c2, r2, cutoff)) continue;
+      emit(FeatureKind::EdgeEdge, e - ei0, k - ej0, edge_edge(t, gi, gj, e, k));
+    }
+  }
+  // V–E.
+  for (int v = vi0; v < vi1; ++v) {
+    const Vec3 p = world_vertex(t, gi, v);
+    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
+    for (int k = ej0; k < ej1; ++k) {
+      Vec3 c2;
+      Real r2;
+      edge_sphere(t, gj, k, c2, r2);
+      if (!spheres_within(p, 0, c2, r2, cutoff)) continue;
+      emit(FeatureKind::VertexEdge, v - vi0, k - ej0, vertex_edge(t, gi, gj, v, k));
+    }
+  }
+  // E–V.
+  for (int e = ei0; e < ei1; ++e) {
+    Vec3 c;
+    Real r;
+    edge_sphere(t, gi, e, c, r);
+    if (!spheres_within(c, r, cj, Rj, cutoff)) continue;
+    for (int v = vj0; v < vj1; ++v) {
+      const Vec3 p = world_vertex(t, gj, v);
+      if (!spheres_within(p, 0, c, r, cutoff)) continue;
+      emit(FeatureKind::EdgeVertex, e - ei0, v - vj0, mirrored(vertex_edge(t, gj, gi, v, e)));
+    }
+  }
+  // V–V.
+  for (int v = vi0; v < vi1; ++v) {
+    const Vec3 p = world_vertex(t, gi, v);
+    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
+    for (int w = vj0; w < vj1; ++w) {
+      const Vec3 q = world_vertex(t, gj, w);
+      if (!spheres_within(p, 0, q, 0, cutoff)) continue;
+      emit(FeatureKind::VertexVertex, v - vi0, w - vj0, vertex_vertex(t, gi, gj, v, w));
+    }
+  }
+}
+
+KOKKOS_INLINE_FUNCTION FeaturePairCounter count_feature_pairs(const ShapeTable& t, const GrainPose& gi,
+                                                              const GrainPose& gj, Real margin) {
+  FeaturePairCounter counter;
+  for_each_feature_pair(t, gi, gj, margin, counter);
+  return counter;
+}
+
+// Fill pass: writes the pairs counted by count_feature_pairs to
+// ids(begin) ... ids(begin + listed - 1), same order. Returns the end index.
+template <class IdView>
+KOKKOS_INLINE_FUNCTION int fill_feature_pairs(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                              Real margin, const IdView& ids, int begin) {
+  FeaturePairWriter<IdView> writer{ids, begin};
+  for_each_feature_pair(t, gi, gj, margin, writer);
+  return writer.next;
+}
+
+// Vertex–plane (walls): every core vertex of grain g whose signed height over
+// the plane dot(n, x) = offset is at most r + margin, in vertex order:
+// visit(local vertex index, FeatureDistance from vertex (i) to plane (j)).
+// Edges and faces need no test of their own against a plane: the lowest
+// points of a convex core over a plane are among its vertices.
+template <class Visitor>
+KOKKOS_INLINE_FUNCTION void for_each_vertex_plane_pair(const ShapeTable& t, const GrainPose& g, const Vec3& n,
+                                                       Real offset, Real margin, Visitor& visit) {
+  const Real cutoff = t.sphero_radius(g.shape) + margin;
+  if (dot(n, g.position) - offset > t.core_radius(g.shape) + cutoff) return;
+  const int v0 = t.vertex_begin(g.shape), v1 = t.vertex_begin(g.shape + 1);
+  for (int v = v0; v < v1; ++v) {
+    const FeatureDistance d = point_plane_distance(narrow::world_vertex(t, g, v), n, offset);
+    if (d.distance <= cutoff) visit(v - v0, d);
+  }
+}
+
+}  // namespace talus

@@ -1,0 +1,412 @@
+// Feature-pair listing and the exclusive rules on placed cubes and spheres,
+// run on the device: flat face-to-face contacts give each corner of the
+// overlap polygon once, crossed edges one E–E, a corner on a face one F–V,
+// parallel edges one E–E at the middle, a sphere one contact on a face, edge or
+// corner, a cube on a plane its four bottom vertices; culling removes most
+// exact tests; count/scan/fill over many pairs matches one pair at a time.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "narrow_support.hpp"
+
+namespace {
+
+using namespace narrow_test;
+using talus::FeatureKind;
+using talus::GrainPose;
+
+constexpr Real kR = 0.05;       // sphero-radius of every grain here
+constexpr Real kMargin = 0.02;  // listing margin
+constexpr Real kGap = 0.06;     // core gap of the placed contacts: overlap 0.04
+constexpr Real kTol = 1e-12;
+
+// Shapes: 0, 1, 2 unit cubes (each grain its own shape), 3 a sphere. Built in
+// each test (device views must not outlive Kokkos).
+talus::ShapeTable make_table() {
+  return talus::build_shape_table({cube_core(1, kR), cube_core(1, kR), cube_core(1, kR), point_core(kR)});
+}
+
+class FeaturePairs : public ::testing::Test {
+ protected:
+  std::vector<Contact> contacts_between(const GrainPose& a, const GrainPose& b) const {
+    return active_contacts(list_on_device(table, a, b, kMargin));
+  }
+  talus::ShapeTable table = make_table();
+};
+
+int cube_edge(int a, int b) {
+  const talus::ShapeCoreInput c = cube_core(1, kR);
+  for (std::size_t e = 0; e < c.edges.size(); ++e)
+    if ((c.edges[e][0] == a && c.edges[e][1] == b) || (c.edges[e][0] == b && c.edges[e][1] == a))
+      return static_cast<int>(e);
+  return -1;
+}
+
+constexpr int kFaceMinusZ = 4, kFacePlusZ = 5;
+
+
+struct Expected {
+  FeatureKind kind;
+  int fi, fj;
+  Vec3 point;
+};
+
+// The contacts equal the expected set (in any order), each with normal `n`
+// and overlap `overlap`.
+void expect_contacts(const std::vector<Contact>& got, std::vector<Expected> want, const Vec3& n, Real overlap,
+                     Real tol = kTol) {
+  ASSERT_EQ(got.size(), want.size());
+  for (const Contact& c : got) {
+    const auto it = std::find_if(want.begin(), want.end(), [&](const Expected& e) {
+      return talus::make_feature_pair_id(e.kind, e.fi, e.fj) == c.id;
+    });
+    ASSERT_NE(it, want.end()) << "unexpected contact kind " << static_cast<int>(talus::feature_pair_kind(c.id)) << " ("
+                              << talus::feature_pair_i(c.id) << ", " << talus::feature_pair_j(c.id) << ")";
+    EXPECT_NEAR(c.geometry.point.x, it->point.x, tol);
+    EXPECT_NEAR(c.geometry.point.y, it->point.y, tol);
+    EXPECT_NEAR(c.geometry.point.z, it->point.z, tol);
+    EXPECT_NEAR(c.geometry.normal.x, n.x, tol);
+    EXPECT_NEAR(c.geometry.normal.y, n.y, tol);
+    EXPECT_NEAR(c.geometry.normal.z, n.z, tol);
+    EXPECT_NEAR(c.geometry.overlap, overlap, tol);
+    want.erase(it);
+  }
+}
+
+// Cube B on cube A, face on face, offset (dx, dy): the overlap rectangle is
+// [dx - 0.5, 0.5] x [dy - 0.5, 0.5] for dx, dy >= 0. Its corners are the
+// contacts; the overlap-weighted support is the rectangle's centre.
+TEST_F(FeaturePairs, FaceOnFaceGivesEachCornerOfTheOverlapOnce) {
+  const Real dx = 0.3, dy = 0.2, z = 0.5 + kGap / 2;
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{dx, dy, 1 + kGap}, kIdentity, 1};
+  const std::vector<Contact> got = contacts_between(a, b);
+  expect_contacts(got,
+                  {{FeatureKind::VertexFace, 7, kFaceMinusZ, {0.5, 0.5, z}},
+                   {FeatureKind::FaceVertex, kFacePlusZ, 0, {dx - 0.5, dy - 0.5, z}},
+                   {FeatureKind::EdgeEdge, cube_edge(5, 7), cube_edge(0, 1), {0.5, dy - 0.5, z}},
+                   {FeatureKind::EdgeEdge, cube_edge(6, 7), cube_edge(0, 2), {dx - 0.5, 0.5, z}}},
+                  {0, 0, 1}, 2 * kR - kGap);
+  Real sum = 0;
+  Vec3 support{0, 0, 0};
+  for (const Contact& c : got) {
+    sum += c.geometry.overlap;
+    support += c.geometry.overlap * c.geometry.point;
+  }
+  EXPECT_NEAR(sum, 4 * (2 * kR - kGap), kTol);
+  EXPECT_NEAR(support.x / sum, dx / 2, kTol);
+  EXPECT_NEAR(support.y / sum, dy / 2, kTol);
+}
+
+TEST_F(FeaturePairs, FaceOnFaceWithAlignedSidesCountsTiesOnce) {
+  // Offset along x only: B's vertices lie exactly on A's sides y = +-0.5 and
+  // A's vertices exactly on B's; the parallel edges y = +-0.5 lie over faces.
+  const Real dx = 0.3, z = 0.5 + kGap / 2;
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{dx, 0, 1 + kGap}, kIdentity, 1};
+  expect_contacts(contacts_between(a, b),
+                  {{FeatureKind::VertexFace, 5, kFaceMinusZ, {0.5, -0.5, z}},
+                   {FeatureKind::VertexFace, 7, kFaceMinusZ, {0.5, 0.5, z}},
+                   {FeatureKind::FaceVertex, kFacePlusZ, 0, {dx - 0.5, -0.5, z}},
+                   {FeatureKind::FaceVertex, kFacePlusZ, 2, {dx - 0.5, 0.5, z}}},
+                  {0, 0, 1}, 2 * kR - kGap);
+}
+
+TEST_F(FeaturePairs, StackedAlignedCubesCountCoincidentCornersOnce) {
+  const Real z = 0.5 + kGap / 2;
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{0, 0, 1 + kGap}, kIdentity, 1};
+  expect_contacts(contacts_between(a, b),
+                  {{FeatureKind::VertexFace, 4, kFaceMinusZ, {-0.5, -0.5, z}},
+                   {FeatureKind::VertexFace, 5, kFaceMinusZ, {0.5, -0.5, z}},
+                   {FeatureKind::VertexFace, 6, kFaceMinusZ, {-0.5, 0.5, z}},
+                   {FeatureKind::VertexFace, 7, kFaceMinusZ, {0.5, 0.5, z}}},
+                  {0, 0, 1}, 2 * kR - kGap);
+}
+
+TEST_F(FeaturePairs, FaceOnFaceIsFrameIndependent) {
+  // The generic offset contact turned as a whole by random rotations: still
+  // exactly the four corners, same overlaps, support at the rotated centre.
+  std::mt19937 rng(12345);
+  std::normal_distribution<Real> gauss(0, 1);
+  const Real dx = 0.3, dy = 0.2;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Quat q = talus::normalized({gauss(rng), gauss(rng), gauss(rng), gauss(rng)});
+    const Vec3 shift{gauss(rng), gauss(rng), gauss(rng)};
+    const GrainPose a{shift, q, 0}, b{shift + talus::rotate(q, {dx, dy, 1 + kGap}), q, 1};
+    const std::vector<Contact> got = contacts_between(a, b);
+    ASSERT_EQ(got.size(), 4u) << "trial " << trial;
+    Real sum = 0;
+    Vec3 support{0, 0, 0};
+    for (const Contact& c : got) {
+      EXPECT_NEAR(c.geometry.overlap, 2 * kR - kGap, 1e-12);
+      sum += c.geometry.overlap;
+      support += c.geometry.overlap * c.geometry.point;
+    }
+    const Vec3 centre = shift + talus::rotate(q, {dx / 2, dy / 2, 0.5 + kGap / 2});
+    EXPECT_NEAR(support.x / sum, centre.x, 1e-12);
+    EXPECT_NEAR(support.y / sum, centre.y, 1e-12);
+    EXPECT_NEAR(support.z / sum, centre.z, 1e-12);
+  }
+}
+
+TEST_F(FeaturePairs, CrossedEdgesGiveOneEdgeEdgeContact) {
+  // A turned 45 deg about x: ridge {6,7} along x on top at z = sqrt(2)/2.
+  // B turned 45 deg about y: ridge {1,3} along y underneath.
+  const Real h = std::sqrt(2.0) / 2;
+  const GrainPose a{{0, 0, 0}, axis_angle({1, 0, 0}, kPi / 4), 0};
+  const GrainPose b{{0, 0, 2 * h + kGap}, axis_angle({0, 1, 0}, kPi / 4), 1};
+  expect_contacts(contacts_between(a, b),
+                  {{FeatureKind::EdgeEdge, cube_edge(6, 7), cube_edge(1, 3), {0, 0, h + kGap / 2}}}, {0, 0, 1},
+                  2 * kR - kGap, 1e-12);
+}
+
+TEST_F(FeaturePairs, CornerPressedIntoAFaceGivesOneFaceVertexContact) {
+  // B turned so that its vertex 0 (-,-,-) points straight down.
+  const Vec3 d{-1 / std::sqrt(3.0), -1 / std::sqrt(3.0), -1 / std::sqrt(3.0)};
+  const Vec3 down{0, 0, -1};
+  const Quat q = axis_angle(talus::cross(d, down), std::acos(talus::dot(d, down)));
+  const Real reach = std::sqrt(3.0) / 2;
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{0.1, -0.05, 0.5 + reach + kGap}, q, 1};
+  expect_contacts(contacts_between(a, b), {{FeatureKind::FaceVertex, kFacePlusZ, 0, {0.1, -0.05, 0.5 + kGap / 2}}},
+                  {0, 0, 1}, 2 * kR - kGap, 1e-12);
+}
+
+TEST_F(FeaturePairs, CornerPressedOntoARidgeGivesOneEdgeVertexContact) {
+  const Real h = std::sqrt(2.0) / 2;
+  const Vec3 d{-1 / std::sqrt(3.0), -1 / std::sqrt(3.0), -1 / std::sqrt(3.0)};
+  const Vec3 down{0, 0, -1};
+  const Quat q = axis_angle(talus::cross(d, down), std::acos(talus::dot(d, down)));
+  const Real reach = std::sqrt(3.0) / 2;
+  const GrainPose a{{0, 0, 0}, axis_angle({1, 0, 0}, kPi / 4), 0};
+  const GrainPose b{{0.2, 0, h + reach + kGap}, q, 1};
+  expect_contacts(contacts_between(a, b), {{FeatureKind::EdgeVertex, cube_edge(6, 7), 0, {0.2, 0, h + kGap / 2}}},
+                  {0, 0, 1}, 2 * kR - kGap, 1e-12);
+}
+
+TEST_F(FeaturePairs, ParallelEdgesGiveOneContactAtTheMiddleOfTheOverlap) {
+  // Both cubes turned 45 deg about z: a vertical edge of each faces the other
+  // along x (A's at x = h, B's at x = h + gap). B shifted up by dz overlaps
+  // the edges over [dz - 1/2, 1/2]: one E-E contact at z = dz / 2, normal +x,
+  // also when B is tilted by 1e-9 rad (nearly parallel).
+  const Real h = std::sqrt(2.0) / 2;
+  const Quat q = axis_angle({0, 0, 1}, kPi / 4);
+  for (const Real dz : {0.0, 0.3}) {
+    for (const Real tilt : {0.0, 1e-9}) {
+      const GrainPose a{{0, 0, 0}, q, 0};
+      const GrainPose b{{2 * h + kGap, 0, dz}, axis_angle({1, 0, 0}, tilt) * q, 1};
+      const std::vector<Contact> got = contacts_between(a, b);
+      ASSERT_EQ(got.size(), 1u) << "dz " << dz << " tilt " << tilt;
+      EXPECT_EQ(talus::feature_pair_kind(got[0].id), FeatureKind::EdgeEdge);
+      EXPECT_NEAR(got[0].geometry.point.x, h + kGap / 2, 1e-9);
+      EXPECT_NEAR(got[0].geometry.point.y, 0, 1e-9);
+      EXPECT_NEAR(got[0].geometry.point.z, dz / 2, 1e-9);
+      EXPECT_NEAR(got[0].geometry.normal.x, 1, 1e-9);
+      EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-9);
+    }
+  }
+}
+
+TEST_F(FeaturePairs, SphereOnAFaceAnEdgeOrACornerGivesOneContact) {
+  // Sphere (point core, shape 3) 0.06 from the cube's core: above the top
+  // face, off the edge {5,7} (x = z = 0.5) along (1,0,1), and off the corner 7
+  // along (1,1,1).
+  const GrainPose cube{{0, 0, 0}, kIdentity, 0};
+  const Real s = kGap / std::sqrt(2.0), c = kGap / std::sqrt(3.0);
+  struct Case {
+    Vec3 centre;
+    FeatureKind kind;
+    int feature_j;
+    Vec3 normal;
+  };
+  const std::vector<Case> cases{
+      {{0.1, 0.2, 0.5 + kGap}, FeatureKind::VertexFace, kFacePlusZ, {0, 0, -1}},
+      {{0.5 + s, 0.1, 0.5 + s}, FeatureKind::VertexEdge, cube_edge(5, 7), {-1 / std::sqrt(2.0), 0, -1 / std::sqrt(2.0)}},
+      {{0.5 + c, 0.5 + c, 0.5 + c}, FeatureKind::VertexVertex, 7, {-1 / std::sqrt(3.0), -1 / std::sqrt(3.0), -1 / std::sqrt(3.0)}},
+  };
+  for (const Case& k : cases) {
+    const GrainPose sphere{k.centre, kIdentity, 3};
+    const std::vector<Contact> got = contacts_between(sphere, cube);
+    ASSERT_EQ(got.size(), 1u) << static_cast<int>(k.kind);
+    EXPECT_EQ(got[0].id, talus::make_feature_pair_id(k.kind, 0, k.feature_j));
+    EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-12);
+    EXPECT_NEAR(got[0].geometry.normal.x, k.normal.x, 1e-12);
+    EXPECT_NEAR(got[0].geometry.normal.y, k.normal.y, 1e-12);
+    EXPECT_NEAR(got[0].geometry.normal.z, k.normal.z, 1e-12);
+    // Equal radii: the contact point is halfway between the core points.
+    const Vec3 mid = k.centre + (kGap / 2) * k.normal;
+    EXPECT_NEAR(got[0].geometry.point.x, mid.x, 1e-12);
+    EXPECT_NEAR(got[0].geometry.point.y, mid.y, 1e-12);
+    EXPECT_NEAR(got[0].geometry.point.z, mid.z, 1e-12);
+  }
+}
+
+TEST_F(FeaturePairs, SphereRollingOverAnEdgeHandsOverWithoutGapOrDoubleCount) {
+  // Sphere centre on a circle of radius 0.06 around the edge {5,7}, from
+  // straight above the top face to straight beside the +x face: always exactly
+  // one contact, of constant overlap, V-F then V-E then V-F.
+  const GrainPose cube{{0, 0, 0}, kIdentity, 0};
+  std::set<FeatureKind> seen;
+  for (int k = 0; k <= 40; ++k) {
+    const Real phi = (kPi / 2) * k / 40.0;
+    const GrainPose sphere{{0.5 + kGap * std::sin(phi), 0.1, 0.5 + kGap * std::cos(phi)}, kIdentity, 3};
+    const std::vector<Contact> got = contacts_between(sphere, cube);
+    ASSERT_EQ(got.size(), 1u) << "phi " << phi;
+    EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-12);
+    seen.insert(talus::feature_pair_kind(got[0].id));
+  }
+  EXPECT_EQ(seen.size(), 2u);  // faces and the edge
+}
+
+TEST_F(FeaturePairs, CubeOnAPlaneTouchesWithItsFourBottomVertices) {
+  const GrainPose g{{0.3, -0.2, 0.5 + 0.04}, axis_angle({0, 0, 1}, 0.3), 0};
+  const std::vector<std::pair<int, Real>> hits = vertex_plane_on_device(table, g, {0, 0, 1}, 0, kMargin);
+  ASSERT_EQ(hits.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(hits[k].first, k);  // vertices 0..3 are the z = -1/2 ones
+    EXPECT_NEAR(hits[k].second, 0.04, 1e-12);
+  }
+}
+
+int full_product(const talus::ShapeCoreInput& a, const talus::ShapeCoreInput& b) {
+  const int va = static_cast<int>(a.vertices.size()), ea = static_cast<int>(a.edges.size()),
+            fa = static_cast<int>(a.faces.size());
+  const int vb = static_cast<int>(b.vertices.size()), eb = static_cast<int>(b.edges.size()),
+            fb = static_cast<int>(b.faces.size());
+  return va * fb + fa * vb + ea * eb + va * eb + ea * vb + va * vb;
+}
+
+TEST_F(FeaturePairs, CullingLeavesFewExactTests) {
+  const int product = full_product(cube_core(1, kR), cube_core(1, kR));
+  ASSERT_EQ(product, 496);
+  // Face to face, cores 0.2 apart: beyond r_i + r_j + margin = 0.12.
+  const Listing apart = list_on_device(table, {{0, 0, 0}, kIdentity, 0}, {{0.3, 0.2, 1.2}, kIdentity, 1}, kMargin);
+  EXPECT_EQ(apart.pairs.size(), 0u);
+  EXPECT_LT(apart.exact_tests, product / 10) << apart.exact_tests;
+  // Far apart: the grains' spheres cull everything.
+  const Listing far = list_on_device(table, {{0, 0, 0}, kIdentity, 0}, {{3, 0, 0}, kIdentity, 1}, kMargin);
+  EXPECT_EQ(far.exact_tests, 0);
+  // Touching face to face: the tests stay a fraction of the product.
+  const Listing touching =
+      list_on_device(table, {{0, 0, 0}, kIdentity, 0}, {{0.3, 0.2, 1 + kGap}, kIdentity, 1}, kMargin);
+  EXPECT_LT(touching.exact_tests, product / 3) << touching.exact_tests;
+  EXPECT_GE(static_cast<int>(touching.pairs.size()), 4);
+  std::cout << "[ culling  ] product " << product << ", exact tests: apart " << apart.exact_tests << ", touching "
+            << touching.exact_tests << " (listed " << touching.pairs.size() << ")\n";
+}
+
+TEST_F(FeaturePairs, EveryListedPairIsWithinTheCutoffAndIdsRoundTrip) {
+  const Listing l = list_on_device(table, {{0, 0, 0}, kIdentity, 0}, {{0.3, 0.2, 1 + kGap}, kIdentity, 1}, kMargin);
+  for (const ListedPair& p : l.pairs) {
+    EXPECT_LE(p.geometry.separation, 2 * kR + kMargin);
+    const FeatureKind kind = talus::feature_pair_kind(p.id);
+    EXPECT_EQ(talus::make_feature_pair_id(kind, talus::feature_pair_i(p.id), talus::feature_pair_j(p.id)), p.id);
+  }
+  // Ids are in the fixed listing order: strictly increasing within a kind
+  // order (kind, i, j) as enumerated.
+  for (std::size_t k = 1; k < l.pairs.size(); ++k) EXPECT_LT(l.pairs[k - 1].id, l.pairs[k].id);
+}
+
+// Count, exclusive scan and fill over all pairs of a few grains, on the
+// device, in fixed order; must equal the one-pair listings.
+struct MultiPairListing {
+  std::vector<int> begin;
+  std::vector<talus::FeaturePairId> ids;
+};
+
+MultiPairListing list_all_pairs(const talus::ShapeTable& t, const std::vector<GrainPose>& grains, Real margin) {
+  const int n = static_cast<int>(grains.size());
+  const int npairs = n * (n - 1) / 2;
+  talus::DeviceView<GrainPose*> poses("poses", n);
+  talus::DeviceView<int* [2]> pairs("pairs", npairs);
+  auto poses_h = Kokkos::create_mirror_view(poses);
+  auto pairs_h = Kokkos::create_mirror_view(pairs);
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    poses_h(i) = grains[i];
+    for (int j = i + 1; j < n; ++j, ++k) {
+      pairs_h(k, 0) = i;
+      pairs_h(k, 1) = j;
+    }
+  }
+  Kokkos::deep_copy(poses, poses_h);
+  Kokkos::deep_copy(pairs, pairs_h);
+  talus::DeviceView<int*> offset("offset", npairs + 1);
+  Kokkos::parallel_for(
+      "count", Kokkos::RangePolicy<talus::ExecSpace>(0, npairs), KOKKOS_LAMBDA(const int p) {
+        offset(p) = talus::count_feature_pairs(t, poses(pairs(p, 0)), poses(pairs(p, 1)), margin).listed;
+      });
+  Kokkos::parallel_scan(
+      "scan", Kokkos::RangePolicy<talus::ExecSpace>(0, npairs + 1),
+      KOKKOS_LAMBDA(const int p, int& partial, const bool final) {
+        const int c = p < npairs ? offset(p) : 0;
+        if (final) offset(p) = partial;
+        partial += c;
+      });
+  auto offset_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), offset);
+  talus::DeviceView<talus::FeaturePairId*> ids("ids", offset_h(npairs));
+  talus::DeviceView<int*> ends("ends", npairs);
+  Kokkos::parallel_for(
+      "fill", Kokkos::RangePolicy<talus::ExecSpace>(0, npairs), KOKKOS_LAMBDA(const int p) {
+        ends(p) = talus::fill_feature_pairs(t, poses(pairs(p, 0)), poses(pairs(p, 1)), margin, ids, offset(p));
+      });
+  auto ids_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ids);
+  auto ends_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ends);
+  MultiPairListing out;
+  for (int p = 0; p <= npairs; ++p) out.begin.push_back(offset_h(p));
+  for (int p = 0; p < npairs; ++p) EXPECT_EQ(ends_h(p), offset_h(p + 1));
+  for (std::size_t q = 0; q < ids_h.extent(0); ++q) out.ids.push_back(ids_h(q));
+  return out;
+}
+
+TEST_F(FeaturePairs, CountScanFillOverManyPairsMatchesOnePairAtATime) {
+  const std::vector<GrainPose> grains{
+      {{0, 0, 0}, kIdentity, 0},
+      {{0.3, 0.2, 1 + kGap}, kIdentity, 1},
+      {{1.2, 0.1, 0.05}, axis_angle({0, 0, 1}, 0.2), 2},
+      {{0.1, 0.2, -0.5 - kGap}, kIdentity, 3},
+      {{0.2, 0.1, 1.5 + 2 * kGap}, axis_angle({1, 1, 0}, 0.7), 3},
+  };
+  const MultiPairListing all = list_all_pairs(table, grains, kMargin);
+  int p = 0;
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < grains.size(); ++i)
+    for (std::size_t j = i + 1; j < grains.size(); ++j, ++p) {
+      const Listing one = list_on_device(table, grains[i], grains[j], kMargin);
+      ASSERT_EQ(static_cast<std::size_t>(all.begin[p + 1] - all.begin[p]), one.pairs.size());
+      for (std::size_t k = 0; k < one.pairs.size(); ++k) EXPECT_EQ(all.ids[all.begin[p] + k], one.pairs[k].id);
+      total += one.pairs.size();
+    }
+  EXPECT_GT(total, 0u);
+}
+
+TEST(PolyhedralContact, ContactPointFollowsTheRadiiAndWrenchBalances) {
+  // Unequal radii: a = (r1^2 - r2^2 + d^2) / (2 d).
+  EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.12), (0.01 - 0.0025 + 0.0144) / 0.24, kTol);
+  EXPECT_NEAR(contact_point_offset_on_device(0.05, 0.05, 0.06), 0.03, kTol);
+  // Equal radii, cores through each other: still the middle of the overlap.
+  EXPECT_NEAR(contact_point_offset_on_device(0.05, 0.05, -0.02), -0.01, kTol);
+  // Spheres that do not meet in a circle (d < |r1 - r2|): the end of the
+  // overlap interval, reached continuously.
+  EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.05), 0.1, kTol);
+  EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.05 + 1e-12), 0.1, 1e-9);
+  EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.01), 0.1, kTol);
+  EXPECT_NEAR(contact_point_offset_on_device(0.05, 0.1, 0.01), 0.01 - 0.1, kTol);
+  // Wrench: force F = 2 n + (0.5, 0, 0) on j at x = (0.1, 0.2, 0.53).
+  const talus::ContactWrench w =
+      wrench_on_device(2.0, {0.5, 0, 0}, {0, 0, 1}, {0.1, 0.2, 0.53}, {0, 0, 0}, {0.3, 0.2, 1.06});
+  EXPECT_NEAR(w.force_j.x, 0.5, kTol);
+  EXPECT_NEAR(w.force_j.z, 2.0, kTol);
+  EXPECT_NEAR(w.force_i.x + w.force_j.x, 0, kTol);
+  // torque_i = (x - c_i) x (-F) = (0.1, 0.2, 0.53) x (-0.5, 0, -2)
+  EXPECT_NEAR(w.torque_i.x, 0.2 * -2.0 - 0.53 * 0, kTol);
+  EXPECT_NEAR(w.torque_i.y, 0.53 * -0.5 - 0.1 * -2.0, kTol);
+  EXPECT_NEAR(w.torque_i.z, 0.1 * 0 - 0.2 * -0.5, kTol);
+  // torque_j = (x - c_j) x F = (-0.2, 0, -0.53) x (0.5, 0, 2)
+  EXPECT_NEAR(w.torque_j.x, 0 * 2 - (-0.53) * 0, kTol);
+  EXPECT_NEAR(w.torque_j.y, -0.53 * 0.5 - (-0.2) * 2, kTol);
+  EXPECT_NEAR(w.torque_j.z, -0.2 * 0 - 0 * 0.5, kTol);
+}
+
+}  // namespace
