@@ -27,10 +27,8 @@ void add_sector(SolidMoments& m, const Eigen::Vector3d& v, double r, double omeg
   m.second += vol * outer(v, v) + outer(v, rel_first) + outer(rel_first, v) + rel_second;
 }
 
-}  // namespace
-
-SolidMoments dilated_moments(const Shape& shape) {
-  validate_shape(shape);
+// dilated_moments for a shape already validated.
+SolidMoments moments_of_valid_shape(const Shape& shape) {
   const double r = shape.sphero_radius;
   SolidMoments m;
   if (shape.is_sphere()) {
@@ -81,8 +79,6 @@ SolidMoments dilated_moments(const Shape& shape) {
     const auto it = std::lower_bound(shape.edges.begin(), shape.edges.end(), key);
     return static_cast<std::size_t>(it - shape.edges.begin());
   };
-  const bool sorted = std::is_sorted(shape.edges.begin(), shape.edges.end());
-  if (!sorted) throw std::invalid_argument("dilated_moments: shape.edges must be sorted (as make_*_shape builds them)");
   // Per vertex: solid angle (2 pi minus the face angles), U1, U2 accumulators.
   const std::size_t nv = shape.vertices.size();
   std::vector<double> omega(nv, 2.0 * kPi);
@@ -150,7 +146,15 @@ SolidMoments dilated_moments(const Shape& shape) {
   return m;
 }
 
+}  // namespace
+
+SolidMoments dilated_moments(const Shape& shape) {
+  validate_shape(shape);
+  return moments_of_valid_shape(shape);
+}
+
 MassProperties compute_mass_properties(const Shape& shape) {
+  validate_shape(shape);
   // Moments about a point near the shape keep the parallel-axis step well
   // conditioned for shapes far from the origin.
   Shape local = shape;
@@ -159,7 +163,7 @@ MassProperties compute_mass_properties(const Shape& shape) {
   ref /= static_cast<double>(shape.vertices.size());
   for (auto& v : local.vertices) v -= ref;
   for (auto& f : local.faces) f.offset -= f.normal.dot(ref);
-  const SolidMoments m = dilated_moments(local);
+  const SolidMoments m = moments_of_valid_shape(local);
   if (!(m.volume > 0.0)) throw std::invalid_argument("compute_mass_properties: shape has no volume");
 
   MassProperties p;
@@ -183,6 +187,9 @@ BodyFrameShape to_body_frame(const Shape& shape) {
   BodyFrameShape out;
   out.position = world.centre;
   out.orientation = Eigen::Quaterniond(axes).normalized();
+  // q and -q are the same rotation: keep w >= 0 so equal shapes give equal
+  // numbers.
+  if (out.orientation.w() < 0.0) out.orientation.coeffs() = -out.orientation.coeffs();
   out.shape = shape;
   for (auto& v : out.shape.vertices) v = axes.transpose() * (v - world.centre);
   for (auto& f : out.shape.faces) {

@@ -36,6 +36,7 @@ struct SolidMoments {
   Eigen::Vector3d first = Eigen::Vector3d::Zero();   // integral of x
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // integral of x x^T
 };
+// Throws std::invalid_argument if the shape breaks the layout contract.
 SolidMoments dilated_moments(const Shape& shape);
 
 MassProperties compute_mass_properties(const Shape& shape);
@@ -46,7 +47,8 @@ MassProperties compute_mass_properties(const Shape& shape);
 struct BodyFrameShape {
   Shape shape;                       // in the body frame
   Eigen::Vector3d position;          // world centre of mass
-  Eigen::Quaterniond orientation;    // body -> world rotation (unit)
+  Eigen::Quaterniond orientation;    // body -> world rotation, unit, w >= 0; read it as
+                                     // .w(), .x(), .y(), .z() (Eigen's coeffs() is x, y, z, w)
   MassProperties mass;               // in the body frame: centre 0, inertia diagonal
 };
 BodyFrameShape to_body_frame(const Shape& shape);

@@ -17,6 +17,7 @@ PackingReport make_packing_report(const Packing& packing) {
   if (packing.grains.empty()) return r;
   double volume = 0.0, dsum = 0.0, dsq = 0.0, bytes = 0.0;
   double nv = 0.0, ne = 0.0, nf = 0.0;
+  double shortest = INFINITY;
   for (const Grain& g : packing.grains) {
     volume += g.mass.volume;
     const double deq = std::cbrt(6.0 * g.mass.volume / kPi);
@@ -31,6 +32,8 @@ PackingReport make_packing_report(const Packing& packing) {
     r.vertices_max = std::max(r.vertices_max, v);
     r.edges_max = std::max(r.edges_max, e);
     r.faces_max = std::max(r.faces_max, f);
+    for (const auto& edge : g.shape.edges)
+      shortest = std::min(shortest, (g.shape.vertices[edge[0]] - g.shape.vertices[edge[1]]).norm());
     bytes += static_cast<double>(sizeof(Grain) - sizeof(Shape) + shape_memory_bytes(g.shape));
   }
   const double n = static_cast<double>(packing.grains.size());
@@ -41,6 +44,7 @@ PackingReport make_packing_report(const Packing& packing) {
   r.edges_mean = ne / n;
   r.faces_mean = nf / n;
   r.memory_per_grain_bytes = bytes / n;
+  r.shortest_edge = std::isfinite(shortest) ? shortest : 0.0;
   return r;
 }
 
@@ -52,6 +56,7 @@ std::string format_packing_report(const PackingReport& r) {
     << "equivalent diameter mean " << r.equivalent_diameter_mean << " m, std " << r.equivalent_diameter_std << " m\n"
     << "per grain: vertices mean " << r.vertices_mean << " max " << r.vertices_max << ", edges mean " << r.edges_mean
     << " max " << r.edges_max << ", faces mean " << r.faces_mean << " max " << r.faces_max << "\n"
+    << "shortest core edge " << r.shortest_edge << " m\n"
     << "host memory per grain " << r.memory_per_grain_bytes << " bytes\n";
   return s.str();
 }

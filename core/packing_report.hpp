@@ -18,6 +18,7 @@ struct PackingReport {
   double equivalent_diameter_std = 0.0;   // population standard deviation, m
   double vertices_mean = 0.0, edges_mean = 0.0, faces_mean = 0.0;
   int vertices_max = 0, edges_max = 0, faces_max = 0;
+  double shortest_edge = 0.0;             // shortest core edge over all grains, m
   double memory_per_grain_bytes = 0.0;    // host Grain + shape heap
 };
 

@@ -18,9 +18,13 @@
 //
 // Randomness: one std::mt19937_64 seeded with `seed`; u = (draw >> 11) 2^-53
 // and bounded integers by rejection, both portable across standard
-// libraries, so equal inputs give a bit-identical packing on any platform
-// with IEEE doubles. The same engine then draws the removed grains: exactly
+// libraries. The same engine then draws the removed grains: exactly
 // round(removal_fraction * n) of the n valid grains, by partial Fisher-Yates.
+// Reproducibility: equal inputs give a bit-identical packing for any thread
+// count (per-cell work lands in per-cell slots). Seed points and the removal
+// choice are bit-identical on every IEEE platform; grain geometry and mass
+// properties also go through libm (atan2, sin, tan) and Eigen's eigen-solver,
+// so another compiler or libm may differ in the last bits.
 #include "core/cross_section.hpp"
 #include "core/mass_properties.hpp"
 #include "core/shape.hpp"

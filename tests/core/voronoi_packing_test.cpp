@@ -9,6 +9,9 @@
 
 #include <cmath>
 #include <cstring>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 using talus::core::CrossSection;
 using talus::core::PackingParams;
@@ -91,11 +94,23 @@ TEST(VoronoiPacking, SmallSquareColumnCountAndSolidFraction) {
   std::printf("%s", talus::core::format_packing_report(r_kept).c_str());
 }
 
-TEST(VoronoiPacking, FixedSeedReproducesBitForBit) {
-  PackingParams p = small_square();
-  p.height = 0.02;
-  const auto a = talus::core::generate_voronoi_packing(p);
-  const auto b = talus::core::generate_voronoi_packing(p);
+TEST(VoronoiPacking, PaperSquareAtOneCentimetreHeight) {
+  // The paper's 5 cm square, d = 0.2 cm, at its smallest height H = 1 cm:
+  // 25 x 25 x 5 = 3125 cells, 80 % kept. (H = 10 cm, 25 000 grains, is
+  // measured by bench/talus_packing_figures, recorded in core/README.md.)
+  PackingParams p;
+  p.height = 0.01;
+  const auto packing = talus::core::generate_voronoi_packing(p);
+  EXPECT_EQ(packing.cell_count, 3125);
+  EXPECT_LE(packing.rejected.size(), 5u);
+  EXPECT_NEAR(static_cast<double>(packing.grains.size()), 2500.0, 1.0);
+  const auto report = talus::core::make_packing_report(packing);
+  EXPECT_NEAR(report.solid_fraction, 0.8 * 0.98, 0.01);
+  EXPECT_GT(report.shortest_edge, 0.0);
+}
+
+template <class Packing>
+void expect_same_packing(const Packing& a, const Packing& b) {
   ASSERT_EQ(a.grains.size(), b.grains.size());
   ASSERT_EQ(a.rejected.size(), b.rejected.size());
   for (std::size_t i = 0; i < a.grains.size(); ++i) {
@@ -110,6 +125,14 @@ TEST(VoronoiPacking, FixedSeedReproducesBitForBit) {
       ASSERT_TRUE(same_bits(ga.shape.vertices[k], gb.shape.vertices[k]));
     ASSERT_EQ(ga.shape.edges, gb.shape.edges);
   }
+}
+
+TEST(VoronoiPacking, FixedSeedReproducesBitForBit) {
+  PackingParams p = small_square();
+  p.height = 0.02;
+  const auto a = talus::core::generate_voronoi_packing(p);
+  const auto b = talus::core::generate_voronoi_packing(p);
+  expect_same_packing(a, b);
   // Another seed: another packing.
   p.seed += 1;
   const auto c = talus::core::generate_voronoi_packing(p);
@@ -117,6 +140,20 @@ TEST(VoronoiPacking, FixedSeedReproducesBitForBit) {
   EXPECT_FALSE(same_bits(c.grains[0].position, a.grains[0].position) && c.grains.size() == a.grains.size() &&
                c.grains[0].cell_id == a.grains[0].cell_id);
 }
+
+#ifdef _OPENMP
+TEST(VoronoiPacking, ThreadCountDoesNotChangeThePacking) {
+  PackingParams p = small_square();
+  p.height = 0.02;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = talus::core::generate_voronoi_packing(p);
+  omp_set_num_threads(3);
+  const auto three = talus::core::generate_voronoi_packing(p);
+  omp_set_num_threads(threads);
+  expect_same_packing(one, three);
+}
+#endif
 
 TEST(VoronoiPacking, GrainsArePlacedInsideTheirCells) {
   PackingParams p;
