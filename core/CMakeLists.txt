@@ -13,3 +13,10 @@ add_library(talus_core STATIC
 target_include_directories(talus_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_core PUBLIC talus_kernels Eigen3::Eigen talus_voro)
 talus_warnings(talus_core)
+
+# talus_polyhedra: the polyhedral step's host side (shape tables from core
+# shapes, Voronoi packings as grain state, the step variants). Its own target
+# so that talus_core users do not compile the polyhedral kernels.
+add_library(talus_polyhedra STATIC polyhedral_grains.cpp)
+target_link_libraries(talus_polyhedra PUBLIC talus_core)
+talus_warnings(talus_polyhedra)

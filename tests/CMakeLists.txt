@@ -27,3 +27,4 @@ talus_add_test(test_core_voronoi_packing SOURCES core/voronoi_packing_test.cpp L
 talus_add_test(test_narrow_distance SOURCES narrow/feature_distance_test.cpp)
 talus_add_test(test_narrow_pairs SOURCES narrow/feature_pairs_test.cpp)
 talus_add_test(test_narrow_shape_table SOURCES narrow/shape_table_test.cpp)
+talus_add_test(test_polyhedra_placed SOURCES polyhedra/placed_contacts_test.cpp LIBS talus_polyhedra)

@@ -1,0 +1,748 @@
+#pragma once
+// The sphero-polyhedral shape family: PolyhedronFamily names the contact model
+// PolyhedralContacts<Physics> that Step<PhysicsPolicy<..., PolyhedronFamily>>
+// runs over the same state, binning, candidate pair list, per-grain gather
+// and integration as spheres (kernels/step.hpp).
+//
+// Data, all on the device:
+//   feature pairs   for each candidate grain pair k (pair list slot), its
+//                   feature pairs (feature_pairs.hpp) in the slots
+//                   [offset(k), offset(k + 1)), listed in three passes: count
+//                   per grain pair, exclusive scan, fill in the fixed listing
+//                   order (ids ascending within a grain pair).
+//   history         per listed feature pair (only with friction): tangential
+//                   displacement xi, whether it touched at the last step, and
+//                   its last contact point (for the hand-over below).
+//   wall history    per (grain, core vertex, wall), only with walls+friction.
+//
+// One evaluation pass per step: one thread per grain pair evaluates every
+// listed feature pair with the shared contact law (contact_law.hpp) and its
+// own history, and sums forces and torques in list order into the grain
+// pair's PairForce record. Grains gather their records in step.hpp; wall
+// contacts (one per core vertex within r of the plane) are evaluated inside
+// that gather, per grain, in vertex order. No floating-point atomics: a run is
+// bitwise repeatable on one backend and thread count.
+//
+// Listing and its validity. Feature pairs are listed within r_i + r_j + margin
+// (exact distance between the closed features, feature_pairs.hpp). Since the
+// listing, a core vertex b (body frame, |b| <= core_radius) of grain i has
+// moved by at most
+//     u_i = |x_i - x_i0| + |R_i b - R_i0 b| <= |x_i - x_i0| + 2 sin(theta_i / 2) core_radius_i,
+// theta_i the rotation angle of q_i q_i0^*; 2 sin(theta/2) = 2 |vec(q_i q_i0^*)|
+// exactly (no trigonometry, sign-independent), and it is <= theta_i: the bound
+// "displacement + angle x radius" tightened to the chord. Every point of a
+// core feature moves at most as far as the farthest of its vertices (features
+// are convex hulls of their vertices), so a feature distance changes by at
+// most u_i + u_j: the list holds every touching feature pair while
+// max_i u_i <= margin / 2. Each step checks that bound (one reduction) and
+// relists the feature pairs of the current grain pairs when it is exceeded;
+// rotation alone thus triggers a relisting. A rebuild of the candidate grain
+// pairs (translation beyond skin / 2, step.hpp) always relists too. The
+// candidate grain pairs themselves need no rotation test: bounding spheres are
+// centred on the centre of mass, which rotation does not move.
+//
+// History across relistings: a feature pair listed again (same grain pair
+// (i, j), same stable feature pair id) keeps xi, its touching flag and its
+// last contact point; a new one starts at zero. A feature pair that left the
+// list was farther apart than r_i + r_j, so not touching.
+//
+// Hand-over between feature pairs of one grain pair (with friction). When, at
+// one step, a feature pair starts touching (touching now, not at the last
+// step) while other feature pairs of the same grain pair stop touching, each
+// starting pair, in list order, takes the history xi of the stopping pair
+// whose last contact point is nearest to its own new contact point (ties:
+// the first in list order); each stopping pair hands over at most once. The
+// contact law then projects the inherited xi onto the new tangent plane and
+// applies the Coulomb cap, as for any step. A stopping pair that no starting
+// pair takes forgets its history (its spring energy is counted as friction
+// loss). This is the case of a grain rolling over an edge: the vertex-face
+// contacts of the face it leaves end as the edge-edge or vertex-face
+// contacts of the face it rolls onto begin, at nearby points.
+//
+// Capacity: the feature pair buffer has a fixed size; a listing that needs
+// more is an error whose message states the size needed (nothing is dropped).
+#include <kernels/contact_history.hpp>
+#include <kernels/contact_law.hpp>
+#include <kernels/energy.hpp>
+#include <kernels/feature_pairs.hpp>
+#include <kernels/materials.hpp>
+#include <kernels/pair_list.hpp>
+#include <kernels/plane_wall.hpp>
+#include <kernels/polyhedral_contact.hpp>
+#include <kernels/shape_table.hpp>
+#include <kernels/sphere_contact.hpp>
+#include <kernels/state.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace talus {
+
+// What the polyhedral contact model needs beyond the step's arguments: the
+// shapes of the grains (indexed by GrainState::shape_id), the size of the
+// feature pair buffer and the listing margin (DESIGN.md's 2 alpha).
+struct PolyhedralSetup {
+  ShapeTable shapes;
+  int feature_pair_capacity = 0;
+  Real margin = 0;
+};
+
+namespace detail {
+// The Step constructor builds its Contacts from (state, pair capacity, walls)
+// only; the polyhedral setup reaches the constructor through this pointer,
+// set for the duration of the construction by PolyhedralSetupScope. It is
+// read once, in the constructor; nothing else depends on it.
+inline thread_local const PolyhedralSetup* pending_polyhedral_setup = nullptr;
+}  // namespace detail
+
+// Makes `setup` available to the PolyhedralContacts constructed while the
+// scope lives (construct Step<...PolyhedronFamily> inside it).
+class PolyhedralSetupScope {
+ public:
+  explicit PolyhedralSetupScope(const PolyhedralSetup& setup) : previous_(detail::pending_polyhedral_setup) {
+    detail::pending_polyhedral_setup = &setup;
+  }
+  ~PolyhedralSetupScope() { detail::pending_polyhedral_setup = previous_; }
+  PolyhedralSetupScope(const PolyhedralSetupScope&) = delete;
+  PolyhedralSetupScope& operator=(const PolyhedralSetupScope&) = delete;
+
+ private:
+  const PolyhedralSetup* previous_;
+};
+
+// Feature pairs of the candidate grain pairs of one pair list, with their
+// history. Two of these alternate: a relisting fills the other from this one.
+struct FeaturePairList {
+  int capacity = 0;
+  int count = 0;
+  DeviceView<int*> offset;                // pair capacity + 1
+  DeviceView<FeaturePairId*> id;          // capacity
+  DeviceView<Vec3*> xi;                   // capacity (friction only)
+  DeviceView<int*> touching;              // capacity (friction only): touched at the last step
+  DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
+  DeviceView<PolyhedralContactGeometry*> geometry;  // capacity (friction only): this step's, scratch
+
+  FeaturePairList() = default;
+  FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
+      : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity) {
+    if (with_history) {
+      xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
+      touching = DeviceView<int*>("feature_pair_touching", feature_capacity);
+      last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
+      geometry = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", feature_capacity);
+    }
+  }
+};
+
+KOKKOS_INLINE_FUNCTION GrainPose grain_pose(const GrainState& s, int i) {
+  return GrainPose{s.position(i), s.orientation(i), s.shape_id(i)};
+}
+
+// Contact geometry of one listed feature pair; overlap <= 0 where the pair
+// does not own a contact (its exclusive rule fails) or does not touch.
+KOKKOS_INLINE_FUNCTION PolyhedralContactGeometry feature_pair_contact(const ShapeTable& t, const GrainPose& gi,
+                                                                      const GrainPose& gj, FeaturePairId id) {
+  const FeaturePairGeometry g = evaluate_feature_pair(t, gi, gj, id);
+  PolyhedralContactGeometry c =
+      polyhedral_contact_geometry(g.contact, t.sphero_radius(gi.shape), t.sphero_radius(gj.shape));
+  if (!g.contact.valid) c.overlap = 0;
+  return c;
+}
+
+// Velocity of the material point at `arm` from a grain's centre, extrapolated
+// by dt_ahead with the last step's accelerations (contact force and torque,
+// gravity; Euler's equations as in integrate.hpp). dt_ahead = 0 gives the
+// present velocity.
+KOKKOS_INLINE_FUNCTION Vec3 predicted_point_velocity(const Vec3& v, const Vec3& w_body, const Quat& q,
+                                                     const Vec3& inertia, const Real m, const Vec3& force,
+                                                     const Vec3& torque_world, const Vec3& gravity, const Vec3& arm,
+                                                     const Real dt_ahead) {
+  const Vec3 tb = rotate_inverse(q, torque_world);
+  const Vec3 iw{inertia.x * w_body.x, inertia.y * w_body.y, inertia.z * w_body.z};
+  const Vec3 rhs = tb - cross(w_body, iw);
+  const Vec3 w_ahead = w_body + dt_ahead * Vec3{rhs.x / inertia.x, rhs.y / inertia.y, rhs.z / inertia.z};
+  return v + dt_ahead * (force / m + gravity) + cross(rotate(q, w_ahead), arm);
+}
+
+// 2 |vec(q q0^*)| = 2 sin(theta / 2): the chord a unit arm sweeps rotating by
+// the angle theta between the orientations q0 and q.
+KOKKOS_INLINE_FUNCTION Real rotation_chord(const Quat& q, const Quat& q0) {
+  const Quat d = q * conjugate(q0);
+  return Real(2) * compat::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+}
+
+namespace polyhedral {
+
+// Every grain's shape id must index the shape table.
+inline void check_shape_ids(const GrainState& s, const ShapeTable& t) {
+  auto shape = s.shape_id;
+  const int n_shapes = t.shape_count;
+  int bad = -1;
+  Kokkos::parallel_reduce(
+      "talus::check_shape_ids", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i, int& b) {
+        if ((shape(i) < 0 || shape(i) >= n_shapes) && i > b) b = i;
+      },
+      Kokkos::Max<int>(bad));
+  if (bad >= 0)
+    throw std::invalid_argument("PolyhedralContacts: grain " + std::to_string(bad) + " has a shape id outside [0, " +
+                                std::to_string(n_shapes) + ") of the shape table");
+}
+
+// First slot of each grain's core vertices (prefix sum of the vertex counts
+// of the grains' shapes) into slot(0..count); returns the number of slots.
+inline int grain_vertex_slots(const GrainState& s, const ShapeTable& t, const DeviceView<int*>& slot) {
+  auto shape = s.shape_id;
+  auto vertex_begin = t.vertex_begin;
+  DeviceView<int*> counts("wall_vertex_count", s.count + 1);
+  Kokkos::parallel_for(
+      "talus::wall_vertex_count", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i) { counts(i) = vertex_begin(shape(i) + 1) - vertex_begin(shape(i)); });
+  return detail::exclusive_scan(counts, slot, s.count);
+}
+
+// Count pass: feature pairs of every candidate grain pair.
+inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const PairList& list, Real margin,
+                                         const DeviceView<int*>& counts) {
+  auto first = list.first;
+  auto second = list.second;
+  const GrainState st = s;
+  const ShapeTable table = t;
+  Kokkos::parallel_for(
+      "talus::feature_pair_count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        counts(k) = count_feature_pairs(table, grain_pose(st, first(k)), grain_pose(st, second(k)), margin).listed;
+      });
+}
+
+// Fill pass, in the listing order of feature_pairs.hpp (ids ascending).
+inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const PairList& list, Real margin,
+                                        const FeaturePairList& out) {
+  auto first = list.first;
+  auto second = list.second;
+  auto offset = out.offset;
+  auto ids = out.id;
+  const GrainState st = s;
+  const ShapeTable table = t;
+  Kokkos::parallel_for(
+      "talus::feature_pair_fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        fill_feature_pairs(table, grain_pose(st, first(k)), grain_pose(st, second(k)), margin, ids, offset(k));
+      });
+}
+
+// First index in [lo, hi) of sorted v whose value is >= key.
+template <class View, class Key>
+KOKKOS_INLINE_FUNCTION int lower_bound(const View& v, int lo, int hi, const Key& key) {
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (v(mid) < key)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+// History of every new feature pair from the old list: same grain pair (i, j)
+// (rows of both pair lists sorted by second grain) and same feature pair id
+// (ids ascending within a grain pair); zero where there is none.
+inline void carry_feature_history(const PairList& old_pairs, const FeaturePairList& old_features,
+                                  const PairList& new_pairs, const FeaturePairList& new_features) {
+  auto old_row = old_pairs.row_offset;
+  auto old_second = old_pairs.second;
+  auto old_offset = old_features.offset;
+  auto old_id = old_features.id;
+  auto old_xi = old_features.xi;
+  auto old_touching = old_features.touching;
+  auto old_point = old_features.last_point;
+  auto new_first = new_pairs.first;
+  auto new_second = new_pairs.second;
+  auto new_offset = new_features.offset;
+  auto new_id = new_features.id;
+  auto new_xi = new_features.xi;
+  auto new_touching = new_features.touching;
+  auto new_point = new_features.last_point;
+  const bool have_old = old_pairs.pair_count > 0 && old_features.count > 0;
+  Kokkos::parallel_for(
+      "talus::feature_history_carry", Kokkos::RangePolicy<ExecSpace>(0, new_pairs.pair_count),
+      KOKKOS_LAMBDA(const int k) {
+        int old_begin = 0, old_end = 0;
+        if (have_old) {
+          const int i = new_first(k), j = new_second(k);
+          const int row_end = old_row(i + 1);
+          const int slot = lower_bound(old_second, old_row(i), row_end, j);
+          if (slot < row_end && old_second(slot) == j) {
+            old_begin = old_offset(slot);
+            old_end = old_offset(slot + 1);
+          }
+        }
+        for (int m = new_offset(k); m < new_offset(k + 1); ++m) {
+          const FeaturePairId id = new_id(m);
+          const int o = lower_bound(old_id, old_begin, old_end, id);
+          if (o < old_end && old_id(o) == id) {
+            new_xi(m) = old_xi(o);
+            new_touching(m) = old_touching(o);
+            new_point(m) = old_point(o);
+          } else {
+            new_xi(m) = Vec3{0, 0, 0};
+            new_touching(m) = 0;
+            new_point(m) = Vec3{0, 0, 0};
+          }
+        }
+      });
+}
+
+// Largest vertex displacement bound max_i u_i since the poses in
+// (ref_position, ref_orientation) (see the header comment).
+inline Real max_vertex_motion(const GrainState& s, const ShapeTable& t, const DeviceView<Vec3*>& ref_position,
+                              const DeviceView<Quat*>& ref_orientation) {
+  auto position = s.position;
+  auto orientation = s.orientation;
+  auto shape = s.shape_id;
+  auto core_radius = t.core_radius;
+  Real result = 0;
+  Kokkos::parallel_reduce(
+      "talus::max_vertex_motion", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i, Real& m) {
+        const Real u = norm(position(i) - ref_position(i)) +
+                       rotation_chord(orientation(i), ref_orientation(i)) * core_radius(shape(i));
+        if (u > m) m = u;
+      },
+      Kokkos::Max<Real>(result));
+  return result;
+}
+
+// The per-grain-pair evaluation (one thread per candidate grain pair).
+template <class Physics>
+struct PairEvaluation {
+  static constexpr bool friction = Physics::friction;
+  static constexpr bool damping = Physics::damping;
+  static constexpr bool energy = Physics::track_energy;
+
+  ShapeTable t;
+  GrainState s;
+  DeviceView<int*> first, second;
+  DeviceView<PairLaw**> laws;
+  FeaturePairList fp;
+  DeviceView<PairForce*> forces;
+  DeviceView<ContactDissipation*> lost_view;
+  Real history_dt, prediction_dt;
+
+  // Hands over history inside [begin, end) at this step (see the header).
+  KOKKOS_INLINE_FUNCTION void hand_over(const int begin, const int end) const {
+    for (int m = begin; m < end; ++m) {
+      if (!(fp.geometry(m).overlap > 0) || fp.touching(m)) continue;  // not starting
+      const Vec3 p = fp.geometry(m).point;
+      int best = -1;
+      Real best_d2 = 0;
+      for (int o = begin; o < end; ++o) {
+        if (!fp.touching(o) || fp.geometry(o).overlap > 0) continue;  // not stopping (or already handed over)
+        const Real d2 = norm2(fp.last_point(o) - p);
+        if (best < 0 || d2 < best_d2) {
+          best = o;
+          best_d2 = d2;
+        }
+      }
+      if (best < 0) return;  // every stopping pair has handed over
+      fp.xi(m) = fp.xi(best);
+      fp.xi(best) = Vec3{0, 0, 0};
+      fp.touching(best) = 0;
+    }
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
+    const int i = first(k), j = second(k);
+    const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
+    const int begin = fp.offset(k), end = fp.offset(k + 1);
+    const PairLaw law = laws(s.material_id(i), s.material_id(j));
+    const Real mi = s.mass(i), mj = s.mass(j);
+    const Real m_red = reduced_mass(mi, mj);
+    const Vec3 vi = s.velocity(i), vj = s.velocity(j);
+    const Vec3 wbi = s.angular_velocity(i), wbj = s.angular_velocity(j);
+    const Vec3 wi = rotate(gi.orientation, wbi), wj = rotate(gj.orientation, wbj);
+    ContactDissipation lost{0, 0};
+    PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+
+    if constexpr (friction) {
+      // Geometry first, so that starting contacts can inherit the history of
+      // stopping ones before any force is computed.
+      int starting = 0, stopping = 0;
+      for (int m = begin; m < end; ++m) {
+        const PolyhedralContactGeometry c = feature_pair_contact(t, gi, gj, fp.id(m));
+        fp.geometry(m) = c;
+        const bool now = c.overlap > 0;
+        if (now && !fp.touching(m)) ++starting;
+        if (!now && fp.touching(m)) ++stopping;
+      }
+      if (starting > 0 && stopping > 0) hand_over(begin, end);
+    }
+
+    for (int m = begin; m < end; ++m) {
+      PolyhedralContactGeometry c;
+      if constexpr (friction)
+        c = fp.geometry(m);
+      else
+        c = feature_pair_contact(t, gi, gj, fp.id(m));
+      Vec3 xi{0, 0, 0};
+      if constexpr (friction) xi = fp.xi(m);
+      if (c.overlap > 0) {
+        const Vec3 arm_i = c.point - gi.position, arm_j = c.point - gj.position;
+        const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
+        Real vn_predicted = 0;
+        if constexpr (damping) {
+          // Gravity acts on both grains alike and cancels in the relative velocity.
+          const Vec3 zero{0, 0, 0};
+          const Vec3 vpi = predicted_point_velocity(vi, wbi, gi.orientation, s.principal_inertia(i), mi, s.force(i),
+                                                    s.torque(i), zero, arm_i, prediction_dt);
+          const Vec3 vpj = predicted_point_velocity(vj, wbj, gj.orientation, s.principal_inertia(j), mj, s.force(j),
+                                                    s.torque(j), zero, arm_j, prediction_dt);
+          vn_predicted = dot(vpj - vpi, c.normal);
+        }
+        const Vec3 f = contact_force<friction, damping, energy>(law, m_red, c.normal, c.overlap, v_rel, vn_predicted,
+                                                                history_dt, xi, lost);
+        rec.force_on_second += f;
+        rec.torque_on_first += cross(arm_i, -f);
+        rec.torque_on_second += cross(arm_j, f);
+        if constexpr (friction) {
+          fp.touching(m) = 1;
+          fp.last_point(m) = c.point;
+        }
+      } else {
+        end_contact<friction, energy>(law, xi, lost);
+        if constexpr (friction) fp.touching(m) = 0;
+      }
+      if constexpr (friction) fp.xi(m) = xi;
+    }
+    forces(k) = rec;
+    if constexpr (energy) lost_view(k) = lost;
+  }
+};
+
+// Elastic energy, touching grain pairs and largest overlap over the feature
+// pairs of a list (diagnostics).
+struct PairMeasure {
+  Real elastic = 0;
+  Real max_overlap = 0;
+  int touching_pairs = 0;
+  int touching_feature_pairs = 0;
+};
+
+template <bool Friction>
+PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, const PairList& list,
+                                  const FeaturePairList& fp, const MaterialTable& table) {
+  auto first = list.first;
+  auto second = list.second;
+  auto offset = fp.offset;
+  auto ids = fp.id;
+  auto xi_view = fp.xi;
+  auto laws = table.grain_grain;
+  auto material = s.material_id;
+  const GrainState st = s;
+  const ShapeTable shapes = t;
+  using Policy = Kokkos::RangePolicy<ExecSpace>;
+  PairMeasure r;
+  const int np = list.pair_count;
+  // Per pair: elastic energy, its largest overlap, its number of contacts.
+  DeviceView<Real*> pair_elastic("pair_elastic", np), pair_max("pair_max_overlap", np);
+  DeviceView<int*> pair_contacts("pair_contacts", np);
+  Kokkos::parallel_for(
+      "talus::feature_pair_measure", Policy(0, np), KOKKOS_LAMBDA(const int k) {
+        const int i = first(k), j = second(k);
+        const GrainPose gi = grain_pose(st, i), gj = grain_pose(st, j);
+        const PairLaw law = laws(material(i), material(j));
+        Real e = 0, mx = 0;
+        int c = 0;
+        for (int m = offset(k); m < offset(k + 1); ++m) {
+          const PolyhedralContactGeometry g = feature_pair_contact(shapes, gi, gj, ids(m));
+          if (g.overlap > 0) {
+            Vec3 xi{0, 0, 0};
+            if constexpr (Friction) xi = xi_view(m);
+            e += contact_elastic_energy<Friction>(law, g.overlap, xi);
+            if (g.overlap > mx) mx = g.overlap;
+            ++c;
+          }
+        }
+        pair_elastic(k) = e;
+        pair_max(k) = mx;
+        pair_contacts(k) = c;
+      });
+  Kokkos::parallel_reduce(
+      "talus::feature_pair_elastic", Policy(0, np), KOKKOS_LAMBDA(const int k, Real& e) { e += pair_elastic(k); },
+      r.elastic);
+  Kokkos::parallel_reduce(
+      "talus::feature_pair_max_overlap", Policy(0, np),
+      KOKKOS_LAMBDA(const int k, Real& m) {
+        if (pair_max(k) > m) m = pair_max(k);
+      },
+      Kokkos::Max<Real>(r.max_overlap));
+  Kokkos::parallel_reduce(
+      "talus::feature_pair_touching", Policy(0, np),
+      KOKKOS_LAMBDA(const int k, int& c) { c += pair_contacts(k) > 0 ? 1 : 0; }, r.touching_pairs);
+  Kokkos::parallel_reduce(
+      "talus::feature_pair_contacts", Policy(0, np), KOKKOS_LAMBDA(const int k, int& c) { c += pair_contacts(k); },
+      r.touching_feature_pairs);
+  return r;
+}
+
+}  // namespace polyhedral
+
+// Wall contacts of one polyhedral grain, evaluated inside the per-grain
+// gather: one contact per core vertex within r of the plane (the lowest
+// points of a convex core over a plane are among its vertices, so edges and
+// faces need no test), history per (grain, vertex, wall), in vertex order.
+template <class Physics>
+struct PolyhedralWallContacts {
+  int wall_count;
+  DeviceView<PlaneWall*> walls;
+  DeviceView<PairLaw**> laws;          // [wall][material]
+  DeviceView<Vec3**> history;          // [vertex slot][wall], friction only
+  DeviceView<int**> touching_vertices;  // [grain][wall]: vertices touching at the last step, friction only
+  DeviceView<int*> vertex_slot;        // grain -> its first vertex slot, friction only
+  ShapeTable shapes;
+  GrainState s;
+  Vec3 gravity;
+
+  // Called before the gather stores the new force: s.force(i) and s.torque(i)
+  // are still the previous step's, used to predict the dashpot's velocity.
+  KOKKOS_INLINE_FUNCTION void add(const int i, const Real history_dt, const Real prediction_dt, Vec3& force,
+                                  Vec3& torque, ContactDissipation& lost) const {
+    const GrainPose g = grain_pose(s, i);
+    const Vec3 vel = s.velocity(i), wb = s.angular_velocity(i);
+    const Vec3 w = rotate(g.orientation, wb);
+    const Real m = s.mass(i), r = shapes.sphero_radius(g.shape), reach = shapes.core_radius(g.shape) + r;
+    const int mat = s.material_id(i);
+    const int v0 = shapes.vertex_begin(g.shape), v1 = shapes.vertex_begin(g.shape + 1);
+    for (int k = 0; k < wall_count; ++k) {
+      const PlaneWall wall = walls(k);
+      const PairLaw law = laws(k, mat);
+      const Real centre_height = dot(g.position - wall.point, wall.normal);
+      if (centre_height > reach) {
+        // No vertex within r: forget what touched at the last step, if any.
+        if constexpr (Physics::friction) {
+          if (touching_vertices(i, k) > 0) {
+            for (int v = 0; v < v1 - v0; ++v) {
+              Vec3 h = history(vertex_slot(i) + v, k);
+              end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
+              history(vertex_slot(i) + v, k) = h;
+            }
+            touching_vertices(i, k) = 0;
+          }
+        }
+        continue;
+      }
+      int touching = 0;
+      for (int v = v0; v < v1; ++v) {
+        const Vec3 p = g.position + rotate(g.orientation, shapes.vertices(v));
+        const Real overlap = r - dot(p - wall.point, wall.normal);
+        Vec3 h{0, 0, 0};
+        if constexpr (Physics::friction) h = history(vertex_slot(i) + (v - v0), k);
+        if (overlap > 0) {
+          // Contact point in the middle of the overlap, below the vertex.
+          const Vec3 arm = (p - g.position) - (r - Real(0.5) * overlap) * wall.normal;
+          const Vec3 v_contact = vel + cross(w, arm);
+          Real vn_predicted = 0;
+          if constexpr (Physics::damping)
+            vn_predicted = dot(predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
+                                                        s.torque(i), gravity, arm, prediction_dt),
+                               wall.normal);
+          const Vec3 f = contact_force<Physics::friction, Physics::damping, Physics::track_energy>(
+              law, m, wall.normal, overlap, v_contact, vn_predicted, history_dt, h, lost);
+          force += f;
+          torque += cross(arm, f);
+          ++touching;
+        } else {
+          end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
+        }
+        if constexpr (Physics::friction) history(vertex_slot(i) + (v - v0), k) = h;
+      }
+      if constexpr (Physics::friction) touching_vertices(i, k) = touching;
+      (void)touching;
+    }
+  }
+};
+
+template <class Physics>
+class PolyhedralContacts {
+ public:
+  DeviceView<PairForce*> forces;              // one record per candidate grain pair
+  DeviceView<ContactDissipation*> pair_lost;  // this step, per grain pair (TrackEnergy only)
+
+  PolyhedralContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls)
+      : forces("pair_forces", pair_capacity), state_(s), pair_capacity_(pair_capacity),
+        wall_count_(static_cast<int>(walls.size())) {
+    const PolyhedralSetup* setup = detail::pending_polyhedral_setup;
+    if (!setup)
+      throw std::logic_error(
+          "PolyhedralContacts: no PolyhedralSetup in scope; build the polyhedral step with make_polyhedral_step or "
+          "inside a PolyhedralSetupScope");
+    if (!(setup->margin > 0)) throw std::invalid_argument("PolyhedralContacts: the feature listing margin must be > 0");
+    if (!(setup->feature_pair_capacity > 0))
+      throw std::invalid_argument("PolyhedralContacts: the feature pair capacity must be > 0");
+    shapes_ = setup->shapes;
+    margin_ = setup->margin;
+    polyhedral::check_shape_ids(s, shapes_);
+    lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
+    lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
+    counts_ = DeviceView<int*>("feature_pair_count", pair_capacity + 1);
+    ref_position_ = DeviceView<Vec3*>("feature_reference_position", s.count);
+    ref_orientation_ = DeviceView<Quat*>("feature_reference_orientation", s.count);
+    if constexpr (Physics::track_energy) pair_lost = DeviceView<ContactDissipation*>("pair_lost", pair_capacity);
+    if constexpr (Physics::walls) {
+      walls_ = DeviceView<PlaneWall*>("walls", walls.size());
+      auto host = Kokkos::create_mirror_view(walls_);
+      for (std::size_t k = 0; k < walls.size(); ++k) host(k) = walls[k];
+      Kokkos::deep_copy(walls_, host);
+      if constexpr (Physics::friction) {
+        vertex_slot_ = DeviceView<int*>("wall_vertex_slot", s.count + 1);
+        const int slots = polyhedral::grain_vertex_slots(s, shapes_, vertex_slot_);
+        wall_history_ = DeviceView<Vec3**>("wall_history", slots, wall_count_);
+        wall_touching_ = DeviceView<int**>("wall_touching", s.count, wall_count_);
+      }
+    }
+  }
+
+  // The candidate pairs were rebuilt from `old_list` into `new_list`: relist.
+  HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
+    if (new_list.pair_count > pair_capacity_) return {false, new_list.pair_count, pair_capacity_};
+    relist(old_list, new_list);
+    return {true, new_list.pair_count, pair_capacity_};
+  }
+
+  void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
+                const Real prediction_dt) {
+    if (polyhedral::max_vertex_motion(s, shapes_, ref_position_, ref_orientation_) > Real(0.5) * margin_)
+      relist(list, list);
+    polyhedral::PairEvaluation<Physics> eval{shapes_,          s,         list.first, list.second,   table.grain_grain,
+                                             lists_[current_], forces,    pair_lost,  history_dt,    prediction_dt};
+    Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
+  }
+
+  PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
+                                                const Vec3& gravity) const {
+    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, vertex_slot_, shapes_, s, gravity};
+  }
+
+  // Elastic energy, contact counts and the largest overlap. pair_contacts
+  // counts touching grain pairs; wall_contacts touching (grain, wall) pairs.
+  void measure(const GrainState& s, const PairList& list, const MaterialTable& table, EnergyReport& r) const {
+    const polyhedral::PairMeasure pm =
+        polyhedral::measure_feature_pairs<Physics::friction>(s, shapes_, list, lists_[current_], table);
+    r.elastic += pm.elastic;
+    r.pair_contacts += pm.touching_pairs;
+    if (pm.max_overlap > r.max_overlap) r.max_overlap = pm.max_overlap;
+    if constexpr (Physics::walls) measure_walls(s, table, r);
+  }
+
+  // Diagnostics of the current listing.
+  int listed_feature_pairs() const { return lists_[current_].count; }
+  long relist_count() const { return relists_; }
+  const FeaturePairList& feature_pairs() const { return lists_[current_]; }
+  const ShapeTable& shapes() const { return shapes_; }
+  Real margin() const { return margin_; }
+
+  // Wall contacts: touching (grain, wall) pairs and (grain, vertex, wall) contacts.
+  void measure_walls(const GrainState& s, const MaterialTable& table, EnergyReport& r) const {
+    auto walls = walls_;
+    auto laws = table.wall_grain;
+    auto history = wall_history_;
+    auto slot = vertex_slot_;
+    const ShapeTable t = shapes_;
+    const GrainState st = s;
+    const int nw = wall_count_;
+    using Policy = Kokkos::RangePolicy<ExecSpace>;
+    DeviceView<Real*> grain_elastic("wall_elastic", s.count), grain_max("wall_max_overlap", s.count);
+    DeviceView<int*> grain_touching("wall_touching", s.count);
+    Kokkos::parallel_for(
+        "talus::polyhedral_wall_measure", Policy(0, s.count), KOKKOS_LAMBDA(const int i) {
+          const GrainPose g = grain_pose(st, i);
+          const Real rad = t.sphero_radius(g.shape);
+          const int v0 = t.vertex_begin(g.shape), v1 = t.vertex_begin(g.shape + 1);
+          Real e = 0, mx = 0;
+          int touching = 0;
+          for (int k = 0; k < nw; ++k) {
+            bool any = false;
+            for (int v = v0; v < v1; ++v) {
+              const Vec3 p = g.position + rotate(g.orientation, t.vertices(v));
+              const Real overlap = rad - dot(p - walls(k).point, walls(k).normal);
+              if (overlap > 0) {
+                Vec3 xi{0, 0, 0};
+                if constexpr (Physics::friction) xi = history(slot(i) + (v - v0), k);
+                e += contact_elastic_energy<Physics::friction>(laws(k, st.material_id(i)), overlap, xi);
+                if (overlap > mx) mx = overlap;
+                any = true;
+              }
+            }
+            if (any) ++touching;
+          }
+          grain_elastic(i) = e;
+          grain_max(i) = mx;
+          grain_touching(i) = touching;
+        });
+    Real elastic = 0, max_overlap = 0;
+    int touching = 0;
+    Kokkos::parallel_reduce(
+        "talus::polyhedral_wall_elastic", Policy(0, s.count),
+        KOKKOS_LAMBDA(const int i, Real& e) { e += grain_elastic(i); }, elastic);
+    Kokkos::parallel_reduce(
+        "talus::polyhedral_wall_max", Policy(0, s.count),
+        KOKKOS_LAMBDA(const int i, Real& m) {
+          if (grain_max(i) > m) m = grain_max(i);
+        },
+        Kokkos::Max<Real>(max_overlap));
+    Kokkos::parallel_reduce(
+        "talus::polyhedral_wall_touching", Policy(0, s.count),
+        KOKKOS_LAMBDA(const int i, int& c) { c += grain_touching(i); }, touching);
+    r.elastic += elastic;
+    r.wall_contacts += touching;
+    if (max_overlap > r.max_overlap) r.max_overlap = max_overlap;
+  }
+
+  // Lists the feature pairs of new_pairs at the current poses into the other
+  // buffer, carrying history from (old_pairs, current buffer). old_pairs may
+  // be new_pairs (a relisting for rotation without a candidate pair rebuild).
+  void relist(const PairList& old_pairs, const PairList& new_pairs) {
+    FeaturePairList& fresh = lists_[1 - current_];
+    const int np = new_pairs.pair_count;
+    polyhedral::count_feature_pairs_per_pair(state_, shapes_, new_pairs, margin_, counts_);
+    const int total = detail::exclusive_scan(counts_, fresh.offset, np);
+    if (total > fresh.capacity)
+      throw std::runtime_error("feature pair buffer full: " + std::to_string(np) + " candidate grain pairs list " +
+                               std::to_string(total) + " feature pairs, capacity is " +
+                               std::to_string(fresh.capacity) +
+                               "; raise the feature pair capacity (feature pairs per grain) to at least " +
+                               std::to_string(total) + " slots");
+    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, new_pairs, margin_, fresh);
+    fresh.count = total;
+    if constexpr (Physics::friction)
+      polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
+    Kokkos::deep_copy(ref_position_, state_.position);
+    Kokkos::deep_copy(ref_orientation_, state_.orientation);
+    current_ = 1 - current_;
+    ++relists_;
+  }
+
+ private:
+  GrainState state_;  // the step's state views (shared handles)
+  ShapeTable shapes_;
+  Real margin_ = 0;
+  int pair_capacity_ = 0;
+  int wall_count_ = 0;
+  int current_ = 0;
+  long relists_ = 0;
+  FeaturePairList lists_[2];
+  DeviceView<int*> counts_;
+  DeviceView<Vec3*> ref_position_;
+  DeviceView<Quat*> ref_orientation_;
+  DeviceView<PlaneWall*> walls_;
+  DeviceView<Vec3**> wall_history_;
+  DeviceView<int**> wall_touching_;
+  DeviceView<int*> vertex_slot_;
+};
+
+struct PolyhedronFamily {
+  template <class Physics>
+  using Contacts = PolyhedralContacts<Physics>;
+  static constexpr const char* name = "polyhedra";
+};
+
+}  // namespace talus

@@ -1,0 +1,217 @@
+// Placed configurations of two rounded cubes (and two spheres, and a cube on a
+// plane) whose single contact has a hand-computed force and torque, taken
+// through the whole step: make_polyhedral_step lists the candidate pairs and
+// feature pairs, evaluates them with the contact law and gathers them per
+// grain (the forces of t = 0 that prime the first kick).
+//
+// Geometry: a cube of outer edge a = 1 cm, sphero-radius r = 0.5 mm, core
+// half-edge h = a/2 - r. Each contact is placed at core distance 2 r - delta
+// (delta = 10 um) along +z, so the force on the upper grain is Kn delta z
+// (Kn the pair's stiffness in series, Kn_grain / 2), acting at the middle of
+// the overlap; torques are (point - centre) x force.
+#include "polyhedra_helpers.hpp"
+
+#include <gtest/gtest.h>
+
+namespace talus::test {
+namespace {
+
+constexpr double kEdge = 0.01, kR = 0.0005, kHalf = kEdge / 2 - kR;
+constexpr double kDelta = 1e-5;
+constexpr double kGrainStiffness = 1e4;
+constexpr double kPairStiffness = kGrainStiffness / 2;
+
+Material elastic() { return make_material(kGrainStiffness, 0, 1, 0); }
+
+PolyhedralStepSettings settings() {
+  PolyhedralStepSettings s;
+  s.time_step = 1e-7;
+  return s;
+}
+
+struct Expected {
+  Eigen::Vector3d point;  // contact point
+  Eigen::Vector3d force;  // on grain `upper`
+  int upper, lower;
+};
+
+void expect_near(const Eigen::Vector3d& got, const Eigen::Vector3d& want, double tol, const char* what) {
+  EXPECT_NEAR((got - want).norm(), 0.0, tol) << what << ": got (" << got.transpose() << "), want (" << want.transpose()
+                                             << ")";
+}
+
+// Builds the step and checks forces and torques on both grains.
+// rel: relative tolerance (round-off, or the geometry's own small departure).
+void check_contact(const PolyhedralScene& scene, const Expected& e, double rel = 1e-9) {
+  auto engine = make_polyhedral_step(scene, settings());
+  const HostState h = host_state(*engine);
+  const double f_tol = rel * e.force.norm(), t_tol = rel * e.force.norm() * kEdge;
+  expect_near(h.force[e.upper], e.force, f_tol, "force on the upper grain");
+  expect_near(h.force[e.lower], -e.force, f_tol, "force on the lower grain");
+  expect_near(h.torque[e.upper], (e.point - centre_of(scene, e.upper)).cross(e.force), t_tol, "torque on the upper grain");
+  expect_near(h.torque[e.lower], (e.point - centre_of(scene, e.lower)).cross(-e.force), t_tol,
+              "torque on the lower grain");
+  const EnergyReport r = engine->energy();
+  EXPECT_EQ(r.pair_contacts, 1);
+  EXPECT_NEAR(r.max_overlap, kDelta, 1e-9 * kDelta);
+  EXPECT_NEAR(r.elastic, 0.5 * kPairStiffness * kDelta * kDelta, 1e-8 * r.elastic);
+}
+
+// Lowest world vertex of a grain.
+Eigen::Vector3d lowest_vertex(const PolyhedralScene& scene, int grain) {
+  Eigen::Vector3d low = world_vertices(scene, grain).front();
+  for (const auto& v : world_vertices(scene, grain))
+    if (v.z() < low.z()) low = v;
+  return low;
+}
+
+// A cube standing on a corner: body diagonal vertical, then tilted by 0.05 rad
+// about x so that the corner is not below the centre (non-zero torques).
+Eigen::Quaterniond corner_down() {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX())) *
+         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(0, 0, -1));
+}
+
+// Vertex of the corner-down cube on the top face of an axis-aligned cube.
+// corner_first: the corner cube is grain 0, so the contact is V–F (else F–V).
+void vertex_face_case(bool corner_first) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  int flat = -1, corner = -1;
+  if (corner_first) {
+    corner = add_cube(scene, kEdge, kR, {0, 0, 0.03}, corner_down());
+    flat = add_cube(scene, kEdge, kR, {0, 0, 0});
+  } else {
+    flat = add_cube(scene, kEdge, kR, {0, 0, 0});
+    corner = add_cube(scene, kEdge, kR, {0, 0, 0.03}, corner_down());
+  }
+  // Move the corner to (0.5, 0.3, h + 2r - delta) mm over the top face z = h.
+  const Eigen::Vector3d target(0.0005, 0.0003, kHalf + 2 * kR - kDelta);
+  translate(scene, corner, target - lowest_vertex(scene, corner));
+  Expected e;
+  e.upper = corner;
+  e.lower = flat;
+  e.force = Eigen::Vector3d(0, 0, kPairStiffness * kDelta);
+  e.point = Eigen::Vector3d(target.x(), target.y(), kHalf + kR - kDelta / 2);
+  check_contact(scene, e);
+}
+
+TEST(PlacedContacts, VertexFace) { vertex_face_case(true); }
+TEST(PlacedContacts, FaceVertex) { vertex_face_case(false); }
+
+// Crossing edges: the lower cube turned 45 degrees about x (top edge along x
+// at z = h sqrt 2), the upper one 45 degrees about y (bottom edge along y),
+// offset so the crossing is at (1, 0) mm and the upper centre at y = 1.5 mm.
+TEST(PlacedContacts, CrossingEdges) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  const double s2 = std::sqrt(2.0);
+  const int lower = add_cube(scene, kEdge, kR, {0, 0, 0},
+                             Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX())));
+  const int upper = add_cube(scene, kEdge, kR, {0.001, 0.0015, 2 * kHalf * s2 + 2 * kR - kDelta},
+                             Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY())));
+  Expected e;
+  e.upper = upper;
+  e.lower = lower;
+  e.force = Eigen::Vector3d(0, 0, kPairStiffness * kDelta);
+  e.point = Eigen::Vector3d(0.001, 0, kHalf * s2 + kR - kDelta / 2);
+  check_contact(scene, e);
+}
+
+// Parallel edges: both cubes turned 45 degrees about x, the upper one shifted
+// by 3 mm along the edges. The edges overlap over [3 - 4.5, 4.5] mm, so the
+// contact sits at the middle of the overlap, x = 1.5 mm. A twist of 1e-9 rad
+// about z (nearly parallel) gives the same contact, up to the O(twist) tilt
+// of the upper edge itself.
+void parallel_edges_case(double twist, double rel) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  const double s2 = std::sqrt(2.0), shift = 0.003;
+  const Eigen::Quaterniond edge_up(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX()));
+  const int lower = add_cube(scene, kEdge, kR, {0, 0, 0}, edge_up);
+  const int upper = add_cube(scene, kEdge, kR, {shift, 0, 2 * kHalf * s2 + 2 * kR - kDelta},
+                             Eigen::Quaterniond(Eigen::AngleAxisd(twist, Eigen::Vector3d::UnitZ())) * edge_up);
+  Expected e;
+  e.upper = upper;
+  e.lower = lower;
+  e.force = Eigen::Vector3d(0, 0, kPairStiffness * kDelta);
+  e.point = Eigen::Vector3d(shift / 2, 0, kHalf * s2 + kR - kDelta / 2);
+  check_contact(scene, e, rel);
+}
+
+TEST(PlacedContacts, ParallelEdges) { parallel_edges_case(0, 1e-9); }
+TEST(PlacedContacts, NearlyParallelEdges) { parallel_edges_case(1e-9, 1e-7); }
+
+// Beyond the parallel tolerance (1e-5 rad) the edges cross at the upper
+// cube's centre line: same normal force, no NaN, the point at the crossing.
+TEST(PlacedContacts, SlightlyTwistedEdgesCross) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  const double s2 = std::sqrt(2.0), shift = 0.003;
+  const Eigen::Quaterniond edge_up(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX()));
+  add_cube(scene, kEdge, kR, {0, 0, 0}, edge_up);
+  add_cube(scene, kEdge, kR, {shift, 0, 2 * kHalf * s2 + 2 * kR - kDelta},
+           Eigen::Quaterniond(Eigen::AngleAxisd(1e-5, Eigen::Vector3d::UnitZ())) * edge_up);
+  auto engine = make_polyhedral_step(scene, settings());
+  const HostState h = host_state(*engine);
+  EXPECT_NEAR(h.force[1].z(), kPairStiffness * kDelta, 1e-6 * kPairStiffness * kDelta);
+  EXPECT_NEAR(h.force[1].head<2>().norm(), 0, 1e-4 * kPairStiffness * kDelta);
+  // Lever arm of the torque on the lower cube about x: the crossing at y ~ 0.
+  EXPECT_TRUE(h.torque[0].allFinite());
+  EXPECT_NEAR(h.torque[0].y(), shift * kPairStiffness * kDelta, 1e-3 * shift * kPairStiffness * kDelta);
+}
+
+// Two spheres (point cores): V–V along the centre line.
+TEST(PlacedContacts, VertexVertexSpheres) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  const double R = 0.002;
+  const Eigen::Vector3d dir = Eigen::Vector3d(1, 2, 2).normalized();
+  add_polyhedral_grain(scene, core::make_sphere_shape(R), kDensity, 0, {0, 0, 0});
+  const Eigen::Vector3d c1 = (2 * R - kDelta) * dir;
+  add_polyhedral_grain(scene, core::make_sphere_shape(R), kDensity, 0, {c1.x(), c1.y(), c1.z()});
+  Expected e;
+  e.upper = 1;
+  e.lower = 0;
+  e.force = kPairStiffness * kDelta * dir;
+  e.point = (R - kDelta / 2) * dir;
+  check_contact(scene, e);
+}
+
+// Corner-down cube on the base plane z = 0: one vertex–plane contact.
+TEST(PlacedContacts, VertexPlane) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  scene.walls = {base_wall(elastic())};
+  const int cube = add_cube(scene, kEdge, kR, {0, 0, 0.03}, corner_down());
+  const Eigen::Vector3d target(0.002, -0.001, kR - kDelta);
+  translate(scene, cube, target - lowest_vertex(scene, cube));
+  auto engine = make_polyhedral_step(scene, settings());
+  const HostState h = host_state(*engine);
+  const Eigen::Vector3d force(0, 0, kPairStiffness * kDelta);  // wall and grain in series
+  const Eigen::Vector3d point(target.x(), target.y(), -kDelta / 2);
+  expect_near(h.force[0], force, 1e-9 * force.norm(), "force on the cube");
+  expect_near(h.torque[0], (point - centre_of(scene, cube)).cross(force), 1e-9 * force.norm() * kEdge,
+              "torque on the cube");
+  const EnergyReport r = engine->energy();
+  EXPECT_EQ(r.wall_contacts, 1);
+  EXPECT_NEAR(r.max_overlap, kDelta, 1e-9 * kDelta);
+  EXPECT_NEAR(r.elastic, 0.5 * kPairStiffness * kDelta * kDelta, 1e-8 * r.elastic);
+}
+
+// Bad set-ups fail with a message, not a crash.
+TEST(PlacedContacts, RejectsBadInput) {
+  PolyhedralScene scene = open_scene();
+  scene.materials = {elastic()};
+  add_cube(scene, kEdge, kR, {0, 0, 0});
+  PolyhedralStepSettings s = settings();
+  s.time_step = 0;
+  EXPECT_THROW(make_polyhedral_step(scene, s), std::invalid_argument);
+  s.time_step = 1;  // far above the stability limit
+  EXPECT_THROW(make_polyhedral_step(scene, s), std::invalid_argument);
+  scene.grains[0].shape_id = 5;
+  EXPECT_THROW(make_polyhedral_step(scene, settings()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace talus::test
