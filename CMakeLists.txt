@@ -18,6 +18,9 @@ option(TALUS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 find_package(Kokkos REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Eigen is host-only in talus (core/): keep nvcc and hipcc from annotating it
+# for the device, which only yields warnings and slower compiles.
+add_compile_definitions(EIGEN_NO_CUDA EIGEN_NO_HIP)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
