@@ -52,7 +52,7 @@ struct SegmentSegmentDistance {
   Real distance;
   Real s, t;      // p_i = a0 + s (a1 - a0), p_j = b0 + t (b1 - b0)
   bool parallel;  // within kParallelSine
-  bool overlap;   // parallel with overlapping projections of positive length
+  bool overlap;   // parallel, projections overlap by more than kTieTolerance * |a1 - a0|
   bool valid;
 };
 
@@ -83,12 +83,22 @@ KOKKOS_INLINE_FUNCTION Vec3 unit_or_fallback(const Vec3& d, Real scale, const Ve
   return ok ? fallback / flen : Vec3{0, 0, 0};
 }
 
+// Ties: a point within kTieTolerance times the feature size of a region
+// boundary is ON the boundary (predicates below return 0 / the tie value), so
+// configurations that are exact ties in one frame (aligned cubes) stay ties
+// when turned into another, where roundoff would otherwise split them.
+inline constexpr Real kTieTolerance = 1e-10;
+
 // The one side predicate of a polygon side q0 -> q1 on a face of outward unit
-// normal n: >= 0 where p is on the interior side (left, seen from outside).
-// Vertex–face, vertex–edge and vertex–vertex rules all call it, with the same
-// arguments, so their decisions at a shared boundary are exact complements.
-KOKKOS_INLINE_FUNCTION Real polygon_side(const Vec3& q0, const Vec3& q1, const Vec3& n, const Vec3& p) {
-  return dot(cross(q1 - q0, p - q0), n);
+// normal n: +1 where p is on the interior side (left, seen from outside), -1
+// outside, 0 on the side's line (within kTieTolerance |q1 - q0|). Vertex–face,
+// vertex–edge and vertex–vertex rules all call it, with the same arguments,
+// so their decisions at a shared boundary are exact complements.
+KOKKOS_INLINE_FUNCTION int polygon_side(const Vec3& q0, const Vec3& q1, const Vec3& n, const Vec3& p) {
+  const Vec3 e = q1 - q0;
+  const Real side = dot(cross(e, p - q0), n);
+  const Real tie = kTieTolerance * dot(e, e);
+  return side > tie ? 1 : (side < -tie ? -1 : 0);
 }
 
 // Edges of directions u and w are parallel (sign-independent, bitwise
@@ -144,7 +154,7 @@ KOKKOS_INLINE_FUNCTION PointPolygonDistance point_polygon_distance(const Vec3& p
   Vec3 prev = q0;
   for (int k = 0; k < n; ++k) {
     const Vec3 next = loop_vertex(k + 1 < n ? k + 1 : 0);
-    if (polygon_side(prev, next, normal, p) < Real(0)) r.inside = false;
+    if (polygon_side(prev, next, normal, p) < 0) r.inside = false;
     prev = next;
   }
   if (r.inside) {
@@ -201,7 +211,7 @@ KOKKOS_INLINE_FUNCTION SegmentSegmentDistance segment_segment_distance(const Vec
     const Real lo = tmin > Real(0) ? tmin : Real(0), hi = tmax < Real(1) ? tmax : Real(1);
     if (lo <= hi) {
       r.s = Real(0.5) * (lo + hi);
-      r.overlap = hi > lo;
+      r.overlap = hi - lo > kTieTolerance;
     } else {
       r.s = tmax < Real(0) ? Real(0) : Real(1);  // b lies before a0, or beyond a1
     }

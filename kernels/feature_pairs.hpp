@@ -134,16 +134,16 @@ struct WorldLoopVertex {
   KOKKOS_INLINE_FUNCTION Vec3 operator()(int k) const { return world_vertex(t, g, t.face_loop(begin + k)); }
 };
 
-KOKKOS_INLINE_FUNCTION Real face_side(const ShapeTable& t, const GrainPose& g, int f, int slot, const Vec3& p) {
+KOKKOS_INLINE_FUNCTION int face_side(const ShapeTable& t, const GrainPose& g, int f, int slot, const Vec3& p) {
   const int begin = t.face_loop_begin(f), n = t.face_loop_begin(f + 1) - begin;
   const WorldLoopVertex loop{t, g, begin};
   return polygon_side(loop(slot), loop(slot + 1 < n ? slot + 1 : 0), world_face_normal(t, g, f), p);
 }
 
-// dot(p - a, b - a) <= 0: p projects at or before a along a -> b (p is in a's
-// half of the space cut at a, perpendicular to the edge).
+// dot(p - a, b - a) <= 0 (within the tie tolerance): p projects at or before
+// a along a -> b (p is in a's half of the space cut at a across the edge).
 KOKKOS_INLINE_FUNCTION bool projects_past(const Vec3& p, const Vec3& a, const Vec3& b) {
-  return dot(p - a, b - a) <= Real(0);
+  return dot(p - a, b - a) <= kTieTolerance * dot(b - a, b - a);
 }
 
 // Does moving from v towards v_other bring the point closer to the line
@@ -152,8 +152,9 @@ KOKKOS_INLINE_FUNCTION bool projects_past(const Vec3& p, const Vec3& a, const Ve
 KOKKOS_INLINE_FUNCTION bool approaches(const Vec3& v, const Vec3& v_other, const Vec3& b0, const Vec3& b1) {
   const Vec3 u = v_other - v, w = b1 - b0;
   if (edges_parallel(u, w)) return true;
-  const Vec3 q = b0 + (dot(v - b0, w) / dot(w, w)) * w;
-  return dot(u, q - v) > Real(0);
+  const Real E = dot(w, w);
+  const Vec3 q = b0 + (dot(v - b0, w) / E) * w;
+  return dot(u, q - v) > kTieTolerance * compat::sqrt(dot(u, u) * E);
 }
 
 // Orientation reference for n at p_i (on grain a) and p_j (on grain b).
@@ -177,12 +178,12 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry mirrored(FeaturePairGeometry g) {
   return g;
 }
 
-// Loop slot of the vertex of face f (grain g) that p projects exactly onto
-// (both sides at that vertex exactly zero), or -1.
+// Loop slot of the vertex of face f (grain g) that p projects onto (both
+// sides at that vertex a tie), or -1.
 KOKKOS_INLINE_FUNCTION int exact_face_corner(const ShapeTable& t, const GrainPose& g, int f, const Vec3& p) {
   const int n = t.face_loop_begin(f + 1) - t.face_loop_begin(f);
   for (int k = 0; k < n; ++k)
-    if (face_side(t, g, f, k, p) == Real(0) && face_side(t, g, f, k > 0 ? k - 1 : n - 1, p) == Real(0)) return k;
+    if (face_side(t, g, f, k, p) == 0 && face_side(t, g, f, k > 0 ? k - 1 : n - 1, p) == 0) return k;
   return -1;
 }
 
@@ -248,7 +249,7 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_edge(const ShapeTable& t, cons
   bool rule = !projects_past(p, b0, b1) && !projects_past(p, b1, b0);
   for (int k = 0; k < 2 && rule; ++k) {
     const int f = t.edge_face(e, k);
-    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < Real(0))) rule = false;
+    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < 0)) rule = false;
   }
   for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1) && rule; ++k)
     if (approaches(p, world_vertex(t, a, other_vertex(t, t.vertex_edges(k), v)), b0, b1)) rule = false;
@@ -261,7 +262,7 @@ KOKKOS_INLINE_FUNCTION bool in_face_corner(const ShapeTable& t, const GrainPose&
   for (int k = t.vertex_face_begin(w); k < t.vertex_face_begin(w + 1); ++k) {
     const int f = t.vertex_faces(k), slot = t.vertex_face_slot(k);
     const int n = t.face_loop_begin(f + 1) - t.face_loop_begin(f);
-    if (face_side(t, b, f, slot, p) >= Real(0) && face_side(t, b, f, slot > 0 ? slot - 1 : n - 1, p) >= Real(0))
+    if (face_side(t, b, f, slot, p) >= 0 && face_side(t, b, f, slot > 0 ? slot - 1 : n - 1, p) >= 0)
       return true;
   }
   return false;
@@ -311,7 +312,7 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_vertex(const ShapeTable& t, co
 KOKKOS_INLINE_FUNCTION bool outside_edge_faces(const ShapeTable& t, const GrainPose& b, int e, const Vec3& p) {
   for (int k = 0; k < 2; ++k) {
     const int f = t.edge_face(e, k);
-    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < Real(0))) return false;
+    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < 0)) return false;
   }
   return true;
 }

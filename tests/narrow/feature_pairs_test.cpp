@@ -10,6 +10,8 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <sstream>
+#include <string>
 
 #include "narrow_support.hpp"
 
@@ -53,13 +55,23 @@ struct Expected {
   FeatureKind kind;
   int fi, fj;
   Vec3 point;
+  Real overlap = -1;  // -1: the common overlap given to expect_contacts
 };
 
 // The contacts equal the expected set (in any order), each with normal `n`
 // and overlap `overlap`.
+std::string describe(const std::vector<Contact>& got) {
+  std::ostringstream os;
+  for (const Contact& c : got)
+    os << " [kind " << static_cast<int>(talus::feature_pair_kind(c.id)) << " (" << talus::feature_pair_i(c.id) << ","
+       << talus::feature_pair_j(c.id) << ") at " << c.geometry.point.x << " " << c.geometry.point.y << " "
+       << c.geometry.point.z << " overlap " << c.geometry.overlap << "]";
+  return os.str();
+}
+
 void expect_contacts(const std::vector<Contact>& got, std::vector<Expected> want, const Vec3& n, Real overlap,
                      Real tol = kTol) {
-  ASSERT_EQ(got.size(), want.size());
+  ASSERT_EQ(got.size(), want.size()) << describe(got);
   for (const Contact& c : got) {
     const auto it = std::find_if(want.begin(), want.end(), [&](const Expected& e) {
       return talus::make_feature_pair_id(e.kind, e.fi, e.fj) == c.id;
@@ -72,7 +84,7 @@ void expect_contacts(const std::vector<Contact>& got, std::vector<Expected> want
     EXPECT_NEAR(c.geometry.normal.x, n.x, tol);
     EXPECT_NEAR(c.geometry.normal.y, n.y, tol);
     EXPECT_NEAR(c.geometry.normal.z, n.z, tol);
-    EXPECT_NEAR(c.geometry.overlap, overlap, tol);
+    EXPECT_NEAR(c.geometry.overlap, it->overlap < 0 ? overlap : it->overlap, tol);
     want.erase(it);
   }
 }
@@ -149,6 +161,78 @@ TEST_F(FeaturePairs, FaceOnFaceIsFrameIndependent) {
     EXPECT_NEAR(support.y / sum, centre.y, 1e-12);
     EXPECT_NEAR(support.z / sum, centre.z, 1e-12);
   }
+}
+
+TEST_F(FeaturePairs, TiltedFaceOnFaceGivesTheFourCornersWithTheirOverlaps) {
+  // B turned by theta about y (its +x side lower), offset (0.2, 0.1). The
+  // overlap of the faces has four corners: B's corner (-,-) inside A's face
+  // (F-V), the crossing of B's y-edge at its -x side with A's side y = 0.5
+  // (E-E), A's corner (+,+) under B's face (V-F) and the crossing of A's side
+  // x = 0.5 with B's x-edge at y = -0.4 (E-E). Overlaps from the closed forms:
+  // vertex height over a plane, distance between two lines.
+  const Real theta = 0.02, xB = 0.2, yB = 0.1;
+  const Real zB = 0.5 + std::cos(theta) / 2 + kGap;
+  const Quat q = axis_angle({0, 1, 0}, theta);
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{xB, yB, zB}, q, 1};
+  const Vec3 b0 = b.position + talus::rotate(q, {-0.5, -0.5, -0.5});  // B's vertex 0
+  const Vec3 b1 = b.position + talus::rotate(q, {0.5, -0.5, -0.5});   // B's vertex 1
+  const Vec3 nB = talus::rotate(q, {0, 0, -1});                        // B's bottom normal
+  // F-V at B's vertex 0: height over A's top z = 0.5, normal +z.
+  const Real overlap_fv = 2 * kR - (b0.z - 0.5);
+  // E-E (A's {6,7} along x at y = z = 0.5, B's {0,2} along y): normal +z.
+  const Real overlap_ee1 = 2 * kR - (b0.z - 0.5);
+  // V-F at A's vertex 7 = (0.5, 0.5, 0.5): height over B's bottom plane.
+  const Real overlap_vf = 2 * kR - talus::dot(nB, Vec3{0.5, 0.5, 0.5} - b0);
+  // E-E (A's {5,7} along y at x = z = 0.5, B's {0,1}): line distance.
+  const Vec3 perp = talus::cross(Vec3{0, 1, 0}, b1 - b0);
+  const Real overlap_ee2 = 2 * kR - std::fabs(talus::dot(Vec3{0.5, 0, 0.5} - b0, perp)) / talus::norm(perp);
+  const std::vector<Contact> got = contacts_between(a, b);
+  ASSERT_EQ(got.size(), 4u) << describe(got);
+  struct Want {
+    talus::FeaturePairId id;
+    Real overlap;
+    Real x, y;  // contact point, within the tilt's shift of the corner
+  };
+  const std::vector<Want> want{
+      {talus::make_feature_pair_id(FeatureKind::FaceVertex, kFacePlusZ, 0), overlap_fv, b0.x, b0.y},
+      {talus::make_feature_pair_id(FeatureKind::EdgeEdge, cube_edge(6, 7), cube_edge(0, 2)), overlap_ee1, b0.x, 0.5},
+      {talus::make_feature_pair_id(FeatureKind::VertexFace, 7, kFaceMinusZ), overlap_vf, 0.5, 0.5},
+      {talus::make_feature_pair_id(FeatureKind::EdgeEdge, cube_edge(5, 7), cube_edge(0, 1)), overlap_ee2, 0.5, b0.y},
+  };
+  Real sum = 0, got_sum = 0;
+  for (const Want& w : want) {
+    const auto it = std::find_if(got.begin(), got.end(), [&](const Contact& c) { return c.id == w.id; });
+    ASSERT_NE(it, got.end()) << describe(got);
+    EXPECT_NEAR(it->geometry.overlap, w.overlap, 1e-12);
+    EXPECT_NEAR(it->geometry.point.x, w.x, kGap * theta);
+    EXPECT_NEAR(it->geometry.point.y, w.y, 1e-12);
+    sum += w.overlap;
+    got_sum += it->geometry.overlap;
+  }
+  EXPECT_NEAR(got_sum, sum, 1e-12);
+  // The lower (+x) side carries more: linear in the tilt.
+  EXPECT_GT(overlap_vf, overlap_fv + 0.5 * theta);
+}
+
+TEST_F(FeaturePairs, AlignedTiesStayExclusiveInAnyFrame) {
+  // The tie cases (aligned sides, coincident corners) turned as a whole: the
+  // exact ties become roundoff-level near-ties; the count must stay 4.
+  std::mt19937 rng(777);
+  std::normal_distribution<Real> gauss(0, 1);
+  int bad = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Quat q = talus::normalized({gauss(rng), gauss(rng), gauss(rng), gauss(rng)});
+    const Vec3 shift{gauss(rng), gauss(rng), gauss(rng)};
+    for (const Vec3 offset : {Vec3{0.3, 0, 1 + kGap}, Vec3{0, 0, 1 + kGap}, Vec3{0.3, 0.2, 1 + kGap}}) {
+      const GrainPose a{shift, q, 0}, b{shift + talus::rotate(q, offset), q, 1};
+      const std::vector<Contact> got = contacts_between(a, b);
+      if (got.size() != 4u) {
+        ++bad;
+        if (bad < 6) std::cout << "offset " << offset.x << " " << offset.y << ":" << describe(got) << "\n";
+      }
+    }
+  }
+  EXPECT_EQ(bad, 0);
 }
 
 TEST_F(FeaturePairs, CrossedEdgesGiveOneEdgeEdgeContact) {
