@@ -59,13 +59,23 @@
 // grain i at p_i and into grain j at p_j (dot with (p_i - c_i) - (p_j - c_j)
 // positive), and distance = dot(p_j - p_i, n) is signed: a deep contact that
 // pushed the cores through each other keeps its direction instead of flipping.
-// Known limits: a pair whose region decision is a near-tie within roundoff
-// can, for that step only, be decided differently by two DIFFERENT predicates
-// (e.g. F–V at a vertex and the E–E crossing next to it, decided by
-// polygon_side and approaches); exact ties (aligned cubes) resolve exactly. A
-// compiler that contracts the same expression into FMAs differently at two
-// inlined call sites could break the bitwise complement; talus builds with the
-// default contraction on each backend.
+// Ties: every region predicate snaps values within kTieTolerance (relative to
+// the feature size) to the boundary, and the tie conventions above (closed
+// face prisms, open edge wedges, V–F over F–V at coincident corners) decide;
+// so an exact tie stays exclusive after any rigid rotation of the pair
+// (tested on 600 rotated aligned-cube contacts).
+// Known limit, inherent in vertex–face / edge–edge decompositions (MechSys
+// has it too): F–V at a vertex b of j near a side e of face f of i decides
+// with the projection along f's normal, the E–E crossing of e with an edge at
+// b decides with the common perpendicular of the two edges. For parallel faces
+// these are the same; for faces tilted by theta they differ in a band of width
+// about h tan(theta) around the side (h the core gap, at most r_i + r_j), in
+// which a corner of the overlap is carried twice (or, tilted the other way,
+// not at all). Measured: tilt 0.02 rad, gap 0.035, a corner 1e-4 inside the
+// side: 6 contacts instead of 4. Outside that band the count is exact.
+// A compiler that contracts one expression into FMAs differently at two
+// inlined call sites could break a bitwise complement; the tie snapping makes
+// that matter only within roundoff of the tie tolerance.
 #include <cstdint>
 
 #include <kernels/config.hpp>
