@@ -91,7 +91,8 @@ TEST(VoronoiPacking, SmallSquareColumnCountAndSolidFraction) {
   EXPECT_NEAR(r_kept.solid_fraction / r_full.solid_fraction, 0.8, 0.01);
   EXPECT_NEAR(r_kept.equivalent_diameter_mean, std::cbrt(6.0 / 3.14159265358979 * r_full.solid_fraction) * p.cell_size,
               0.05 * p.cell_size);
-  std::printf("%s", talus::core::format_packing_report(r_kept).c_str());
+  std::printf("solid fraction before removal %.4f\n%s", r_full.solid_fraction,
+              talus::core::format_packing_report(r_kept).c_str());
 }
 
 TEST(VoronoiPacking, PaperSquareAtOneCentimetreHeight) {
