@@ -235,6 +235,18 @@ TEST_F(FeaturePairs, AlignedTiesStayExclusiveInAnyFrame) {
   EXPECT_EQ(bad, 0);
 }
 
+TEST_F(FeaturePairs, EdgeLyingOnAFaceGivesItsEndInsideAndItsCrossingOnce) {
+  // B turned 45 deg about x lies on its ridge {0,1} (along x, from x = -0.4 to
+  // 0.6) on A's top face: the ridge's end inside the face (F-V) and its
+  // crossing of A's side x = 0.5 (E-E); no parallel E-E, no second count.
+  const Real h = std::sqrt(2.0) / 2, z = 0.5 + kGap / 2;
+  const GrainPose a{{0, 0, 0}, kIdentity, 0}, b{{0.1, 0.2, 0.5 + h + kGap}, axis_angle({1, 0, 0}, kPi / 4), 1};
+  expect_contacts(contacts_between(a, b),
+                  {{FeatureKind::FaceVertex, kFacePlusZ, 0, {-0.4, 0.2, z}},
+                   {FeatureKind::EdgeEdge, cube_edge(5, 7), cube_edge(0, 1), {0.5, 0.2, z}}},
+                  {0, 0, 1}, 2 * kR - kGap, 1e-12);
+}
+
 TEST_F(FeaturePairs, CrossedEdgesGiveOneEdgeEdgeContact) {
   // A turned 45 deg about x: ridge {6,7} along x on top at z = sqrt(2)/2.
   // B turned 45 deg about y: ridge {1,3} along y underneath.
