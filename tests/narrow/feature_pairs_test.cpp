@@ -338,6 +338,24 @@ TEST_F(FeaturePairs, SphereOnAFaceAnEdgeOrACornerGivesOneContact) {
   }
 }
 
+TEST_F(FeaturePairs, TwoSpheresMeetAsVertexVertex) {
+  const GrainPose s1{{0.1, 0.2, 0.3}, kIdentity, 3};
+  const GrainPose s2{{0.1 + 0.6 * kGap, 0.2 + 0.8 * kGap, 0.3}, axis_angle({1, 2, 3}, 0.4), 3};
+  const std::vector<Contact> got = contacts_between(s1, s2);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].id, talus::make_feature_pair_id(FeatureKind::VertexVertex, 0, 0));
+  EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-12);
+  EXPECT_NEAR(got[0].geometry.normal.x, 0.6, 1e-12);
+  EXPECT_NEAR(got[0].geometry.normal.y, 0.8, 1e-12);
+  EXPECT_NEAR(got[0].geometry.point.x, 0.1 + 0.3 * kGap, 1e-12);
+  // Coincident centres: no direction; the pair is listed but gives no contact
+  // (valid false), and nothing is NaN.
+  const Listing same = list_on_device(table, s1, s1, kMargin);
+  ASSERT_EQ(same.pairs.size(), 1u);
+  EXPECT_FALSE(same.pairs[0].geometry.contact.valid);
+  EXPECT_TRUE(std::isfinite(same.pairs[0].contact.point.x) && std::isfinite(same.pairs[0].contact.normal.x));
+}
+
 TEST_F(FeaturePairs, SphereRollingOverAnEdgeHandsOverWithoutGapOrDoubleCount) {
   // Sphere centre on a circle of radius 0.06 around the edge {5,7}, from
   // straight above the top face to straight beside the +x face: always exactly
