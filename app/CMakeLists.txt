@@ -9,6 +9,8 @@ talus_warnings(talus_analysis)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.hpp @ONLY)
 add_executable(talus
   main.cpp
+  cmd_inspect.cpp
+  cmd_run.cpp
 )
 target_include_directories(talus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(talus PRIVATE talus_io talus_analysis CLI11::CLI11)

@@ -5,9 +5,13 @@
 
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
+#include "app/commands.hpp"
 #include "app/version.hpp"
 #include "kernels/backend_info.hpp"
+#include "kernels/compat.hpp"
 #include "kernels/config.hpp"
 
 namespace {
@@ -44,13 +48,27 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   auto* selftest = app.add_subcommand("selftest", "Run a small kernel on the default execution space and check it");
+  talus::app::RunArguments run_args;
+  auto* run = talus::app::add_run_command(app, run_args);
+  talus::app::InspectArguments inspect_args;
+  auto* inspect = talus::app::add_inspect_command(app, inspect_args);
+  auto* reference = talus::app::add_scene_reference_command(app);
 
   CLI11_PARSE(app, argc, argv);
   if (app.get_subcommands().empty()) {
     std::cout << app.help();
     return 0;
   }
-  Kokkos::ScopeGuard kokkos(argc, argv);
+  if (reference->parsed()) return talus::app::scene_reference_command();
+  // Kokkos takes its own options from this argument list; --threads becomes one.
+  std::vector<std::string> kokkos_args{argv[0]};
+  if (run->parsed() && run_args.threads > 0) kokkos_args.push_back(talus::compat::threads_argument(run_args.threads));
+  std::vector<char*> kokkos_argv;
+  for (auto& a : kokkos_args) kokkos_argv.push_back(a.data());
+  int kokkos_argc = static_cast<int>(kokkos_argv.size());
+  Kokkos::ScopeGuard kokkos(kokkos_argc, kokkos_argv.data());
   if (selftest->parsed()) return run_selftest();
+  if (run->parsed()) return talus::app::run_command(run_args);
+  if (inspect->parsed()) return talus::app::inspect_command(inspect_args);
   return 0;
 }

@@ -3,6 +3,8 @@
 // the stable core API (View, RangePolicy, TeamPolicy, parallel_for/reduce/scan).
 #include <Kokkos_Core.hpp>
 
+#include <string>
+
 // Kokkos 3.x defines KOKKOS_VERSION as MAJOR*10000 + MINOR*100 + PATCH, as do 4 and 5.
 #ifndef KOKKOS_VERSION
 #error "talus needs Kokkos 3.4 or newer (KOKKOS_VERSION undefined)"
@@ -30,5 +32,15 @@ using Kokkos::Experimental::sin;
 using Kokkos::Experimental::exp;
 using Kokkos::Experimental::log;
 #endif
+
+// Command-line option that sets the host thread count at Kokkos::initialize
+// (renamed in Kokkos 4; the old spelling is deprecated there).
+inline std::string threads_argument(int threads) {
+#if KOKKOS_VERSION >= 40000
+  return "--kokkos-num-threads=" + std::to_string(threads);
+#else
+  return "--kokkos-threads=" + std::to_string(threads);
+#endif
+}
 
 }  // namespace talus::compat

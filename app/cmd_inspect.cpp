@@ -1,0 +1,51 @@
+// talus inspect SCENE.toml [--json]: builds the scene without running it.
+// talus scene-reference: prints io/scene_reference.md.
+#include <Kokkos_Core.hpp>
+
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "io/scene_builder.hpp"
+#include "io/scene_parser.hpp"
+#include "io/scene_summary.hpp"
+#include "kernels/backend_info.hpp"
+#include "kernels/config.hpp"
+
+namespace talus::app {
+
+CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args) {
+  auto* cmd = app.add_subcommand("inspect", "Build a scene without running it: grains, solid fraction, mass, bounds, "
+                                            "shapes, the time step and why, memory");
+  cmd->add_option("scene", args.scene, "Scene file (TOML)")->required();
+  cmd->add_option("--set", args.overrides, "Override a scene key: path.key=value (repeatable)");
+  cmd->add_flag("--json", args.json, "Print JSON instead of text");
+  return cmd;
+}
+
+int inspect_command(const InspectArguments& args) {
+  try {
+    io::Scene scene = io::parse_scene_file(args.scene, args.overrides);
+    const io::BuiltScene built = io::build_scene(scene);
+    const io::SceneSummary summary = io::summarize(scene, built);
+    if (args.json) {
+      std::cout << io::format_summary_json(summary);
+    } else {
+      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency());
+    }
+    return kExitOk;
+  } catch (const io::SceneError& error) {
+    std::cerr << "talus inspect: the scene is not valid:\n" << error.what() << "\n";
+    return kExitBadScene;
+  }
+}
+
+CLI::App* add_scene_reference_command(CLI::App& app) {
+  return app.add_subcommand("scene-reference", "Print the scene file reference (every key, unit, default, range)");
+}
+
+int scene_reference_command() {
+  std::cout << io::scene_reference_markdown();
+  return kExitOk;
+}
+
+}  // namespace talus::app

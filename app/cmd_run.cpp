@@ -1,0 +1,108 @@
+// talus run SCENE.toml [--set k=v ...] [--out DIR] [--threads N] [--resume CHECKPOINT] [--force]
+#include <Kokkos_Core.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "app/version.hpp"
+#include "io/checkpoint.hpp"
+#include "io/run_driver.hpp"
+#include "io/scene_builder.hpp"
+#include "io/scene_parser.hpp"
+#include "io/scene_summary.hpp"
+#include "kernels/backend_info.hpp"
+#include "kernels/config.hpp"
+
+namespace talus::app {
+
+namespace {
+
+// Set by SIGINT/SIGTERM; the run loop polls it between chunks of steps.
+std::atomic<bool> stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+
+extern "C" void request_stop(int) { stop_requested.store(true); }
+
+std::string default_out_dir(const RunArguments& args) {
+  if (!args.out.empty()) return args.out;
+  if (!args.resume.empty()) return std::filesystem::path(args.resume).parent_path().string();
+  return "runs/" + std::filesystem::path(args.scene).stem().string();
+}
+
+}  // namespace
+
+CLI::App* add_run_command(CLI::App& app, RunArguments& args) {
+  auto* cmd = app.add_subcommand("run", "Run a scene: writes DIR/run.h5, DIR/run.xdmf, DIR/scene.resolved.toml and "
+                                        "DIR/checkpoint.bin");
+  cmd->add_option("scene", args.scene, "Scene file (TOML)")->required();
+  cmd->add_option("--set", args.overrides, "Override a scene key: path.key=value (repeatable)");
+  cmd->add_option("--out", args.out,
+                  "Output directory (default runs/<scene name>; with --resume, the checkpoint's directory)");
+  cmd->add_option("--threads", args.threads, "Host threads for the OpenMP backend (default: all)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--resume", args.resume, "Continue an interrupted run from its checkpoint.bin");
+  cmd->add_flag("--force", args.force, "Replace the run files of an existing output directory");
+  return cmd;
+}
+
+int run_command(const RunArguments& args) {
+  io::Scene scene;
+  io::BuiltScene built;
+  io::Checkpoint checkpoint;
+  const std::string out_dir = default_out_dir(args);
+  // Resuming continues the run in its own directory unless told otherwise.
+  const bool force = args.force || (!args.resume.empty() && args.out.empty());
+  try {
+    scene = io::parse_scene_file(args.scene, args.overrides);
+    if (!args.resume.empty()) checkpoint = io::read_checkpoint(args.resume);
+    io::check_output_directory(out_dir, force);
+    built = io::build_scene(scene);
+  } catch (const io::SceneError& error) {
+    std::cerr << "talus run: the scene is not valid (nothing was written):\n" << error.what() << "\n";
+    return kExitBadScene;
+  } catch (const io::CheckpointError& error) {
+    std::cerr << "talus run: " << error.what() << "\n";
+    return kExitBadScene;
+  } catch (const std::runtime_error& error) {
+    std::cerr << "talus run: " << error.what() << "\n";
+    return kExitOutputExists;
+  }
+
+  const std::string backend = default_execution_space();
+  const std::int64_t threads = ExecSpace().concurrency();
+  std::cout << io::format_summary(io::summarize(scene, built), backend, threads) << "output     " << out_dir
+            << (args.resume.empty() ? "" : " (resuming from " + args.resume + ")") << "\n"
+            << std::flush;
+
+  io::RunOptions options;
+  options.out_dir = out_dir;
+  options.force = force;
+  options.talus_version = TALUS_VERSION;
+  options.backend = backend;
+  options.threads = threads;
+  options.terminal = isatty(STDERR_FILENO) != 0;
+  options.stop = &stop_requested;
+  options.resume = args.resume.empty() ? nullptr : &checkpoint;
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  try {
+    const io::RunOutcome outcome = io::run_scene(scene, built, options);
+    std::cout << "wrote      " << out_dir << "/run.h5 (" << outcome.frames << " frames"
+              << (outcome.complete ? "" : ", marked incomplete") << "), " << out_dir << "/run.xdmf, "
+              << outcome.checkpoint_path << "\n";
+    if (outcome.interrupted) return kExitInterrupted;
+    return kExitOk;
+  } catch (const io::CheckpointError& error) {
+    std::cerr << "talus run: " << error.what() << "\n";
+    return kExitFailure;
+  } catch (const std::exception& error) {
+    std::cerr << "talus run: the run failed: " << error.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace talus::app

@@ -1,0 +1,43 @@
+#pragma once
+// The talus subcommands: each registers its options on the CLI11 app and
+// runs after Kokkos is up. The work itself lives in io/ (scenes, output) and
+// core/ (the time loop); these files only parse and wire.
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+namespace talus::app {
+
+// Exit codes shared by the subcommands.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,      // the run failed (engine error, I/O error)
+  kExitBadScene = 2,     // the scene or an override is wrong: nothing was written
+  kExitOutputExists = 3, // the output directory exists and --force was not given
+  kExitInterrupted = 130 // Ctrl-C or SIGTERM: checkpoint written, run.h5 marked incomplete
+};
+
+struct RunArguments {
+  std::string scene;
+  std::vector<std::string> overrides;
+  std::string out;
+  int threads = 0;
+  std::string resume;
+  bool force = false;
+};
+CLI::App* add_run_command(CLI::App& app, RunArguments& args);
+int run_command(const RunArguments& args);
+
+struct InspectArguments {
+  std::string scene;
+  std::vector<std::string> overrides;
+  bool json = false;
+};
+CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args);
+int inspect_command(const InspectArguments& args);
+
+CLI::App* add_scene_reference_command(CLI::App& app);
+int scene_reference_command();
+
+}  // namespace talus::app

@@ -1,0 +1,230 @@
+#include "io/h5_writer.hpp"
+
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+
+#include "io/surface_mesh.hpp"
+
+namespace talus::io {
+
+const std::vector<std::string>& series_names() {
+  static const std::vector<std::string> names{
+      "kinetic_translational", "kinetic_rotational", "potential_gravitational", "elastic",
+      "dissipated_damping",    "dissipated_friction", "max_speed",              "max_overlap"};
+  return names;
+}
+
+namespace {
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buffer;
+}
+
+void write_shapes(hid_t file, const BuiltScene& built) {
+  h5::Handle group = h5::create_group(file, "shapes");
+  const hsize_t s = built.shapes.size();
+  std::vector<double> radius, vertices, normals, offsets;
+  std::vector<std::int64_t> vertex_offset{0}, edge_offset{0}, face_offset{0}, face_vertex_offset{0};
+  std::vector<std::int32_t> edges, face_vertices;
+  for (const core::Shape& shape : built.shapes) {
+    radius.push_back(shape.sphero_radius);
+    for (const auto& v : shape.vertices) vertices.insert(vertices.end(), {v.x(), v.y(), v.z()});
+    for (const auto& e : shape.edges) edges.insert(edges.end(), {e[0], e[1]});
+    for (const auto& f : shape.faces) {
+      normals.insert(normals.end(), {f.normal.x(), f.normal.y(), f.normal.z()});
+      offsets.push_back(f.offset);
+      face_vertices.insert(face_vertices.end(), f.loop.begin(), f.loop.end());
+      face_vertex_offset.push_back(static_cast<std::int64_t>(face_vertices.size()));
+    }
+    vertex_offset.push_back(static_cast<std::int64_t>(vertices.size() / 3));
+    edge_offset.push_back(static_cast<std::int64_t>(edges.size() / 2));
+    face_offset.push_back(static_cast<std::int64_t>(normals.size() / 3));
+  }
+  h5::write_dataset(group.id(), "sphero_radius", {s}, radius);
+  h5::write_dataset(group.id(), "vertex_offset", {s + 1}, vertex_offset);
+  h5::write_dataset(group.id(), "vertices", {vertices.size() / 3, 3}, vertices);
+  h5::write_dataset(group.id(), "edge_offset", {s + 1}, edge_offset);
+  h5::write_dataset(group.id(), "edges", {edges.size() / 2, 2}, edges);
+  h5::write_dataset(group.id(), "face_offset", {s + 1}, face_offset);
+  h5::write_dataset(group.id(), "face_vertex_offset", {face_vertex_offset.size()}, face_vertex_offset);
+  h5::write_dataset(group.id(), "face_vertices", {face_vertices.size()}, face_vertices);
+  h5::write_dataset(group.id(), "face_normals", {normals.size() / 3, 3}, normals);
+  h5::write_dataset(group.id(), "face_plane_offsets", {offsets.size()}, offsets);
+}
+
+void write_grains(hid_t file, const BuiltScene& built) {
+  h5::Handle group = h5::create_group(file, "grains");
+  const hsize_t n = built.grains.size();
+  std::vector<std::int64_t> id, shape, material, generator;
+  std::vector<double> mass, volume, radius, inertia;
+  for (std::size_t i = 0; i < built.grains.size(); ++i) {
+    const BuiltGrain& g = built.grains[i];
+    id.push_back(static_cast<std::int64_t>(i));
+    shape.push_back(g.shape);
+    material.push_back(g.material);
+    generator.push_back(g.generator);
+    mass.push_back(g.mass);
+    volume.push_back(g.volume);
+    radius.push_back(g.bounding_radius);
+    inertia.insert(inertia.end(), g.principal_inertia.begin(), g.principal_inertia.end());
+  }
+  h5::write_dataset(group.id(), "id", {n}, id);
+  h5::write_dataset(group.id(), "shape", {n}, shape);
+  h5::write_dataset(group.id(), "material", {n}, material);
+  h5::write_dataset(group.id(), "generator", {n}, generator);
+  h5::write_dataset(group.id(), "mass", {n}, mass);
+  h5::write_dataset(group.id(), "volume", {n}, volume);
+  h5::write_dataset(group.id(), "bounding_radius", {n}, radius);
+  h5::write_dataset(group.id(), "principal_inertia", {n, 3}, inertia);
+}
+
+std::vector<double> flatten(const std::vector<Vector3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& x : v) out.insert(out.end(), x.begin(), x.end());
+  return out;
+}
+std::vector<double> flatten(const std::vector<Quaternion>& v) {
+  std::vector<double> out;
+  out.reserve(4 * v.size());
+  for (const auto& x : v) out.insert(out.end(), x.begin(), x.end());
+  return out;
+}
+
+}  // namespace
+
+RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const BuiltScene& built,
+                             const std::vector<std::string>& fields)
+    : path_(path), part_path_(path + ".part"), fields_(fields), grain_count_(built.grains.size()) {
+  file_ = h5::create_file(part_path_);
+  const hid_t root = file_.id();
+  h5::write_attribute(root, "format", std::string("talus-run"));
+  h5::write_attribute(root, "format_version", std::int64_t{1});
+  h5::write_attribute(root, "talus_version", info.talus_version);
+  h5::write_attribute(root, "created_utc", utc_now());
+  h5::write_attribute(root, "scene", info.scene_toml);
+  h5::write_attribute(root, "backend", info.backend);
+  h5::write_attribute(root, "threads", info.threads);
+  h5::write_attribute(root, "physics", info.physics);
+  h5::write_attribute(root, "dt", info.dt);
+  h5::write_attribute(root, "dt_reason", info.dt_reason);
+  h5::write_attribute(root, "grain_count", static_cast<std::int64_t>(grain_count_));
+  h5::write_attribute(root, "complete", std::int64_t{0});
+  h5::write_attribute(root, "end_reason", std::string("running"));
+  write_shapes(root, built);
+  write_grains(root, built);
+
+  const hsize_t n = grain_count_;
+  frames_group_ = h5::create_group(root, "frames");
+  frame_time_ = h5::ExtendibleDataset(frames_group_.id(), "time", H5T_NATIVE_DOUBLE, {}, 64);
+  frame_step_ = h5::ExtendibleDataset(frames_group_.id(), "step", H5T_NATIVE_INT64, {}, 64);
+  for (const std::string& field : fields_) {
+    const hsize_t width = field == "quaternion" ? 4 : 3;
+    frame_fields_.emplace_back(field, h5::ExtendibleDataset(frames_group_.id(), field, H5T_NATIVE_DOUBLE, {n, width}, 1));
+  }
+  series_group_ = h5::create_group(root, "series");
+  series_.emplace_back(series_group_.id(), "time", H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, 256);
+  series_.emplace_back(series_group_.id(), "step", H5T_NATIVE_INT64, std::vector<hsize_t>{}, 256);
+  for (const std::string& name : series_names())
+    series_.emplace_back(series_group_.id(), name, H5T_NATIVE_DOUBLE, std::vector<hsize_t>{}, 256);
+  series_.emplace_back(series_group_.id(), "pair_contacts", H5T_NATIVE_INT64, std::vector<hsize_t>{}, 256);
+  series_.emplace_back(series_group_.id(), "wall_contacts", H5T_NATIVE_INT64, std::vector<hsize_t>{}, 256);
+  surfaces_group_ = h5::create_group(root, "surfaces");
+}
+
+RunFileWriter::~RunFileWriter() {
+  if (finished_) return;
+  try {
+    finish(false, "abandoned: the writer was destroyed before the run finished");
+  } catch (...) {
+    // A destructor must not throw; the .part file stays for inspection.
+  }
+}
+
+void RunFileWriter::append_frame(const GrainFrame& frame) {
+  if (frame.position.size() != grain_count_) throw std::invalid_argument("run.h5: a frame has the wrong grain count");
+  frame_time_.append(&frame.time, 1);
+  frame_step_.append(&frame.step, 1);
+  for (auto& [field, dataset] : frame_fields_) {
+    std::vector<double> data;
+    if (field == "position") data = flatten(frame.position);
+    else if (field == "quaternion") data = flatten(frame.orientation);
+    else if (field == "velocity") data = flatten(frame.velocity);
+    else if (field == "angular_velocity") data = flatten(frame.angular_velocity);
+    dataset.append(data.data(), 1);
+  }
+  frame_times_.push_back(frame.time);
+  ++frames_;
+}
+
+void RunFileWriter::append_series(const SeriesSample& s) {
+  const double values[] = {s.kinetic_translational, s.kinetic_rotational, s.potential_gravitational, s.elastic,
+                           s.dissipated_damping,    s.dissipated_friction, s.max_speed,              s.max_overlap};
+  series_[0].append(&s.time, 1);
+  series_[1].append(&s.step, 1);
+  for (std::size_t k = 0; k < series_names().size(); ++k) series_[2 + k].append(&values[k], 1);
+  series_[2 + series_names().size()].append(&s.pair_contacts, 1);
+  series_[3 + series_names().size()].append(&s.wall_contacts, 1);
+}
+
+void RunFileWriter::write_surfaces(const BuiltScene& built, const GrainFrame& frame) {
+  if (frames_ == 0) throw std::logic_error("run.h5: surfaces are written for an appended frame");
+  SurfaceMesh mesh;
+  for (std::size_t i = 0; i < built.grains.size(); ++i)
+    append_grain_surface(built.shapes[static_cast<std::size_t>(built.grains[i].shape)], frame.position[i],
+                         frame.orientation[i], static_cast<std::int64_t>(i), mesh);
+  SurfaceFrameRecord record;
+  record.frame = frames_ - 1;
+  record.time = frame.time;
+  record.point_count = static_cast<std::int64_t>(mesh.points.size() / 3);
+  record.triangle_count = static_cast<std::int64_t>(mesh.grain.size());
+  h5::Handle group = h5::create_group(surfaces_group_.id(), "frame_" + std::to_string(record.frame));
+  h5::write_attribute(group.id(), "time", frame.time);
+  h5::write_attribute(group.id(), "frame", record.frame);
+  h5::write_dataset(group.id(), "points", {mesh.points.size() / 3, 3}, mesh.points);
+  h5::write_dataset(group.id(), "triangles", {mesh.grain.size(), 3}, mesh.triangles);
+  h5::write_dataset(group.id(), "grain", {mesh.grain.size()}, mesh.grain);
+  surfaces_.push_back(record);
+}
+
+void RunFileWriter::flush() {
+  if (H5Fflush(file_.id(), H5F_SCOPE_GLOBAL) < 0) throw h5::H5Error("HDF5: cannot flush " + part_path_);
+}
+
+void RunFileWriter::finish(bool complete, const std::string& end_reason) {
+  if (finished_) return;
+  finished_ = true;
+  h5::write_attribute(file_.id(), "complete", std::int64_t{complete ? 1 : 0});
+  h5::write_attribute(file_.id(), "end_reason", end_reason);
+  h5::write_attribute(file_.id(), "frame_count", frames_);
+  h5::write_attribute(file_.id(), "finished_utc", utc_now());
+  frame_fields_.clear();
+  series_.clear();
+  frame_time_ = h5::ExtendibleDataset();
+  frame_step_ = h5::ExtendibleDataset();
+  frames_group_.close();
+  series_group_.close();
+  surfaces_group_.close();
+  if (H5Fclose(file_.release()) < 0) throw h5::H5Error("HDF5: cannot close " + part_path_);
+  if (std::rename(part_path_.c_str(), path_.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + part_path_ + " to " + path_);
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string part = path + ".part";
+  {
+    std::ofstream out(part, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + part);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + part + " (disk full?)");
+  }
+  if (std::rename(part.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + part + " to " + path);
+}
+
+}  // namespace talus::io

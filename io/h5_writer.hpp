@@ -1,0 +1,101 @@
+#pragma once
+// run.h5: one run's record (layout in io/README.md). Written as PATH.part and
+// renamed to PATH when finished, so a file under the final name is always
+// closed and whole; an interrupted run is finished too, with complete = 0.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/h5_file.hpp"
+#include "io/scene.hpp"
+#include "io/scene_builder.hpp"
+
+namespace talus::io {
+
+// Host copy of the grain state at one instant.
+struct GrainFrame {
+  double time = 0.0;
+  std::int64_t step = 0;
+  std::vector<Vector3> position;
+  std::vector<Quaternion> orientation;
+  std::vector<Vector3> velocity;
+  std::vector<Vector3> angular_velocity;  // world frame
+};
+
+// One sample of the energy and contact time series.
+struct SeriesSample {
+  double time = 0.0;
+  std::int64_t step = 0;
+  double kinetic_translational = 0.0;
+  double kinetic_rotational = 0.0;
+  double potential_gravitational = 0.0;
+  double elastic = 0.0;
+  double dissipated_damping = 0.0;
+  double dissipated_friction = 0.0;
+  double max_speed = 0.0;
+  double max_overlap = 0.0;
+  std::int64_t pair_contacts = 0;
+  std::int64_t wall_contacts = 0;
+};
+
+// Names of the series columns, in SeriesSample order after time and step.
+const std::vector<std::string>& series_names();
+
+struct RunInfo {
+  std::string scene_toml;  // the resolved scene
+  std::string talus_version;
+  std::string backend;     // execution space
+  std::int64_t threads = 0;
+  std::string physics;     // the step variant
+  double dt = 0.0;
+  std::string dt_reason;
+};
+
+struct SurfaceFrameRecord {
+  std::int64_t frame = 0;  // index in /frames
+  double time = 0.0;
+  std::int64_t point_count = 0;
+  std::int64_t triangle_count = 0;
+};
+
+class RunFileWriter {
+ public:
+  RunFileWriter(const std::string& path, const RunInfo& info, const BuiltScene& built,
+                const std::vector<std::string>& fields);
+  RunFileWriter(const RunFileWriter&) = delete;
+  RunFileWriter& operator=(const RunFileWriter&) = delete;
+  ~RunFileWriter();  // an unfinished file is finished with complete = 0
+
+  void append_frame(const GrainFrame& frame);
+  void append_series(const SeriesSample& sample);
+  // The grains' outer surfaces at the last appended frame (/surfaces/frame_K).
+  void write_surfaces(const BuiltScene& built, const GrainFrame& frame);
+  void flush();
+  // Records the end, closes the file and renames it to its final path.
+  void finish(bool complete, const std::string& end_reason);
+
+  std::int64_t frame_count() const { return frames_; }
+  const std::vector<SurfaceFrameRecord>& surface_frames() const { return surfaces_; }
+  const std::vector<double>& frame_times() const { return frame_times_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, part_path_;
+  std::vector<std::string> fields_;
+  std::size_t grain_count_ = 0;
+  h5::Handle file_;
+  h5::Handle frames_group_, series_group_, surfaces_group_;
+  h5::ExtendibleDataset frame_time_, frame_step_;
+  std::vector<std::pair<std::string, h5::ExtendibleDataset>> frame_fields_;
+  std::vector<h5::ExtendibleDataset> series_;
+  std::int64_t frames_ = 0;
+  std::vector<double> frame_times_;
+  std::vector<SurfaceFrameRecord> surfaces_;
+  bool finished_ = false;
+};
+
+// Writes a file atomically: `write(tmp_path)` fills PATH.part, which then
+// replaces PATH. Used by the checkpoint, the XDMF and the resolved scene.
+void write_text_atomically(const std::string& path, const std::string& text);
+
+}  // namespace talus::io

@@ -1,0 +1,65 @@
+#include "io/scene.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace talus::io {
+
+std::size_t Scene::material_index(const std::string& name) const {
+  for (std::size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == name) return i;
+  throw std::out_of_range("no material called '" + name + "' in scene " + source);
+}
+
+double damping_ratio_of(const Material& material) {
+  if (material.damping_ratio) return *material.damping_ratio;
+  const double e = material.restitution.value_or(1.0);
+  if (e >= 1.0) return 0.0;
+  const double pi = 3.14159265358979323846;
+  const double log_e = std::log(e);
+  return -log_e / std::sqrt(pi * pi + log_e * log_e);
+}
+
+const char* to_string(EndCondition value) {
+  switch (value) {
+    case EndCondition::Duration: return "duration";
+    case EndCondition::Rest: return "rest";
+  }
+  return "?";
+}
+
+const char* to_string(CrossSection value) {
+  switch (value) {
+    case CrossSection::Square: return "square";
+    case CrossSection::Triangle: return "triangle";
+    case CrossSection::Rectangle: return "rectangle";
+    case CrossSection::Circle: return "circle";
+    case CrossSection::Polygon: return "polygon";
+  }
+  return "?";
+}
+
+const char* to_string(GrainShapeKind value) {
+  switch (value) {
+    case GrainShapeKind::Sphere: return "sphere";
+    case GrainShapeKind::Box: return "box";
+    case GrainShapeKind::Polyhedron: return "polyhedron";
+  }
+  return "?";
+}
+
+const char* to_string(SurfaceFrames value) {
+  switch (value) {
+    case SurfaceFrames::None: return "none";
+    case SurfaceFrames::FirstAndLast: return "first_and_last";
+    case SurfaceFrames::Every: return "every_frame";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& known_frame_fields() {
+  static const std::vector<std::string> fields{"position", "quaternion", "velocity", "angular_velocity"};
+  return fields;
+}
+
+}  // namespace talus::io

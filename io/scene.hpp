@@ -1,0 +1,139 @@
+#pragma once
+// The Scene: everything a run needs, as plain data, in SI units (m, kg, s).
+// Filled by the scene parser (io/scene_parser.hpp) from a TOML file; every
+// field here has exactly one key in io/scene_schema.cpp, which is also the
+// source of io/scene_reference.md. After parse_scene() returns, every
+// optional default has been made explicit, so a Scene is always "resolved".
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace talus::io {
+
+using Vector3 = std::array<double, 3>;
+using Vector2 = std::array<double, 2>;
+using Quaternion = std::array<double, 4>;  // w, x, y, z (unit)
+
+enum class EndCondition { Duration, Rest };
+
+struct SimulationSettings {
+  // Time step: an explicit value (s) or none for "auto" (safety_factor * sqrt(m_min / Kn_max)).
+  std::optional<double> dt;
+  double safety_factor = 0.05;
+  EndCondition end = EndCondition::Duration;
+  double duration = 0.0;                   // s; the end time when end == Duration
+  double rest_kinetic_energy_ratio = 1e-6;  // rest when E_kin < ratio * peak E_kin (end == Rest)
+  double max_duration = 10.0;               // s; a run until rest stops here at the latest
+  std::string precision = "double";
+  std::int64_t seed = 1;
+  // Pair list margin (m); none: 0.1 x the largest grain's bounding diameter,
+  // made explicit when the scene is built.
+  std::optional<double> skin;
+  std::int64_t pairs_per_grain = 8;  // candidate pair (and history) slots per grain
+};
+
+// Box that every grain centre must stay inside (the engine's cell grid covers
+// it). None: from the initial grains, made explicit when the scene is built.
+struct DomainSettings {
+  std::optional<Vector3> lo;
+  std::optional<Vector3> hi;
+};
+
+// A contact material. Pair values follow DESIGN.md ("reference values").
+struct Material {
+  std::string name;
+  double density = 0.0;               // kg/m^3
+  double normal_stiffness = 0.0;      // N/m
+  double tangential_stiffness = 0.0;  // N/m
+  // Exactly one of the two damping forms is given in a scene.
+  std::optional<double> restitution;    // coefficient of restitution e in (0, 1]
+  std::optional<double> damping_ratio;  // zeta in [0, 1)
+  double friction = 0.0;                // Coulomb coefficient mu
+};
+
+// An infinite plane; grains live on the side the normal points to.
+struct Wall {
+  std::string name;
+  Vector3 point{0.0, 0.0, 0.0};
+  Vector3 normal{0.0, 0.0, 1.0};  // unit after parsing
+  std::string material;
+};
+
+enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };
+
+// A column of rounded Voronoi cells standing on z = base_z (DESIGN.md "Column scene").
+struct ColumnGenerator {
+  std::string name;
+  CrossSection cross_section = CrossSection::Square;
+  double side = 0.0;    // square, triangle (equilateral)
+  double length = 0.0;  // rectangle, along x
+  double width = 0.0;   // rectangle, along y
+  double radius = 0.0;  // circle
+  std::vector<Vector2> vertices;  // polygon, counter-clockwise, convex
+  Vector2 center{0.0, 0.0};       // column axis (cross-section centroid) in the x-y plane
+  double base_z = 0.0;
+  double height = 0.0;
+  double cell_size = 0.0;
+  double sphero_radius = 0.0;
+  double removal_fraction = 0.2;
+  std::string material;
+  std::int64_t seed = 0;
+};
+
+enum class GrainShapeKind { Sphere, Box, Polyhedron };
+
+struct ExplicitGrain {
+  GrainShapeKind shape = GrainShapeKind::Sphere;
+  double radius = 0.0;                 // sphere
+  Vector3 size{0.0, 0.0, 0.0};         // box: outer edge lengths, rounding included
+  std::vector<Vector3> vertices;       // polyhedron: core vertices in the grain's frame
+  double sphero_radius = 0.0;          // box, polyhedron
+  Vector3 position{0.0, 0.0, 0.0};     // box, sphere: centre; polyhedron: origin of the vertices' frame
+  Quaternion orientation{1.0, 0.0, 0.0, 0.0};
+  Vector3 velocity{0.0, 0.0, 0.0};
+  Vector3 angular_velocity{0.0, 0.0, 0.0};  // rad/s, world frame
+  std::string material;
+};
+
+enum class SurfaceFrames { None, FirstAndLast, Every };
+
+struct OutputSettings {
+  double frame_interval = 0.01;   // s of simulated time between frames
+  double series_interval = 0.0;   // s between energy/contact samples (resolved to frame_interval / 10 if absent)
+  std::vector<std::string> fields{"position", "quaternion", "velocity", "angular_velocity"};
+  double checkpoint_interval = 0.0;  // s of simulated time; 0: only at the end or on interruption
+  SurfaceFrames surfaces = SurfaceFrames::FirstAndLast;
+};
+
+struct Scene {
+  std::string source;  // file the scene came from (for messages)
+  SimulationSettings simulation;
+  Vector3 gravity{0.0, 0.0, -9.81};
+  DomainSettings domain;
+  std::vector<Material> materials;
+  std::vector<Wall> walls;
+  std::vector<ColumnGenerator> generators;
+  std::vector<ExplicitGrain> grains;
+  OutputSettings output;
+
+  // Index of the material called `name`; throws std::out_of_range if absent
+  // (cannot happen for a parsed scene: references are validated).
+  std::size_t material_index(const std::string& name) const;
+};
+
+// Damping ratio zeta of a material: given directly, or from the restitution e
+// of a linear spring-dashpot, zeta = -ln e / sqrt(pi^2 + ln^2 e).
+double damping_ratio_of(const Material& material);
+
+// The names used in scene files for the enumerations.
+const char* to_string(EndCondition value);
+const char* to_string(CrossSection value);
+const char* to_string(GrainShapeKind value);
+const char* to_string(SurfaceFrames value);
+
+// Frame fields a scene may ask for.
+const std::vector<std::string>& known_frame_fields();
+
+}  // namespace talus::io

@@ -1,0 +1,298 @@
+#include "io/scene_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "core/cross_section.hpp"
+#include "core/mass_properties.hpp"
+#include "core/voronoi_packing.hpp"
+#include "io/scene_parser.hpp"
+#include "io/scene_schema.hpp"
+
+namespace talus::io {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Vector3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Quaternion to_array(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+Eigen::Quaterniond to_eigen(const Quaternion& q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
+
+std::string short_number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
+double bounding_radius_of(const core::Shape& shape) {
+  double r = 0.0;
+  for (const auto& v : shape.vertices) r = std::max(r, v.norm());
+  return r + shape.sphero_radius;
+}
+
+core::CrossSection cross_section_of(const ColumnGenerator& g) {
+  switch (g.cross_section) {
+    case CrossSection::Square: return core::CrossSection::square(g.side);
+    case CrossSection::Triangle: return core::CrossSection::triangle(g.side);
+    case CrossSection::Rectangle: return core::CrossSection::rectangle(g.length, g.width);
+    case CrossSection::Circle: return core::CrossSection::circle(g.radius, core::circle_segments(g.radius, g.cell_size));
+    case CrossSection::Polygon: {
+      std::vector<Eigen::Vector2d> vertices;
+      for (const auto& v : g.vertices) vertices.emplace_back(v[0], v[1]);
+      // Centred on its centroid, so `center` is the column axis for every kind.
+      const Eigen::Vector2d centroid = core::CrossSection::polygon(vertices).centroid();
+      for (auto& v : vertices) v -= centroid;
+      return core::CrossSection::polygon(vertices);
+    }
+  }
+  throw std::logic_error("unknown cross-section");
+}
+
+// One grain from a shape in any frame placed by (position, orientation).
+BuiltGrain place(BuiltScene& built, const core::Shape& shape, const Eigen::Vector3d& position,
+                 const Eigen::Quaterniond& orientation, double density) {
+  const core::BodyFrameShape body = core::to_body_frame(shape);
+  BuiltGrain g;
+  g.shape = static_cast<int>(built.shapes.size());
+  built.shapes.push_back(body.shape);
+  g.position = to_array(position + orientation * body.position);
+  g.orientation = to_array((orientation * body.orientation).normalized());
+  g.volume = body.mass.volume;
+  g.mass = density * body.mass.volume;
+  g.principal_inertia = to_array(density * body.mass.principal_moments);
+  g.bounding_radius = bounding_radius_of(body.shape);
+  return g;
+}
+
+void add_explicit_grain(const Scene& scene, std::size_t index, BuiltScene& built) {
+  const ExplicitGrain& e = scene.grains[index];
+  const Material& material = scene.materials[scene.material_index(e.material)];
+  const Eigen::Vector3d position(e.position[0], e.position[1], e.position[2]);
+  const Eigen::Quaterniond orientation = to_eigen(e.orientation);
+  BuiltGrain g;
+  try {
+    switch (e.shape) {
+      case GrainShapeKind::Sphere: {
+        // Spheres of one radius share a shape; mass properties in closed form.
+        g.shape = -1;
+        for (std::size_t s = 0; s < built.shapes.size(); ++s)
+          if (built.shapes[s].is_sphere() && built.shapes[s].sphero_radius == e.radius) g.shape = static_cast<int>(s);
+        if (g.shape < 0) {
+          g.shape = static_cast<int>(built.shapes.size());
+          built.shapes.push_back(core::make_sphere_shape(e.radius));
+        }
+        g.position = e.position;
+        g.orientation = e.orientation;
+        g.volume = 4.0 / 3.0 * kPi * e.radius * e.radius * e.radius;
+        g.mass = material.density * g.volume;
+        const double inertia = 0.4 * g.mass * e.radius * e.radius;
+        g.principal_inertia = {inertia, inertia, inertia};
+        g.bounding_radius = e.radius;
+        break;
+      }
+      case GrainShapeKind::Box: {
+        const double r = e.sphero_radius;
+        g = place(built, core::make_box_shape(e.size[0] - 2 * r, e.size[1] - 2 * r, e.size[2] - 2 * r, r), position,
+                  orientation, material.density);
+        break;
+      }
+      case GrainShapeKind::Polyhedron: {
+        std::vector<Eigen::Vector3d> points;
+        for (const auto& v : e.vertices) points.emplace_back(v[0], v[1], v[2]);
+        g = place(built, core::make_hull_shape(points, e.sphero_radius), position, orientation, material.density);
+        break;
+      }
+    }
+  } catch (const std::invalid_argument& error) {
+    throw SceneError({scene.source + ": grains[" + std::to_string(index) + "]: cannot make the shape: " + error.what()});
+  }
+  g.velocity = e.velocity;
+  g.angular_velocity = e.angular_velocity;
+  g.material = static_cast<int>(scene.material_index(e.material));
+  g.generator = -1;
+  built.grains.push_back(g);
+}
+
+void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
+  const ColumnGenerator& c = scene.generators[index];
+  const Material& material = scene.materials[scene.material_index(c.material)];
+  core::PackingParams params;
+  core::Packing packing;
+  try {
+    params.section = cross_section_of(c);
+    params.height = c.height;
+    params.cell_size = c.cell_size;
+    params.sphero_ratio = c.sphero_radius / c.cell_size;
+    params.removal_fraction = c.removal_fraction;
+    params.seed = static_cast<std::uint64_t>(c.seed);
+    packing = core::generate_voronoi_packing(params);
+  } catch (const std::invalid_argument& error) {
+    throw SceneError(
+        {scene.source + ": generators[" + std::to_string(index) + "] (" + c.name + "): cannot build the column: " +
+         error.what()});
+  }
+  if (packing.grains.empty())
+    throw SceneError({scene.source + ": generators[" + std::to_string(index) + "] (" + c.name +
+                      "): the column gives no grain (every cell was rejected or removed)"});
+  const Eigen::Vector3d shift(c.center[0], c.center[1], c.base_z);
+  for (const core::Grain& grain : packing.grains) {
+    BuiltGrain g;
+    g.shape = static_cast<int>(built.shapes.size());
+    built.shapes.push_back(grain.shape);
+    g.position = to_array(grain.position + shift);
+    g.orientation = to_array(grain.orientation.normalized());
+    g.volume = grain.mass.volume;
+    g.mass = material.density * grain.mass.volume;
+    g.principal_inertia = to_array(material.density * grain.mass.principal_moments);
+    g.bounding_radius = bounding_radius_of(grain.shape);
+    g.material = static_cast<int>(scene.material_index(c.material));
+    g.generator = static_cast<int>(index);
+    built.grains.push_back(g);
+  }
+  built.generators.push_back({c.name, core::make_packing_report(packing)});
+}
+
+::talus::Material engine_material(const Material& m) {
+  ::talus::Material out;
+  out.normal_stiffness = m.normal_stiffness;
+  out.tangential_stiffness = m.tangential_stiffness;
+  if (m.restitution) {
+    out.restitution = *m.restitution;
+  } else {
+    const double zeta = m.damping_ratio.value_or(0.0);
+    out.restitution = std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
+  }
+  out.friction = m.friction;
+  return out;
+}
+
+}  // namespace
+
+BuiltScene build_scene(Scene& scene) {
+  BuiltScene built;
+  for (std::size_t i = 0; i < scene.generators.size(); ++i) add_column(scene, i, built);
+  for (std::size_t i = 0; i < scene.grains.size(); ++i) add_explicit_grain(scene, i, built);
+
+  const double inf = std::numeric_limits<double>::infinity();
+  built.lo = {inf, inf, inf};
+  built.hi = {-inf, -inf, -inf};
+  double largest_radius = 0.0;
+  for (const BuiltGrain& g : built.grains) {
+    // The true extent: world core vertices grown by the sphero-radius.
+    const core::Shape& shape = built.shapes[static_cast<std::size_t>(g.shape)];
+    const Eigen::Quaterniond q = to_eigen(g.orientation);
+    const Eigen::Vector3d x(g.position[0], g.position[1], g.position[2]);
+    for (const Eigen::Vector3d& v : shape.vertices) {
+      const Eigen::Vector3d p = x + q * v;
+      for (int a = 0; a < 3; ++a) {
+        built.lo[a] = std::min(built.lo[a], p[a] - shape.sphero_radius);
+        built.hi[a] = std::max(built.hi[a], p[a] + shape.sphero_radius);
+      }
+    }
+    largest_radius = std::max(largest_radius, g.bounding_radius);
+    built.solid_volume += g.volume;
+    built.total_mass += g.mass;
+  }
+
+  if (!scene.simulation.skin) scene.simulation.skin = 0.2 * largest_radius;
+  if (!scene.domain.lo) {
+    const double ex = built.hi[0] - built.lo[0], ey = built.hi[1] - built.lo[1], ez = built.hi[2] - built.lo[2];
+    const double side = 2.0 * ez + std::max(ex, ey);
+    scene.domain.lo = Vector3{built.lo[0] - side, built.lo[1] - side, built.lo[2] - 0.1 * ez};
+    scene.domain.hi = Vector3{built.hi[0] + side, built.hi[1] + side, built.hi[2] + ez};
+  }
+
+  // Time step: from the lightest grain and the stiffest material in use.
+  const ::talus::SceneDescription description = engine_scene(scene, built);
+  TimeStepChoice& t = built.time_step;
+  t.lightest_mass = inf;
+  for (const BuiltGrain& g : built.grains) t.lightest_mass = std::min(t.lightest_mass, g.mass);
+  t.stiffest = 0.0;
+  for (const auto& m : description.materials) t.stiffest = std::max(t.stiffest, m.normal_stiffness);
+  for (const auto& w : description.walls) t.stiffest = std::max(t.stiffest, w.material.normal_stiffness);
+  t.time_scale = contact_time_scale(description);
+  t.stability_limit = stability_limit(description);
+  const std::string scale_text = "sqrt(m_min / Kn_max) = sqrt(" + short_number(t.lightest_mass) + " kg / " +
+                                 short_number(t.stiffest) + " N/m) = " + short_number(t.time_scale) + " s";
+  if (scene.simulation.dt) {
+    t.dt = *scene.simulation.dt;
+    const double ratio = t.dt / t.time_scale;
+    if (ratio > kMaxSafetyFactor)
+      throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+                        " s is " + schema::format_real(ratio) + " x " + scale_text + "; at most " +
+                        schema::format_real(kMaxSafetyFactor) + " x is accepted (dt <= " +
+                        schema::format_real(kMaxSafetyFactor * t.time_scale) +
+                        " s): lower dt or write dt = \"auto\""});
+    t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
+  } else {
+    t.dt = scene.simulation.safety_factor * t.time_scale;
+    t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
+  }
+  if (t.dt > t.stability_limit)
+    throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+                      " s exceeds the explicit scheme's limit " + schema::format_real(t.stability_limit) +
+                      " s for the stiffest contact on the lightest grain"});
+  return built;
+}
+
+::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built) {
+  ::talus::SceneDescription d;
+  for (const BuiltGrain& g : built.grains) {
+    GrainDescription e;
+    e.position = g.position;
+    e.velocity = g.velocity;
+    e.angular_velocity = g.angular_velocity;
+    e.orientation = g.orientation;
+    e.mass = g.mass;
+    e.principal_inertia = g.principal_inertia;
+    e.bounding_radius = g.bounding_radius;
+    // The engine's shape ids: 0 is the sphere family; polyhedra follow their
+    // shape table (the engine refuses them until its polyhedral family exists).
+    e.shape_id = built.shapes[static_cast<std::size_t>(g.shape)].is_sphere() ? 0 : g.shape + 1;
+    e.material_id = g.material;
+    d.grains.push_back(e);
+  }
+  for (const Material& m : scene.materials) d.materials.push_back(engine_material(m));
+  for (const Wall& w : scene.walls) {
+    WallDescription e;
+    e.point = w.point;
+    e.normal = w.normal;
+    e.material = engine_material(scene.materials[scene.material_index(w.material)]);
+    d.walls.push_back(e);
+  }
+  d.gravity = scene.gravity;
+  if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
+  if (scene.domain.hi) d.domain_hi = *scene.domain.hi;
+  d.skin = scene.simulation.skin.value_or(0.0);
+  return d;
+}
+
+::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built) {
+  ::talus::SimulationSettings s;
+  s.time_step = built.time_step.dt;
+  s.time_step_safety = scene.simulation.safety_factor;
+  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain);
+  s.track_energy = true;
+  return s;
+}
+
+double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
+  const double n = static_cast<double>(built.grains.size());
+  // State: 4 Vec3 + Quat + force, torque, inertia (Vec3) + mass, radius + 2 ints.
+  const double state = n * (8 * 3 * 8 + 4 * 8 + 2 * 8 + 2 * 4);
+  // Candidate pairs: two ints, a force record (two Vec3 + torque Vec3) and a history Vec3 per slot.
+  const double pairs = n * static_cast<double>(scene.simulation.pairs_per_grain) * (2 * 4 + 9 * 8 + 3 * 8);
+  double shapes = 0.0;
+  for (const core::Shape& s : built.shapes) {
+    std::size_t face_entries = 0;
+    for (const auto& f : s.faces) face_entries += f.loop.size();
+    shapes += static_cast<double>(s.vertices.size() * 24 + s.edges.size() * 8 + s.faces.size() * 32 +
+                                  face_entries * 4 + 16);
+  }
+  return state + pairs + shapes;
+}
+
+}  // namespace talus::io

@@ -1,0 +1,73 @@
+#pragma once
+// From a parsed Scene to grains: generators run (Voronoi columns), explicit
+// grains take their shapes, every shape goes to its body frame, masses and
+// inertias follow from the materials' densities; the time step, skin and
+// domain are resolved and written back into the Scene so that the resolved
+// scene states them. Then the description the time loop takes.
+#include <string>
+#include <vector>
+
+#include "core/packing_report.hpp"
+#include "core/shape.hpp"
+#include "core/simulation.hpp"
+#include "io/scene.hpp"
+
+namespace talus::io {
+
+struct BuiltGrain {
+  int shape = 0;  // index into BuiltScene::shapes
+  Vector3 position{0, 0, 0};  // centre of mass, world
+  Quaternion orientation{1, 0, 0, 0};  // body -> world
+  Vector3 velocity{0, 0, 0};
+  Vector3 angular_velocity{0, 0, 0};  // world frame
+  double volume = 0.0;
+  double mass = 0.0;
+  Vector3 principal_inertia{0, 0, 0};
+  double bounding_radius = 0.0;  // about the centre of mass, rounding included
+  int material = 0;              // index into Scene::materials
+  int generator = -1;            // index of the generator that made it, -1 for an explicit grain
+};
+
+struct GeneratorReport {
+  std::string name;
+  core::PackingReport packing;
+};
+
+struct TimeStepChoice {
+  double dt = 0.0;
+  double lightest_mass = 0.0;       // kg
+  double stiffest = 0.0;            // largest normal stiffness of a material in use, N/m
+  double time_scale = 0.0;          // sqrt(m_min / Kn_max), s
+  double stability_limit = 0.0;     // one-contact limit of the explicit scheme, s
+  std::string reason;               // one line: how dt was chosen
+};
+
+struct BuiltScene {
+  std::vector<core::Shape> shapes;  // body frame
+  std::vector<BuiltGrain> grains;
+  std::vector<GeneratorReport> generators;
+  TimeStepChoice time_step;
+  Vector3 lo{0, 0, 0}, hi{0, 0, 0};  // bounding box of the grains, rounding included
+  double solid_volume = 0.0;
+  double total_mass = 0.0;
+};
+
+// Largest explicit dt accepted, as a fraction of sqrt(m_min / Kn_max); above
+// it a scene is refused as unsafe (the one-contact limit is 2, and a grain
+// in a packing carries several stiff contacts at once).
+constexpr double kMaxSafetyFactor = 0.3;
+
+// Builds the grains and resolves dt, skin and domain into `scene`. Throws
+// SceneError (naming the key) for an unsafe dt or a scene that gives no grain.
+BuiltScene build_scene(Scene& scene);
+
+// The time loop's input.
+// (talus:: names: the engine's types, not the scene file's of the same name.)
+::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built);
+::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built);
+
+// Bytes of device memory the run needs (state, shapes, pair buffers),
+// estimated from the scene; the same on every backend up to alignment.
+double estimated_device_bytes(const Scene& scene, const BuiltScene& built);
+
+}  // namespace talus::io

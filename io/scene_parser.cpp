@@ -1,0 +1,480 @@
+// Reads scene TOML against the key table (io/scene_schema.cpp).
+#include "io/scene_parser.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "io/scene_schema.hpp"
+
+namespace talus::io {
+
+namespace {
+
+std::string join_messages(const std::vector<std::string>& messages) {
+  std::string out;
+  for (const auto& m : messages) out += (out.empty() ? "" : "\n") + m;
+  return out;
+}
+
+}  // namespace
+
+SceneError::SceneError(std::vector<std::string> messages)
+    : std::runtime_error(join_messages(messages)), messages_(std::move(messages)) {}
+
+namespace {
+
+using schema::Diagnostics;
+using schema::KeySpec;
+using schema::Place;
+using schema::Presence;
+using schema::TableSpec;
+using schema::Value;
+using schema::ValueKind;
+
+Place place_of(const toml::source_region& source, const std::string& fallback) {
+  Place place;
+  place.file = source.path ? *source.path : fallback;
+  place.line = source.begin.line;
+  return place;
+}
+
+std::string type_name(const toml::node& node) {
+  std::ostringstream out;
+  out << node.type();
+  return out.str();
+}
+
+std::string list_of(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out;
+}
+
+// The name an element of an array table answers to in --set paths when the
+// file gives none (the same rule the table's resolve applies).
+std::string default_element_name(const std::string& table, std::size_t index) {
+  if (table == "walls") return "wall" + std::to_string(index);
+  if (table == "generators") return index == 0 ? "column" : "column" + std::to_string(index);
+  return "";
+}
+
+class SceneReader {
+ public:
+  SceneReader(std::string source, Diagnostics& diagnostics) : source_(std::move(source)), diagnostics_(diagnostics) {}
+
+  void apply_override(toml::table& root, const std::string& assignment);
+  Scene read(const toml::table& root);
+
+ private:
+  bool read_number(const toml::node& node, double& out) const {
+    if (node.is_integer()) {
+      out = static_cast<double>(node.as_integer()->get());
+      return true;
+    }
+    if (node.is_floating_point()) {
+      out = node.as_floating_point()->get();
+      return true;
+    }
+    return false;
+  }
+  std::optional<Value> read_value(const KeySpec& spec, const toml::node& node, const std::string& path);
+  void read_element(const TableSpec& table, const toml::table* node, std::size_t index, Scene& scene);
+  void read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index, const std::string& path,
+                const Place& table_place);
+
+  std::string source_;
+  Diagnostics& diagnostics_;
+  std::map<std::string, Place> element_places_;
+};
+
+std::optional<Value> SceneReader::read_value(const KeySpec& spec, const toml::node& node, const std::string& path) {
+  const Place place = place_of(node.source(), source_);
+  const std::string unit = spec.unit.empty() || spec.unit == "-" ? "" : " " + spec.unit;
+  auto wrong_type = [&] {
+    diagnostics_.error(place, path, "expected " + describe_kind(spec) + ", got " + type_name(node));
+    return std::nullopt;
+  };
+  auto check_range = [&](double v, const std::string& what) {
+    if (!std::isfinite(v)) {
+      diagnostics_.error(place, path, what + "must be a finite number");
+      return false;
+    }
+    if (spec.range.active() && !spec.range.contains(v)) {
+      diagnostics_.error(place, path,
+                         what + schema::format_real(v) + unit + " is out of range: accepted " + spec.range.text() + unit);
+      return false;
+    }
+    return true;
+  };
+  auto read_numbers = [&](const toml::node& n, std::size_t count, std::vector<double>& out, const std::string& what) {
+    const toml::array* array = n.as_array();
+    if (!array || array->size() != count) return false;
+    out.clear();
+    for (std::size_t i = 0; i < count; ++i) {
+      double v = 0.0;
+      if (!read_number(*array->get(i), v)) return false;
+      out.push_back(v);
+    }
+    for (std::size_t i = 0; i < count; ++i)
+      if (!check_range(out[i], what + "component " + std::to_string(i) + " = ")) return false;
+    return true;
+  };
+
+  Value value;
+  switch (spec.kind) {
+    case ValueKind::Real:
+      if (!read_number(node, value.real)) return wrong_type();
+      if (!check_range(value.real, "")) return std::nullopt;
+      return value;
+    case ValueKind::RealOrAuto:
+      if (node.is_string()) {
+        if (node.as_string()->get() != "auto") return wrong_type();
+        value.is_auto = true;
+        return value;
+      }
+      if (!read_number(node, value.real)) return wrong_type();
+      if (!check_range(value.real, "")) return std::nullopt;
+      return value;
+    case ValueKind::Integer:
+      if (!node.is_integer()) return wrong_type();
+      value.integer = node.as_integer()->get();
+      if (!check_range(static_cast<double>(value.integer), "")) return std::nullopt;
+      return value;
+    case ValueKind::String:
+      if (!node.is_string()) return wrong_type();
+      value.text = node.as_string()->get();
+      if (!spec.choices.empty() &&
+          std::find(spec.choices.begin(), spec.choices.end(), value.text) == spec.choices.end()) {
+        diagnostics_.error(place, path,
+                           "\"" + value.text + "\" is not accepted (did you mean \"" +
+                               schema::nearest(value.text, spec.choices) + "\"?): expected " + describe_kind(spec));
+        return std::nullopt;
+      }
+      return value;
+    case ValueKind::Vector2:
+    case ValueKind::Vector3:
+    case ValueKind::Quaternion: {
+      const std::size_t count = spec.kind == ValueKind::Vector2 ? 2 : spec.kind == ValueKind::Vector3 ? 3 : 4;
+      const std::size_t errors_before = diagnostics_.messages().size();
+      if (!read_numbers(node, count, value.numbers, "")) {
+        if (diagnostics_.messages().size() == errors_before) return wrong_type();
+        return std::nullopt;
+      }
+      return value;
+    }
+    case ValueKind::StringList: {
+      const toml::array* array = node.as_array();
+      if (!array) return wrong_type();
+      for (std::size_t i = 0; i < array->size(); ++i) {
+        const toml::node& item = *array->get(i);
+        if (!item.is_string()) return wrong_type();
+        const std::string text = item.as_string()->get();
+        if (std::find(spec.choices.begin(), spec.choices.end(), text) == spec.choices.end()) {
+          diagnostics_.error(place, path,
+                             "\"" + text + "\" is not accepted (did you mean \"" + schema::nearest(text, spec.choices) +
+                                 "\"?): expected " + describe_kind(spec));
+          return std::nullopt;
+        }
+        value.texts.push_back(text);
+      }
+      if (value.texts.size() < spec.min_count) {
+        diagnostics_.error(place, path, "needs at least " + std::to_string(spec.min_count) + " entries");
+        return std::nullopt;
+      }
+      return value;
+    }
+    case ValueKind::Vector2List:
+    case ValueKind::Vector3List: {
+      const std::size_t count = spec.kind == ValueKind::Vector2List ? 2 : 3;
+      const toml::array* array = node.as_array();
+      if (!array) return wrong_type();
+      for (std::size_t i = 0; i < array->size(); ++i) {
+        std::vector<double> point;
+        const std::size_t errors_before = diagnostics_.messages().size();
+        if (!read_numbers(*array->get(i), count, point, "point " + std::to_string(i) + ", ")) {
+          if (diagnostics_.messages().size() == errors_before)
+            diagnostics_.error(place, path,
+                               "point " + std::to_string(i) + " is not an array of " + std::to_string(count) +
+                                   " numbers: expected " + describe_kind(spec));
+          return std::nullopt;
+        }
+        value.points.push_back(point);
+      }
+      if (value.points.size() < spec.min_count) {
+        diagnostics_.error(place, path,
+                           "needs at least " + std::to_string(spec.min_count) + " points, got " +
+                               std::to_string(value.points.size()));
+        return std::nullopt;
+      }
+      return value;
+    }
+  }
+  return std::nullopt;
+}
+
+void SceneReader::read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index,
+                           const std::string& path, const Place& table_place) {
+  const std::string key_path = path.empty() ? spec.key : path + "." + spec.key;
+  const toml::node* value_node = node ? node->get(spec.key) : nullptr;
+  if (value_node) {
+    if (auto value = read_value(spec, *value_node, key_path)) spec.set(scene, index, *value);
+    return;
+  }
+  switch (spec.presence) {
+    case Presence::Default: spec.set(scene, index, *spec.default_value); break;
+    case Presence::Required: {
+      std::string message = "missing required key '" + spec.key + "' (" + describe_kind(spec) +
+                            (spec.unit.empty() || spec.unit == "-" ? "" : ", in " + spec.unit) + ")";
+      if (!spec.condition_key.empty()) {
+        const auto& values = spec.condition_values;
+        message += ", needed where " + spec.condition_key + " is " + list_of(values);
+      }
+      diagnostics_.error(table_place, key_path, message);
+      break;
+    }
+    case Presence::Derived:
+    case Presence::Optional: break;
+  }
+}
+
+void SceneReader::read_element(const TableSpec& table, const toml::table* node, std::size_t index, Scene& scene) {
+  const std::string path = table.is_array ? table.name + "[" + std::to_string(index) + "]" : table.name;
+  const Place table_place = node ? place_of(node->source(), source_) : Place{source_, 0};
+  element_places_[path] = table_place;
+
+  std::set<std::string> given;
+  if (node) {
+    for (auto&& [key, value] : *node) {
+      const std::string name(key.str());
+      if (!table.find(name)) {
+        diagnostics_.error(place_of(key.source(), source_), path + "." + name,
+                           "unknown key (did you mean '" + schema::nearest(name, table.key_names()) +
+                               "'?). Accepted keys: " + list_of(table.key_names()));
+        continue;
+      }
+      given.insert(name);
+    }
+  }
+  const std::size_t errors_before = diagnostics_.messages().size();
+  // Keys that apply everywhere first: conditional keys depend on them.
+  for (const KeySpec& spec : table.keys)
+    if (spec.condition_key.empty()) read_key(spec, node, scene, index, path, table_place);
+  for (const KeySpec& spec : table.keys) {
+    if (spec.condition_key.empty()) continue;
+    const KeySpec* condition = table.find(spec.condition_key);
+    const auto current = condition->get(scene, index);
+    const std::string current_text = current ? current->text : "";
+    const bool applies = std::find(spec.condition_values.begin(), spec.condition_values.end(), current_text) !=
+                         spec.condition_values.end();
+    if (applies) {
+      read_key(spec, node, scene, index, path, table_place);
+    } else if (given.count(spec.key)) {
+      std::vector<std::string> instead;
+      for (const KeySpec& other : table.keys)
+        if (other.condition_key == spec.condition_key &&
+            std::find(other.condition_values.begin(), other.condition_values.end(), current_text) !=
+                other.condition_values.end())
+          instead.push_back(other.key);
+      diagnostics_.error(place_of(node->get(spec.key)->source(), source_), path + "." + spec.key,
+                         "applies only where " + spec.condition_key + " is " + list_of(spec.condition_values) +
+                             ", and here it is \"" + current_text + "\"" +
+                             (instead.empty() ? std::string(": remove it")
+                                              : ": for \"" + current_text + "\" give " + list_of(instead)));
+    }
+  }
+  // Checks across keys only on keys that were read: no error echoes another.
+  if (table.resolve && diagnostics_.messages().size() == errors_before) {
+    schema::TableContext context{scene, index, path, table_place, given, diagnostics_};
+    table.resolve(context);
+  }
+}
+
+Scene SceneReader::read(const toml::table& root) {
+  Scene scene;
+  scene.source = source_;
+  std::vector<std::string> top_names;
+  for (const auto& table : schema::scene_tables()) top_names.push_back(table.name);
+  for (const auto& key : schema::root_keys()) top_names.push_back(key.key);
+
+  for (auto&& [key, value] : root) {
+    const std::string name(key.str());
+    if (std::find(top_names.begin(), top_names.end(), name) == top_names.end())
+      diagnostics_.error(place_of(key.source(), source_), name,
+                         "unknown key (did you mean '" + schema::nearest(name, top_names) +
+                             "'?). Accepted at the top level: " + list_of(top_names));
+  }
+  for (const auto& spec : schema::root_keys()) read_key(spec, &root, scene, 0, "", Place{source_, 0});
+
+  for (const auto& table : schema::scene_tables()) {
+    const toml::node* node = root.get(table.name);
+    const Place place = node ? place_of(node->source(), source_) : Place{source_, 0};
+    if (!table.is_array) {
+      if (node && !node->is_table()) {
+        diagnostics_.error(place, table.name, "must be a table: write [" + table.name + "]");
+        continue;
+      }
+      read_element(table, node ? node->as_table() : nullptr, 0, scene);
+      continue;
+    }
+    if (!node) continue;
+    if (!node->is_array_of_tables()) {
+      diagnostics_.error(place, table.name,
+                         "must be an array of tables: write [[" + table.name + "]] before each entry");
+      continue;
+    }
+    const toml::array& array = *node->as_array();
+    for (std::size_t i = 0; i < array.size(); ++i) {
+      table.append(scene);
+      read_element(table, array.get(i)->as_table(), i, scene);
+    }
+  }
+  if (diagnostics_.empty()) schema::check_scene(scene, element_places_, diagnostics_);
+  return scene;
+}
+
+// Moves any parsed TOML node into a table (toml++ inserts concrete node types).
+void assign(toml::table& table, const std::string& key, toml::node&& node) {
+  std::move(node).visit([&](auto&& concrete) { table.insert_or_assign(key, std::move(concrete)); });
+}
+
+void SceneReader::apply_override(toml::table& root, const std::string& assignment) {
+  const Place place{"--set " + assignment, 0};
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    diagnostics_.error(place, "", "an override is written path.key=value, for example simulation.dt=1e-6");
+    return;
+  }
+  const std::string path = assignment.substr(0, equals);
+  const std::string text = assignment.substr(equals + 1);
+
+  // No value: the key is removed, so the scene's default applies again
+  // (needed to switch kinds, e.g. simulation.end=rest with duration=).
+  const bool remove = text.empty();
+  // The value: TOML if it parses as one, else a bare string ("auto", "rest").
+  toml::table holder;
+  try {
+    holder = toml::parse("value = " + text, "--set " + assignment);
+  } catch (const toml::parse_error&) {
+    holder = toml::table{};
+    holder.insert("value", text);
+  }
+
+  // Split "materials[0].friction" and "materials.0.friction" alike.
+  std::vector<std::string> segments;
+  std::string current;
+  for (const char c : path) {
+    if (c == '.' || c == '[' || c == ']') {
+      if (!current.empty()) segments.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  if (!current.empty()) segments.push_back(current);
+  if (segments.empty()) {
+    diagnostics_.error(place, "", "empty path: write path.key=value");
+    return;
+  }
+
+  toml::table* table = &root;
+  std::string walked;
+  for (std::size_t s = 0; s + 1 < segments.size(); ++s) {
+    const std::string& segment = segments[s];
+    walked += (walked.empty() ? "" : ".") + segment;
+    toml::node* node = table->get(segment);
+    const TableSpec* spec = nullptr;
+    for (const auto& t : schema::scene_tables())
+      if (t.name == segment) spec = &t;
+    if (!node) {
+      if (spec && !spec->is_array) {
+        table->insert(segment, toml::table{});
+        node = table->get(segment);
+      } else {
+        std::vector<std::string> names;
+        for (auto&& [key, value] : *table) names.emplace_back(key.str());
+        diagnostics_.error(place, walked,
+                           "the scene has no table '" + segment + "'" +
+                               (names.empty() ? std::string() : " (did you mean '" + schema::nearest(segment, names) + "'?)"));
+        return;
+      }
+    }
+    if (node->is_table()) {
+      table = node->as_table();
+      continue;
+    }
+    if (node->is_array_of_tables()) {
+      toml::array& array = *node->as_array();
+      const std::string& selector = segments[++s];
+      walked += "." + selector;
+      toml::table* chosen = nullptr;
+      const bool numeric = !selector.empty() && std::all_of(selector.begin(), selector.end(), ::isdigit);
+      std::vector<std::string> names;
+      for (std::size_t i = 0; i < array.size(); ++i) {
+        toml::table* element = array.get(i)->as_table();
+        const toml::node* name_node = element->get("name");
+        const std::string name = name_node && name_node->is_string() ? std::string(name_node->as_string()->get())
+                                                                      : default_element_name(segment, i);
+        names.push_back(name);
+        if ((numeric && std::stoul(selector) == i) || (!numeric && name == selector)) chosen = element;
+      }
+      if (!chosen) {
+        diagnostics_.error(place, walked,
+                           "no element '" + selector + "' in " + segment + ": give an index 0.." +
+                               std::to_string(array.size() - 1) + " or a name (" + list_of(names) + ")");
+        return;
+      }
+      if (s + 1 >= segments.size()) {
+        diagnostics_.error(place, walked, "name a key of the element, for example " + walked + ".KEY=VALUE");
+        return;
+      }
+      table = chosen;
+      continue;
+    }
+    diagnostics_.error(place, walked, "is a value, not a table");
+    return;
+  }
+  if (remove) {
+    table->erase(segments.back());
+    return;
+  }
+  assign(*table, segments.back(), std::move(*holder.get("value")));
+}
+
+Scene parse_with_overrides(toml::table root, const std::string& source_name, const std::vector<std::string>& overrides) {
+  Diagnostics diagnostics;
+  SceneReader reader(source_name, diagnostics);
+  for (const auto& assignment : overrides) reader.apply_override(root, assignment);
+  if (!diagnostics.empty()) throw SceneError(diagnostics.messages());
+  Scene scene = reader.read(root);
+  if (!diagnostics.empty()) throw SceneError(diagnostics.messages());
+  return scene;
+}
+
+}  // namespace
+
+Scene parse_scene_text(const std::string& text, const std::string& source_name,
+                       const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    Place place = place_of(error.source(), source_name);
+    throw SceneError({place.text() + ": not valid TOML: " + std::string(error.description())});
+  }
+  return parse_with_overrides(std::move(root), source_name, overrides);
+}
+
+Scene parse_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError({path + ": cannot open the scene file (does it exist, is it readable?)"});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene_text(text.str(), path, overrides);
+}
+
+}  // namespace talus::io

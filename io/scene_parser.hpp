@@ -1,0 +1,43 @@
+#pragma once
+// Scene files (TOML) in and out. Every error names the file, the line, the
+// key and what is accepted; an unknown key is an error with the nearest
+// valid key suggested; nothing misspelt falls back to a default. The keys,
+// their units, defaults and ranges are the table in io/scene_schema.cpp
+// (listed in io/scene_reference.md).
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "io/scene.hpp"
+
+namespace talus::io {
+
+// All the problems found in one scene, one message each.
+class SceneError : public std::runtime_error {
+ public:
+  explicit SceneError(std::vector<std::string> messages);
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::vector<std::string> messages_;
+};
+
+// Reads a scene file. `overrides` are "path.key=value" assignments (the
+// command line's --set), applied to the file's tables before anything is
+// checked, so an override is held to the same rules as the file. A path
+// names tables by key, array elements by index (materials[0] or
+// materials.0) or by their `name` (materials.grain.friction=0.3); the value
+// is TOML ("1e-6", "[0, 0, -9.8]", "\"rest\"") or else a bare string (auto);
+// an empty value ("simulation.duration=") removes the key.
+Scene parse_scene_file(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene parse_scene_text(const std::string& text, const std::string& source_name,
+                       const std::vector<std::string>& overrides = {});
+
+// The scene as TOML with every default written out, in the reference's
+// order. Parsing it gives back the same Scene.
+std::string resolved_scene_toml(const Scene& scene);
+
+// The key reference (io/scene_reference.md), generated from the key table.
+std::string scene_reference_markdown();
+
+}  // namespace talus::io

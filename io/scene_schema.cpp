@@ -1,0 +1,944 @@
+// The scene key table: every key, its kind, unit, default, range and meaning,
+// with the accessors that move its value in and out of a Scene.
+#include "io/scene_schema.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <utility>
+
+namespace talus::io::schema {
+
+// ---------------------------------------------------------------- basics
+
+std::string Range::text() const {
+  auto bound = [](double v) {
+    if (v == std::numeric_limits<double>::infinity()) return std::string("inf");
+    if (v == -std::numeric_limits<double>::infinity()) return std::string("-inf");
+    return format_number(v);
+  };
+  // Infinite bounds are never accepted (every value must be finite).
+  const bool closed_min = min_inclusive && std::isfinite(min), closed_max = max_inclusive && std::isfinite(max);
+  return std::string(closed_min ? "[" : "(") + bound(min) + ", " + bound(max) + (closed_max ? "]" : ")");
+}
+
+std::string Place::text() const {
+  if (line == 0) return file;
+  return file + ":" + std::to_string(line);
+}
+
+void Diagnostics::error(const Place& place, const std::string& key_path, const std::string& message) {
+  std::string text = place.text();
+  if (!text.empty()) text += ": ";
+  if (!key_path.empty()) text += key_path + ": ";
+  messages_.push_back(text + message);
+}
+
+const KeySpec* TableSpec::find(const std::string& key) const {
+  for (const auto& spec : keys)
+    if (spec.key == key) return &spec;
+  return nullptr;
+}
+
+std::vector<std::string> TableSpec::key_names() const {
+  std::vector<std::string> names;
+  for (const auto& spec : keys) names.push_back(spec.key);
+  return names;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const auto& candidate : candidates) {
+    const std::size_t d = edit_distance(word, candidate);
+    if (d < best_distance) {
+      best_distance = d;
+      best = candidate;
+    }
+  }
+  return best;
+}
+
+std::string format_number(double value) {
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  if (std::isnan(value)) return "nan";
+  // Shortest text that reads back to the same double, so a resolved scene
+  // reproduces the run exactly; exponents without '+' and leading zeros.
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  std::string text(buffer, result.ptr);
+  const std::size_t e = text.find('e');
+  if (e != std::string::npos) {
+    std::string mantissa = text.substr(0, e);
+    std::string exponent = text.substr(e + 1);
+    std::string sign;
+    if (!exponent.empty() && (exponent[0] == '+' || exponent[0] == '-')) {
+      if (exponent[0] == '-') sign = "-";
+      exponent.erase(0, 1);
+    }
+    while (exponent.size() > 1 && exponent[0] == '0') exponent.erase(0, 1);
+    text = mantissa + "e" + sign + exponent;
+  }
+  return text;
+}
+
+std::string format_real(double value) {
+  std::string text = format_number(value);
+  if (text.find_first_of(".en") == std::string::npos) text += ".0";  // keep it a TOML float
+  return text;
+}
+
+namespace {
+
+std::string quote(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+          out += buffer;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string numbers_text(const std::vector<double>& numbers) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < numbers.size(); ++i) out += (i ? ", " : "") + format_real(numbers[i]);
+  return out + "]";
+}
+
+}  // namespace
+
+std::string to_toml(const KeySpec& spec, const Value& value) {
+  switch (spec.kind) {
+    case ValueKind::Real: return format_real(value.real);
+    case ValueKind::RealOrAuto: return value.is_auto ? "\"auto\"" : format_real(value.real);
+    case ValueKind::Integer: return std::to_string(value.integer);
+    case ValueKind::String: return quote(value.text);
+    case ValueKind::Vector2:
+    case ValueKind::Vector3:
+    case ValueKind::Quaternion: return numbers_text(value.numbers);
+    case ValueKind::StringList: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < value.texts.size(); ++i) out += (i ? ", " : "") + quote(value.texts[i]);
+      return out + "]";
+    }
+    case ValueKind::Vector2List:
+    case ValueKind::Vector3List: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < value.points.size(); ++i) out += (i ? ", " : "") + numbers_text(value.points[i]);
+      return out + "]";
+    }
+  }
+  return "";
+}
+
+std::string describe_kind(const KeySpec& spec) {
+  auto choice_list = [&] {
+    std::string out;
+    for (std::size_t i = 0; i < spec.choices.size(); ++i) out += (i ? ", " : "") + quote(spec.choices[i]);
+    return out;
+  };
+  switch (spec.kind) {
+    case ValueKind::Real: return "a number";
+    case ValueKind::RealOrAuto: return "a number or \"auto\"";
+    case ValueKind::Integer: return "an integer";
+    case ValueKind::String: return spec.choices.empty() ? "a string" : "one of " + choice_list();
+    case ValueKind::Vector2: return "an array of 2 numbers [x, y]";
+    case ValueKind::Vector3: return "an array of 3 numbers [x, y, z]";
+    case ValueKind::Quaternion: return "an array of 4 numbers [w, x, y, z]";
+    case ValueKind::StringList: return "an array of strings, each one of " + choice_list();
+    case ValueKind::Vector2List: return "an array of points [[x, y], ...]";
+    case ValueKind::Vector3List: return "an array of points [[x, y, z], ...]";
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------- accessors
+
+namespace {
+
+Value make(double v) {
+  Value x;
+  x.real = v;
+  return x;
+}
+Value make(std::int64_t v) {
+  Value x;
+  x.integer = v;
+  return x;
+}
+Value make(const std::string& v) {
+  Value x;
+  x.text = v;
+  return x;
+}
+template <std::size_t N>
+Value make(const std::array<double, N>& v) {
+  Value x;
+  x.numbers.assign(v.begin(), v.end());
+  return x;
+}
+Value make(const std::vector<std::string>& v) {
+  Value x;
+  x.texts = v;
+  return x;
+}
+template <std::size_t N>
+Value make(const std::vector<std::array<double, N>>& v) {
+  Value x;
+  for (const auto& p : v) x.points.emplace_back(p.begin(), p.end());
+  return x;
+}
+
+void take(const Value& x, double& v) { v = x.real; }
+void take(const Value& x, std::int64_t& v) { v = x.integer; }
+void take(const Value& x, std::string& v) { v = x.text; }
+template <std::size_t N>
+void take(const Value& x, std::array<double, N>& v) {
+  for (std::size_t i = 0; i < N; ++i) v[i] = x.numbers.at(i);
+}
+void take(const Value& x, std::vector<std::string>& v) { v = x.texts; }
+template <std::size_t N>
+void take(const Value& x, std::vector<std::array<double, N>>& v) {
+  v.clear();
+  for (const auto& p : x.points) {
+    std::array<double, N> q{};
+    for (std::size_t i = 0; i < N; ++i) q[i] = p.at(i);
+    v.push_back(q);
+  }
+}
+
+template <class Elem>
+using ElemAt = Elem& (*)(Scene&, std::size_t);
+
+SimulationSettings& simulation_at(Scene& s, std::size_t) { return s.simulation; }
+Scene& root_at(Scene& s, std::size_t) { return s; }
+Material& material_at(Scene& s, std::size_t i) { return s.materials.at(i); }
+Wall& wall_at(Scene& s, std::size_t i) { return s.walls.at(i); }
+ColumnGenerator& generator_at(Scene& s, std::size_t i) { return s.generators.at(i); }
+ExplicitGrain& grain_at(Scene& s, std::size_t i) { return s.grains.at(i); }
+OutputSettings& output_at(Scene& s, std::size_t) { return s.output; }
+DomainSettings& domain_at(Scene& s, std::size_t) { return s.domain; }
+
+// Fluent construction of one KeySpec.
+struct Key {
+  KeySpec spec;
+  Key& unit(std::string u) {
+    spec.unit = std::move(u);
+    return *this;
+  }
+  Key& by_default(Value v) {
+    spec.presence = Presence::Default;
+    spec.default_value = std::move(v);
+    return *this;
+  }
+  Key& derived(std::string doc) {
+    spec.presence = Presence::Derived;
+    spec.default_doc = std::move(doc);
+    return *this;
+  }
+  Key& optional(std::string doc) {
+    spec.presence = Presence::Optional;
+    spec.default_doc = std::move(doc);
+    return *this;
+  }
+  Key& range(double lo, double hi, bool lo_in, bool hi_in) {
+    spec.range = Range{lo, hi, lo_in, hi_in};
+    return *this;
+  }
+  Key& positive() { return range(0.0, std::numeric_limits<double>::infinity(), false, true); }
+  Key& non_negative() { return range(0.0, std::numeric_limits<double>::infinity(), true, true); }
+  Key& choices(std::vector<std::string> c) {
+    spec.choices = std::move(c);
+    return *this;
+  }
+  Key& at_least(std::size_t n) {
+    spec.min_count = n;
+    return *this;
+  }
+  Key& when(std::string key, std::vector<std::string> values) {
+    spec.condition_key = std::move(key);
+    spec.condition_values = std::move(values);
+    return *this;
+  }
+  operator KeySpec() const { return spec; }
+};
+
+template <class Elem, class Field>
+Key field(ElemAt<Elem> at, Field Elem::*member, ValueKind kind, std::string key, std::string description) {
+  Key k;
+  k.spec.key = std::move(key);
+  k.spec.kind = kind;
+  k.spec.description = std::move(description);
+  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { take(v, at(s, i).*member); };
+  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
+    return make(at(const_cast<Scene&>(s), i).*member);
+  };
+  return k;
+}
+
+template <class Elem>
+Key optional_real(ElemAt<Elem> at, std::optional<double> Elem::*member, std::string key, std::string description) {
+  Key k;
+  k.spec.key = std::move(key);
+  k.spec.kind = ValueKind::Real;
+  k.spec.description = std::move(description);
+  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { at(s, i).*member = v.real; };
+  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
+    const auto& field = at(const_cast<Scene&>(s), i).*member;
+    if (!field) return std::nullopt;
+    return make(*field);
+  };
+  return k;
+}
+
+template <class Elem>
+Key optional_vector3(ElemAt<Elem> at, std::optional<Vector3> Elem::*member, std::string key, std::string description) {
+  Key k;
+  k.spec.key = std::move(key);
+  k.spec.kind = ValueKind::Vector3;
+  k.spec.description = std::move(description);
+  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) {
+    Vector3 x{};
+    take(v, x);
+    at(s, i).*member = x;
+  };
+  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
+    const auto& field = at(const_cast<Scene&>(s), i).*member;
+    if (!field) return std::nullopt;
+    return make(*field);
+  };
+  return k;
+}
+
+template <class Elem, class Enum>
+Key enum_field(ElemAt<Elem> at, Enum Elem::*member, std::vector<std::pair<std::string, Enum>> names, std::string key,
+               std::string description) {
+  Key k;
+  k.spec.key = std::move(key);
+  k.spec.kind = ValueKind::String;
+  k.spec.description = std::move(description);
+  for (const auto& entry : names) k.spec.choices.push_back(entry.first);
+  k.spec.set = [at, member, names](Scene& s, std::size_t i, const Value& v) {
+    for (const auto& entry : names)
+      if (entry.first == v.text) at(s, i).*member = entry.second;
+  };
+  k.spec.get = [at, member, names](const Scene& s, std::size_t i) -> std::optional<Value> {
+    const Enum current = at(const_cast<Scene&>(s), i).*member;
+    for (const auto& entry : names)
+      if (entry.second == current) return make(entry.first);
+    return std::nullopt;
+  };
+  return k;
+}
+
+Value vec(std::vector<double> numbers) {
+  Value v;
+  v.numbers = std::move(numbers);
+  return v;
+}
+
+// ---------------------------------------------------------------- checks
+
+double norm3(const Vector3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+Vector3 rotate(const Quaternion& q, const Vector3& v) {
+  const Vector3 u{q[1], q[2], q[3]};
+  const Vector3 t{2 * (u[1] * v[2] - u[2] * v[1]), 2 * (u[2] * v[0] - u[0] * v[2]), 2 * (u[0] * v[1] - u[1] * v[0])};
+  return {v[0] + q[0] * t[0] + (u[1] * t[2] - u[2] * t[1]), v[1] + q[0] * t[1] + (u[2] * t[0] - u[0] * t[2]),
+          v[2] + q[0] * t[2] + (u[0] * t[1] - u[1] * t[0])};
+}
+
+// Smallest dimension of a cross-section (side, width, diameter, or the
+// polygon's smallest width over its edge directions).
+double smallest_dimension(const ColumnGenerator& g) {
+  switch (g.cross_section) {
+    case CrossSection::Square: return g.side;
+    case CrossSection::Triangle: return g.side * std::sqrt(3.0) / 2.0;
+    case CrossSection::Rectangle: return std::min(g.length, g.width);
+    case CrossSection::Circle: return 2.0 * g.radius;
+    case CrossSection::Polygon: {
+      double width = std::numeric_limits<double>::infinity();
+      const std::size_t n = g.vertices.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vector2& a = g.vertices[i];
+        const Vector2& b = g.vertices[(i + 1) % n];
+        const double ex = b[0] - a[0], ey = b[1] - a[1];
+        const double len = std::hypot(ex, ey);
+        if (len == 0.0) continue;
+        double extent = 0.0;
+        for (const auto& p : g.vertices) extent = std::max(extent, std::abs(ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / len);
+        width = std::min(width, extent);
+      }
+      return width;
+    }
+  }
+  return 0.0;
+}
+
+void resolve_material(TableContext& c) {
+  Material& m = c.scene.materials[c.index];
+  if (!c.given.count("tangential_stiffness")) m.tangential_stiffness = 0.5 * m.normal_stiffness;
+  if (m.restitution.has_value() == m.damping_ratio.has_value())
+    c.diagnostics.error(c.place, c.path,
+                        "give exactly one of 'restitution' (in (0, 1]) and 'damping_ratio' (in [0, 1)) for the "
+                        "normal damping");
+}
+
+void resolve_wall(TableContext& c) {
+  Wall& w = c.scene.walls[c.index];
+  if (!c.given.count("name")) w.name = "wall" + std::to_string(c.index);
+  const double n = norm3(w.normal);
+  if (!(n > 0.0) || !std::isfinite(n)) {
+    c.diagnostics.error(c.place, c.path + ".normal", "the normal must be a non-zero vector, for example [0, 0, 1]");
+    return;
+  }
+  for (double& x : w.normal) x /= n;
+}
+
+void resolve_generator(TableContext& c) {
+  ColumnGenerator& g = c.scene.generators[c.index];
+  if (!c.given.count("name")) g.name = c.index == 0 ? "column" : "column" + std::to_string(c.index);
+  if (!c.given.count("sphero_radius")) g.sphero_radius = 0.1 * g.cell_size;
+  if (!c.given.count("seed")) g.seed = c.scene.simulation.seed + static_cast<std::int64_t>(c.index);
+  if (g.cross_section == CrossSection::Polygon && g.vertices.size() >= 3) {
+    // Convex and counter-clockwise: every turn is to the left.
+    const std::size_t n = g.vertices.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector2& a = g.vertices[i];
+      const Vector2& b = g.vertices[(i + 1) % n];
+      const Vector2& d = g.vertices[(i + 2) % n];
+      const double turn = (b[0] - a[0]) * (d[1] - b[1]) - (b[1] - a[1]) * (d[0] - b[0]);
+      if (!(turn > 0.0)) {
+        c.diagnostics.error(c.place, c.path + ".vertices",
+                            "the polygon must be convex with its vertices counter-clockwise and distinct (vertex " +
+                                std::to_string((i + 1) % n) + " is not a left turn)");
+        return;
+      }
+    }
+  }
+  const double smallest = smallest_dimension(g);
+  if (g.cell_size > 0.0 && !(2.0 * g.sphero_radius < g.cell_size))
+    c.diagnostics.error(c.place, c.path + ".sphero_radius",
+                        "impossible geometry: sphero_radius " + format_real(g.sphero_radius) +
+                            " m must be less than cell_size / 2 = " + format_real(0.5 * g.cell_size) +
+                            " m, or erosion leaves no cell (0.1 * cell_size is usual)");
+  if (g.cell_size > 0.0 && smallest > 0.0 && !(g.cell_size < smallest))
+    c.diagnostics.error(c.place, c.path + ".cell_size",
+                        "impossible geometry: cell_size " + format_real(g.cell_size) +
+                            " m must be smaller than the cross-section's smallest dimension " + format_real(smallest) +
+                            " m");
+  if (g.cell_size > 0.0 && g.height > 0.0 && !(g.cell_size < g.height))
+    c.diagnostics.error(c.place, c.path + ".cell_size",
+                        "impossible geometry: cell_size " + format_real(g.cell_size) +
+                            " m must be smaller than the height " + format_real(g.height) + " m");
+}
+
+void resolve_grain(TableContext& c) {
+  ExplicitGrain& grain = c.scene.grains[c.index];
+  Quaternion& q = grain.orientation;
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(std::abs(n - 1.0) <= 1e-3)) {
+    c.diagnostics.error(c.place, c.path + ".orientation",
+                        "the orientation must be a unit quaternion [w, x, y, z] (its norm is " + format_real(n) +
+                            "; a norm within 1e-3 of 1 is normalised)");
+  } else {
+    for (double& x : q) x /= n;
+  }
+  if (grain.shape == GrainShapeKind::Box) {
+    const double smallest = std::min({grain.size[0], grain.size[1], grain.size[2]});
+    if (smallest > 0.0 && !(2.0 * grain.sphero_radius < smallest))
+      c.diagnostics.error(c.place, c.path + ".sphero_radius",
+                          "impossible geometry: sphero_radius " + format_real(grain.sphero_radius) +
+                              " m must be less than half the smallest box size " + format_real(0.5 * smallest) + " m");
+  }
+  if (grain.shape == GrainShapeKind::Polyhedron && grain.vertices.size() >= 4) {
+    // Some four vertices must span a volume: the core is a solid, not a polygon.
+    const auto& v = grain.vertices;
+    double extent = 0.0;
+    for (const auto& p : v)
+      for (const auto& r : v) extent = std::max(extent, norm3({p[0] - r[0], p[1] - r[1], p[2] - r[2]}));
+    double largest = 0.0;
+    const std::size_t m = v.size();
+    for (std::size_t a = 1; a < m && largest == 0.0; ++a)
+      for (std::size_t b = a + 1; b < m; ++b)
+        for (std::size_t d = b + 1; d < m; ++d) {
+          const Vector3 e1{v[a][0] - v[0][0], v[a][1] - v[0][1], v[a][2] - v[0][2]};
+          const Vector3 e2{v[b][0] - v[0][0], v[b][1] - v[0][1], v[b][2] - v[0][2]};
+          const Vector3 e3{v[d][0] - v[0][0], v[d][1] - v[0][1], v[d][2] - v[0][2]};
+          const double volume = std::abs(e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) -
+                                         e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
+                                         e1[2] * (e2[0] * e3[1] - e2[1] * e3[0]));
+          largest = std::max(largest, volume);
+        }
+    if (!(largest > 1e-9 * extent * extent * extent))
+      c.diagnostics.error(c.place, c.path + ".vertices",
+                          "impossible geometry: the vertices are coplanar (or coincide); a polyhedron needs at least 4 "
+                          "vertices that span a volume");
+  }
+}
+
+void resolve_output(TableContext& c) {
+  OutputSettings& o = c.scene.output;
+  if (!c.given.count("series_interval")) o.series_interval = 0.1 * o.frame_interval;
+  if (std::find(o.fields.begin(), o.fields.end(), "position") == o.fields.end())
+    c.diagnostics.error(c.place, "output.fields", "must include \"position\" (the XDMF view and the analysis need it)");
+  std::set<std::string> seen;
+  for (const auto& f : o.fields)
+    if (!seen.insert(f).second) c.diagnostics.error(c.place, "output.fields", "\"" + f + "\" is listed twice");
+}
+
+std::vector<TableSpec> build_tables() {
+  std::vector<TableSpec> tables;
+
+  {
+    TableSpec t;
+    t.name = "simulation";
+    t.description = "Time stepping and the end of the run.";
+    Value autodt;
+    autodt.is_auto = true;
+    Key dt = field(simulation_at, &SimulationSettings::safety_factor, ValueKind::RealOrAuto, "dt",
+                   "Time step. \"auto\": safety_factor * sqrt(m_min / Kn_max), m_min the lightest grain, Kn_max the "
+                   "stiffest material. An explicit value above 0.3 * sqrt(m_min / Kn_max) is refused as unsafe.");
+    dt.spec.set = [](Scene& s, std::size_t, const Value& v) {
+      s.simulation.dt = v.is_auto ? std::nullopt : std::optional<double>(v.real);
+    };
+    dt.spec.get = [](const Scene& s, std::size_t) -> std::optional<Value> {
+      Value v;
+      v.is_auto = !s.simulation.dt.has_value();
+      v.real = s.simulation.dt.value_or(0.0);
+      return v;
+    };
+    t.keys.push_back(dt.unit("s").by_default(autodt).positive());
+    t.keys.push_back(field(simulation_at, &SimulationSettings::safety_factor, ValueKind::Real, "safety_factor",
+                           "Fraction of sqrt(m_min / Kn_max) used as the automatic time step (the paper's engine "
+                           "used 0.035).")
+                         .unit("-")
+                         .by_default(make(0.05))
+                         .range(0.0, 0.3, false, true));
+    t.keys.push_back(enum_field(simulation_at, &SimulationSettings::end,
+                                {{"duration", EndCondition::Duration}, {"rest", EndCondition::Rest}}, "end",
+                                "What ends the run: a fixed simulated duration, or rest (kinetic energy below a "
+                                "fraction of its peak).")
+                         .by_default(make(std::string("duration"))));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::duration, ValueKind::Real, "duration",
+                           "Simulated time of the run.")
+                         .unit("s")
+                         .positive()
+                         .when("end", {"duration"}));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::rest_kinetic_energy_ratio, ValueKind::Real,
+                           "rest_kinetic_energy_ratio",
+                           "The run is at rest when the kinetic energy falls below this fraction of its peak.")
+                         .unit("-")
+                         .by_default(make(1e-6))
+                         .range(0.0, 1.0, false, false)
+                         .when("end", {"rest"}));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::max_duration, ValueKind::Real, "max_duration",
+                           "A run until rest stops here at the latest (and says it did not come to rest).")
+                         .unit("s")
+                         .by_default(make(10.0))
+                         .positive()
+                         .when("end", {"rest"}));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::precision, ValueKind::String, "precision",
+                           "Floating-point precision of the state (talus is built with double).")
+                         .by_default(make(std::string("double")))
+                         .choices({"double"}));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::seed, ValueKind::Integer, "seed",
+                           "Seed of every random choice of the scene (generators derive theirs from it).")
+                         .unit("-")
+                         .by_default(make(std::int64_t{1}))
+                         .range(0.0, 9.2e18, true, true));
+    t.keys.push_back(optional_real(simulation_at, &SimulationSettings::skin, "skin",
+                                   "Pair list margin: pairs closer than their bounding radii plus this are listed; "
+                                   "the list is rebuilt when a grain has moved more than half of it.")
+                         .unit("m")
+                         .derived("0.1 * the largest grain's bounding diameter (written out when the scene is built)")
+                         .positive());
+    t.keys.push_back(field(simulation_at, &SimulationSettings::pairs_per_grain, ValueKind::Integer, "pairs_per_grain",
+                           "Candidate pair (and contact history) slots per grain; a full buffer stops the run and "
+                           "says how many are needed.")
+                         .unit("-")
+                         .by_default(make(std::int64_t{8}))
+                         .range(1.0, 4096.0, true, true));
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "domain";
+    t.description =
+        "Box every grain centre must stay inside (the contact search's cell grid covers it); a grain leaving it stops "
+        "the run with an error. Without lo and hi it is sized from the initial grains: their bounding box grown "
+        "sideways by twice its height plus its width, upwards by its height, downwards by a tenth of it.";
+    t.resolve = [](TableContext& c) {
+      const DomainSettings& d = c.scene.domain;
+      if (d.lo.has_value() != d.hi.has_value()) {
+        c.diagnostics.error(c.place, "domain", "give both lo and hi, or neither (then it is sized from the grains)");
+      } else if (d.lo) {
+        for (int a = 0; a < 3; ++a)
+          if (!((*d.hi)[a] > (*d.lo)[a]))
+            c.diagnostics.error(c.place, "domain.hi", "must exceed domain.lo on every axis");
+      }
+    };
+    t.keys.push_back(optional_vector3(domain_at, &DomainSettings::lo, "lo", "Lower corner.")
+                         .unit("m")
+                         .derived("from the initial grains (written out when the scene is built)"));
+    t.keys.push_back(optional_vector3(domain_at, &DomainSettings::hi, "hi", "Upper corner.")
+                         .unit("m")
+                         .derived("from the initial grains (written out when the scene is built)"));
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "materials";
+    t.is_array = true;
+    t.description =
+        "Contact materials. A pair of grains uses the two stiffnesses in series and the larger friction; a grain "
+        "against a wall uses the wall's friction (DESIGN.md, reference values).";
+    t.count = [](const Scene& s) { return s.materials.size(); };
+    t.append = [](Scene& s) { s.materials.emplace_back(); };
+    t.resolve = resolve_material;
+    t.keys.push_back(field(material_at, &Material::name, ValueKind::String, "name",
+                           "Name that walls, generators and grains refer to."));
+    t.keys.push_back(
+        field(material_at, &Material::density, ValueKind::Real, "density", "Density of the solid.").unit("kg/m^3").positive());
+    t.keys.push_back(field(material_at, &Material::normal_stiffness, ValueKind::Real, "normal_stiffness",
+                           "Normal spring stiffness Kn of one contact.")
+                         .unit("N/m")
+                         .positive());
+    t.keys.push_back(field(material_at, &Material::tangential_stiffness, ValueKind::Real, "tangential_stiffness",
+                           "Tangential spring stiffness Kt of one contact.")
+                         .unit("N/m")
+                         .derived("normal_stiffness / 2")
+                         .non_negative());
+    t.keys.push_back(optional_real(material_at, &Material::restitution, "restitution",
+                                   "Normal coefficient of restitution e of a linear spring-dashpot.")
+                         .unit("-")
+                         .optional("none: give exactly one of restitution, damping_ratio")
+                         .range(0.0, 1.0, false, true));
+    t.keys.push_back(optional_real(material_at, &Material::damping_ratio, "damping_ratio",
+                                   "Normal damping ratio zeta (e = exp(-pi zeta / sqrt(1 - zeta^2))).")
+                         .unit("-")
+                         .optional("none: give exactly one of restitution, damping_ratio")
+                         .range(0.0, 1.0, true, false));
+    t.keys.push_back(field(material_at, &Material::friction, ValueKind::Real, "friction",
+                           "Coulomb friction coefficient mu.")
+                         .unit("-")
+                         .non_negative());
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "walls";
+    t.is_array = true;
+    t.description = "Infinite planes. Grains live on the side the normal points to.";
+    t.count = [](const Scene& s) { return s.walls.size(); };
+    t.append = [](Scene& s) { s.walls.emplace_back(); };
+    t.resolve = resolve_wall;
+    t.keys.push_back(field(wall_at, &Wall::name, ValueKind::String, "name", "Name of the wall.").derived("\"wall<index>\""));
+    t.keys.push_back(field(wall_at, &Wall::point, ValueKind::Vector3, "point", "A point of the plane.")
+                         .unit("m")
+                         .by_default(vec({0.0, 0.0, 0.0})));
+    t.keys.push_back(field(wall_at, &Wall::normal, ValueKind::Vector3, "normal",
+                           "Normal of the plane, towards the grains (normalised when read).")
+                         .unit("-")
+                         .by_default(vec({0.0, 0.0, 1.0})));
+    t.keys.push_back(field(wall_at, &Wall::material, ValueKind::String, "material", "Name of the wall's material."));
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "generators";
+    t.is_array = true;
+    t.description =
+        "Grain generators. A column: Voronoi cells of random seed points in a vertical prism standing on z = "
+        "base_z, each eroded and dilated by the sphero-radius, a random fraction removed (DESIGN.md, column scene).";
+    t.count = [](const Scene& s) { return s.generators.size(); };
+    t.append = [](Scene& s) { s.generators.emplace_back(); };
+    t.resolve = resolve_generator;
+    Key type;
+    type.spec.key = "type";
+    type.spec.kind = ValueKind::String;
+    type.spec.choices = {"column"};
+    type.spec.description = "Kind of generator.";
+    type.spec.set = [](Scene&, std::size_t, const Value&) {};
+    type.spec.get = [](const Scene&, std::size_t) -> std::optional<Value> { return make(std::string("column")); };
+    t.keys.push_back(type);
+    t.keys.push_back(field(generator_at, &ColumnGenerator::name, ValueKind::String, "name",
+                           "Name of the generator (for --set generators.NAME.key=value).")
+                         .derived("\"column\", then \"column<index>\""));
+    t.keys.push_back(enum_field(generator_at, &ColumnGenerator::cross_section,
+                                {{"square", CrossSection::Square},
+                                 {"triangle", CrossSection::Triangle},
+                                 {"rectangle", CrossSection::Rectangle},
+                                 {"circle", CrossSection::Circle},
+                                 {"polygon", CrossSection::Polygon}},
+                                "cross_section", "Shape of the column's horizontal cross-section."));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::side, ValueKind::Real, "side",
+                           "Side of the square (edges along x and y), or of the equilateral triangle (one edge along x, the opposite vertex towards +y).")
+                         .unit("m")
+                         .positive()
+                         .when("cross_section", {"square", "triangle"}));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::length, ValueKind::Real, "length",
+                           "Length of the rectangle, along x.")
+                         .unit("m")
+                         .positive()
+                         .when("cross_section", {"rectangle"}));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::width, ValueKind::Real, "width",
+                           "Width of the rectangle, along y.")
+                         .unit("m")
+                         .positive()
+                         .when("cross_section", {"rectangle"}));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::radius, ValueKind::Real, "radius", "Radius of the circle.")
+                         .unit("m")
+                         .positive()
+                         .when("cross_section", {"circle"}));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::vertices, ValueKind::Vector2List, "vertices",
+                           "Vertices of a convex polygon, counter-clockwise; the polygon is moved so that its centroid lies on center.")
+                         .unit("m")
+                         .at_least(3)
+                         .when("cross_section", {"polygon"}));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::center, ValueKind::Vector2, "center",
+                           "Column axis (the cross-section's centroid) in the x-y plane.")
+                         .unit("m")
+                         .by_default(vec({0.0, 0.0})));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::base_z, ValueKind::Real, "base_z",
+                           "Height of the column's bottom.")
+                         .unit("m")
+                         .by_default(make(0.0)));
+    t.keys.push_back(
+        field(generator_at, &ColumnGenerator::height, ValueKind::Real, "height", "Height H of the column.").unit("m").positive());
+    t.keys.push_back(field(generator_at, &ColumnGenerator::cell_size, ValueKind::Real, "cell_size",
+                           "Mean Voronoi cell size d (cube root of the mean cell volume).")
+                         .unit("m")
+                         .positive());
+    t.keys.push_back(field(generator_at, &ColumnGenerator::sphero_radius, ValueKind::Real, "sphero_radius",
+                           "Sphero-radius r of the grains (less than cell_size / 2).")
+                         .unit("m")
+                         .derived("0.1 * cell_size")
+                         .positive());
+    t.keys.push_back(field(generator_at, &ColumnGenerator::removal_fraction, ValueKind::Real, "removal_fraction",
+                           "Fraction of the cells removed at random.")
+                         .unit("-")
+                         .by_default(make(0.2))
+                         .range(0.0, 1.0, true, false));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::material, ValueKind::String, "material",
+                           "Name of the grains' material."));
+    t.keys.push_back(field(generator_at, &ColumnGenerator::seed, ValueKind::Integer, "seed",
+                           "Seed of the seed points and of the removal.")
+                         .unit("-")
+                         .derived("simulation.seed + index of the generator")
+                         .range(0.0, 9.2e18, true, true));
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "grains";
+    t.is_array = true;
+    t.description = "Grains placed one by one.";
+    t.count = [](const Scene& s) { return s.grains.size(); };
+    t.append = [](Scene& s) { s.grains.emplace_back(); };
+    t.resolve = resolve_grain;
+    t.keys.push_back(enum_field(grain_at, &ExplicitGrain::shape,
+                                {{"sphere", GrainShapeKind::Sphere},
+                                 {"box", GrainShapeKind::Box},
+                                 {"polyhedron", GrainShapeKind::Polyhedron}},
+                                "shape", "Shape of the grain."));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::radius, ValueKind::Real, "radius", "Radius of the sphere.")
+                         .unit("m")
+                         .positive()
+                         .when("shape", {"sphere"}));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::size, ValueKind::Vector3, "size",
+                           "Outer edge lengths of the rounded box, rounding included (along the body axes).")
+                         .unit("m")
+                         .positive()
+                         .when("shape", {"box"}));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::vertices, ValueKind::Vector3List, "vertices",
+                           "Core vertices (their convex hull is the core), in a frame whose origin is `position`.")
+                         .unit("m")
+                         .at_least(4)
+                         .when("shape", {"polyhedron"}));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::sphero_radius, ValueKind::Real, "sphero_radius",
+                           "Sphero-radius r: the core dilated by r is the grain.")
+                         .unit("m")
+                         .positive()
+                         .when("shape", {"box", "polyhedron"}));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::position, ValueKind::Vector3, "position",
+                           "Centre of the sphere or box; origin of a polyhedron's vertices.")
+                         .unit("m"));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::orientation, ValueKind::Quaternion, "orientation",
+                           "Orientation as a unit quaternion [w, x, y, z] (normalised when read).")
+                         .unit("-")
+                         .by_default(vec({1.0, 0.0, 0.0, 0.0})));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::velocity, ValueKind::Vector3, "velocity", "Initial velocity.")
+                         .unit("m/s")
+                         .by_default(vec({0.0, 0.0, 0.0})));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::angular_velocity, ValueKind::Vector3, "angular_velocity",
+                           "Initial angular velocity, world frame.")
+                         .unit("rad/s")
+                         .by_default(vec({0.0, 0.0, 0.0})));
+    t.keys.push_back(
+        field(grain_at, &ExplicitGrain::material, ValueKind::String, "material", "Name of the grain's material."));
+    tables.push_back(std::move(t));
+  }
+  {
+    TableSpec t;
+    t.name = "output";
+    t.description = "What run.h5 records and how often.";
+    t.resolve = resolve_output;
+    t.keys.push_back(field(output_at, &OutputSettings::frame_interval, ValueKind::Real, "frame_interval",
+                           "Simulated time between frames of grain state (the first frame is the initial state).")
+                         .unit("s")
+                         .by_default(make(0.01))
+                         .positive());
+    t.keys.push_back(field(output_at, &OutputSettings::series_interval, ValueKind::Real, "series_interval",
+                           "Simulated time between samples of the energy and contact time series.")
+                         .unit("s")
+                         .derived("frame_interval / 10")
+                         .positive());
+    std::vector<std::string> all_fields = known_frame_fields();
+    Value fields_default;
+    fields_default.texts = all_fields;
+    t.keys.push_back(field(output_at, &OutputSettings::fields, ValueKind::StringList, "fields",
+                           "Grain state written in every frame (position is required).")
+                         .by_default(fields_default)
+                         .choices(all_fields)
+                         .at_least(1));
+    t.keys.push_back(field(output_at, &OutputSettings::checkpoint_interval, ValueKind::Real, "checkpoint_interval",
+                           "Simulated time between checkpoints; 0: a checkpoint only at the end or on interruption.")
+                         .unit("s")
+                         .by_default(make(0.0))
+                         .non_negative());
+    t.keys.push_back(enum_field(output_at, &OutputSettings::surfaces,
+                                {{"none", SurfaceFrames::None},
+                                 {"first_and_last", SurfaceFrames::FirstAndLast},
+                                 {"every_frame", SurfaceFrames::Every}},
+                                "surfaces", "Frames for which run.xdmf carries the grains' polyhedral surfaces.")
+                         .by_default(make(std::string("first_and_last"))));
+    tables.push_back(std::move(t));
+  }
+  return tables;
+}
+
+}  // namespace
+
+const std::vector<TableSpec>& scene_tables() {
+  static const std::vector<TableSpec> tables = build_tables();
+  return tables;
+}
+
+const std::vector<KeySpec>& root_keys() {
+  static const std::vector<KeySpec> keys = [] {
+    std::vector<KeySpec> out;
+    out.push_back(field(root_at, &Scene::gravity, ValueKind::Vector3, "gravity", "Gravitational acceleration.")
+                      .unit("m/s^2")
+                      .by_default(vec({0.0, 0.0, -9.81})));
+    return out;
+  }();
+  return keys;
+}
+
+void check_scene(const Scene& scene, const std::map<std::string, Place>& places, Diagnostics& diagnostics) {
+  auto place_of = [&](const std::string& path) {
+    const auto it = places.find(path);
+    return it == places.end() ? Place{scene.source, 0} : it->second;
+  };
+  std::vector<std::string> material_names;
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    const std::string& name = scene.materials[i].name;
+    if (std::find(material_names.begin(), material_names.end(), name) != material_names.end())
+      diagnostics.error(place_of("materials[" + std::to_string(i) + "]"), "materials[" + std::to_string(i) + "].name",
+                        "material \"" + name + "\" is defined twice; names must be unique");
+    material_names.push_back(name);
+  }
+  if (scene.materials.empty())
+    diagnostics.error(Place{scene.source, 0}, "materials",
+                      "the scene has no material: add a [[materials]] table (name, density, normal_stiffness, "
+                      "restitution or damping_ratio, friction)");
+  if (scene.generators.empty() && scene.grains.empty())
+    diagnostics.error(Place{scene.source, 0}, "",
+                      "the scene has no grains: add a [[generators]] table or [[grains]] tables");
+
+  auto check_reference = [&](const std::string& path, const std::string& name) {
+    if (material_names.empty()) return;
+    if (std::find(material_names.begin(), material_names.end(), name) == material_names.end())
+      diagnostics.error(place_of(path), path + ".material",
+                        "no material called \"" + name + "\" (did you mean \"" + nearest(name, material_names) +
+                            "\"?)");
+  };
+  std::set<std::string> wall_names;
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    const std::string path = "walls[" + std::to_string(i) + "]";
+    check_reference(path, scene.walls[i].material);
+    if (!wall_names.insert(scene.walls[i].name).second)
+      diagnostics.error(place_of(path), path + ".name", "wall \"" + scene.walls[i].name + "\" is defined twice");
+  }
+  std::set<std::string> generator_names;
+  for (std::size_t i = 0; i < scene.generators.size(); ++i) {
+    const std::string path = "generators[" + std::to_string(i) + "]";
+    check_reference(path, scene.generators[i].material);
+    if (!generator_names.insert(scene.generators[i].name).second)
+      diagnostics.error(place_of(path), path + ".name",
+                        "generator \"" + scene.generators[i].name + "\" is defined twice");
+  }
+  for (std::size_t i = 0; i < scene.grains.size(); ++i) {
+    const std::string path = "grains[" + std::to_string(i) + "]";
+    const ExplicitGrain& g = scene.grains[i];
+    check_reference(path, g.material);
+    // A grain that starts inside a wall would be shot out by the first step.
+    std::vector<Vector3> core;
+    double r = g.sphero_radius;
+    if (g.shape == GrainShapeKind::Sphere) {
+      core.push_back({0.0, 0.0, 0.0});
+      r = g.radius;
+    } else if (g.shape == GrainShapeKind::Box) {
+      const Vector3 h{0.5 * g.size[0] - r, 0.5 * g.size[1] - r, 0.5 * g.size[2] - r};
+      for (int k = 0; k < 8; ++k) core.push_back({(k & 1 ? h[0] : -h[0]), (k & 2 ? h[1] : -h[1]), (k & 4 ? h[2] : -h[2])});
+    } else {
+      core = g.vertices;
+    }
+    for (const Wall& w : scene.walls) {
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const Vector3& local : core) {
+        const Vector3 p = rotate(g.orientation, local);
+        const Vector3 world{g.position[0] + p[0] - w.point[0], g.position[1] + p[1] - w.point[1],
+                            g.position[2] + p[2] - w.point[2]};
+        lowest = std::min(lowest, world[0] * w.normal[0] + world[1] * w.normal[1] + world[2] * w.normal[2] - r);
+      }
+      if (lowest < 0.0)
+        diagnostics.error(place_of(path), path + ".position",
+                          "the grain starts " + format_real(-lowest) + " m inside wall \"" + w.name +
+                              "\": move it to the wall's side");
+    }
+  }
+}
+
+}  // namespace talus::io::schema

@@ -1,0 +1,195 @@
+#include "io/scene_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "io/run_driver.hpp"
+#include "io/scene_schema.hpp"
+
+namespace talus::io {
+
+SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
+  SceneSummary s;
+  s.source = scene.source;
+  s.grains = static_cast<std::int64_t>(built.grains.size());
+  s.shapes = static_cast<std::int64_t>(built.shapes.size());
+  s.total_mass = built.total_mass;
+  s.solid_volume = built.solid_volume;
+  s.lo = built.lo;
+  s.hi = built.hi;
+  if (scene.domain.lo) s.domain_lo = *scene.domain.lo;
+  if (scene.domain.hi) s.domain_hi = *scene.domain.hi;
+
+  ShapeStatistics& st = s.shape_statistics;
+  double vertices = 0, edges = 0, faces = 0;
+  st.sphero_radius_min = std::numeric_limits<double>::infinity();
+  for (const core::Shape& shape : built.shapes) {
+    st.sphero_radius_min = std::min(st.sphero_radius_min, shape.sphero_radius);
+    st.sphero_radius_max = std::max(st.sphero_radius_max, shape.sphero_radius);
+    if (shape.is_sphere()) {
+      ++st.spheres;
+      continue;
+    }
+    ++st.polyhedra;
+    vertices += static_cast<double>(shape.vertices.size());
+    edges += static_cast<double>(shape.edges.size());
+    faces += static_cast<double>(shape.faces.size());
+    st.vertices_max = std::max<std::int64_t>(st.vertices_max, static_cast<std::int64_t>(shape.vertices.size()));
+    st.edges_max = std::max<std::int64_t>(st.edges_max, static_cast<std::int64_t>(shape.edges.size()));
+    st.faces_max = std::max<std::int64_t>(st.faces_max, static_cast<std::int64_t>(shape.faces.size()));
+  }
+  if (built.shapes.empty()) st.sphero_radius_min = 0;
+  if (st.polyhedra > 0) {
+    st.vertices_mean = vertices / static_cast<double>(st.polyhedra);
+    st.edges_mean = edges / static_cast<double>(st.polyhedra);
+    st.faces_mean = faces / static_cast<double>(st.polyhedra);
+  }
+  st.bounding_radius_min = std::numeric_limits<double>::infinity();
+  for (const BuiltGrain& g : built.grains) {
+    st.bounding_radius_min = std::min(st.bounding_radius_min, g.bounding_radius);
+    st.bounding_radius_max = std::max(st.bounding_radius_max, g.bounding_radius);
+  }
+  if (built.grains.empty()) st.bounding_radius_min = 0;
+
+  for (const GeneratorReport& g : built.generators) {
+    GeneratorSummary gs;
+    gs.name = g.name;
+    gs.cells = g.packing.cell_count;
+    gs.rejected = g.packing.rejected_count;
+    gs.removed = g.packing.removed_count;
+    gs.grains = g.packing.grain_count;
+    gs.prism_volume = g.packing.prism_volume;
+    gs.solid_fraction = g.packing.solid_fraction;
+    gs.equivalent_diameter_mean = g.packing.equivalent_diameter_mean;
+    gs.equivalent_diameter_std = g.packing.equivalent_diameter_std;
+    s.generators.push_back(gs);
+  }
+  s.dt = built.time_step.dt;
+  s.time_scale = built.time_step.time_scale;
+  s.stability_limit = built.time_step.stability_limit;
+  s.dt_reason = built.time_step.reason;
+  if (scene.simulation.end == EndCondition::Duration) {
+    s.end = "duration " + schema::format_number(scene.simulation.duration) + " s";
+  } else {
+    s.end = "rest (kinetic energy < " + schema::format_number(scene.simulation.rest_kinetic_energy_ratio) +
+            " of its peak), at most " + schema::format_number(scene.simulation.max_duration) + " s";
+  }
+  s.steps = planned_steps(scene, s.dt);
+  const double end = scene.simulation.end == EndCondition::Duration ? scene.simulation.duration
+                                                                    : scene.simulation.max_duration;
+  s.frames = 1 + static_cast<std::int64_t>(std::floor(end / scene.output.frame_interval + 1e-9));
+  s.device_bytes = estimated_device_bytes(scene, built);
+  return s;
+}
+
+namespace {
+
+std::string g(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
+std::string mib(double bytes) { return g(bytes / (1024.0 * 1024.0)) + " MiB"; }
+
+std::string vec(const Vector3& v) { return "(" + g(v[0]) + ", " + g(v[1]) + ", " + g(v[2]) + ")"; }
+
+std::string json_number(double v) { return std::isfinite(v) ? schema::format_number(v) : "null"; }
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+      out += buffer;
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string json_vec(const Vector3& v) {
+  return "[" + json_number(v[0]) + ", " + json_number(v[1]) + ", " + json_number(v[2]) + "]";
+}
+
+}  // namespace
+
+std::string format_summary(const SceneSummary& s, const std::string& backend, std::int64_t threads) {
+  std::ostringstream out;
+  const ShapeStatistics& st = s.shape_statistics;
+  out << "scene      " << s.source << "\n"
+      << "grains     " << s.grains << " (" << st.polyhedra << " sphero-polyhedra, " << st.spheres
+      << " sphere shapes), " << s.shapes << " shapes\n";
+  if (st.polyhedra > 0)
+    out << "features   vertices " << g(st.vertices_mean) << " mean / " << st.vertices_max << " max, edges "
+        << g(st.edges_mean) << " / " << st.edges_max << ", faces " << g(st.faces_mean) << " / " << st.faces_max
+        << "\n";
+  out << "radii      bounding " << g(st.bounding_radius_min) << " to " << g(st.bounding_radius_max)
+      << " m, sphero " << g(st.sphero_radius_min) << " to " << g(st.sphero_radius_max) << " m\n"
+      << "mass       " << g(s.total_mass) << " kg, solid volume " << g(s.solid_volume) << " m^3\n"
+      << "bounds     " << vec(s.lo) << " to " << vec(s.hi) << " m\n"
+      << "domain     " << vec(s.domain_lo) << " to " << vec(s.domain_hi) << " m\n";
+  for (const GeneratorSummary& gs : s.generators)
+    out << "column     " << gs.name << ": " << gs.cells << " cells, " << gs.rejected << " rejected, " << gs.removed
+        << " removed, " << gs.grains << " grains, solid fraction " << g(gs.solid_fraction) << ", d_eq "
+        << g(gs.equivalent_diameter_mean) << " +- " << g(gs.equivalent_diameter_std) << " m\n";
+  out << "dt         " << g(s.dt) << " s (" << s.dt_reason << "; one-contact limit " << g(s.stability_limit)
+      << " s)\n"
+      << "end        " << s.end << ": " << s.steps << " steps" << (s.end.rfind("rest", 0) == 0 ? " at most" : "")
+      << ", " << s.frames << " frames\n"
+      << "backend    " << backend << ", " << threads << " threads\n"
+      << "memory     about " << mib(s.device_bytes) << " of " << (backend == "OpenMP" || backend == "Serial" ? "host" : "device")
+      << " memory for the run (state, pair buffers, shapes)\n";
+  return out.str();
+}
+
+std::string format_summary_json(const SceneSummary& s) {
+  const ShapeStatistics& st = s.shape_statistics;
+  std::ostringstream out;
+  out << "{\n"
+      << "  \"scene\": " << json_string(s.source) << ",\n"
+      << "  \"grains\": " << s.grains << ",\n"
+      << "  \"shapes\": " << s.shapes << ",\n"
+      << "  \"total_mass\": " << json_number(s.total_mass) << ",\n"
+      << "  \"solid_volume\": " << json_number(s.solid_volume) << ",\n"
+      << "  \"bounding_box\": {\"lo\": " << json_vec(s.lo) << ", \"hi\": " << json_vec(s.hi) << "},\n"
+      << "  \"domain\": {\"lo\": " << json_vec(s.domain_lo) << ", \"hi\": " << json_vec(s.domain_hi) << "},\n"
+      << "  \"shape_statistics\": {\"polyhedra\": " << st.polyhedra << ", \"spheres\": " << st.spheres
+      << ", \"vertices_mean\": " << json_number(st.vertices_mean) << ", \"vertices_max\": " << st.vertices_max
+      << ", \"edges_mean\": " << json_number(st.edges_mean) << ", \"edges_max\": " << st.edges_max
+      << ", \"faces_mean\": " << json_number(st.faces_mean) << ", \"faces_max\": " << st.faces_max
+      << ", \"sphero_radius_min\": " << json_number(st.sphero_radius_min)
+      << ", \"sphero_radius_max\": " << json_number(st.sphero_radius_max)
+      << ", \"bounding_radius_min\": " << json_number(st.bounding_radius_min)
+      << ", \"bounding_radius_max\": " << json_number(st.bounding_radius_max) << "},\n"
+      << "  \"generators\": [";
+  for (std::size_t i = 0; i < s.generators.size(); ++i) {
+    const GeneratorSummary& gs = s.generators[i];
+    out << (i ? ", " : "") << "{\"name\": " << json_string(gs.name) << ", \"cells\": " << gs.cells
+        << ", \"rejected\": " << gs.rejected << ", \"removed\": " << gs.removed << ", \"grains\": " << gs.grains
+        << ", \"prism_volume\": " << json_number(gs.prism_volume)
+        << ", \"solid_fraction\": " << json_number(gs.solid_fraction)
+        << ", \"equivalent_diameter_mean\": " << json_number(gs.equivalent_diameter_mean)
+        << ", \"equivalent_diameter_std\": " << json_number(gs.equivalent_diameter_std) << "}";
+  }
+  out << "],\n"
+      << "  \"dt\": " << json_number(s.dt) << ",\n"
+      << "  \"dt_reason\": " << json_string(s.dt_reason) << ",\n"
+      << "  \"time_scale\": " << json_number(s.time_scale) << ",\n"
+      << "  \"stability_limit\": " << json_number(s.stability_limit) << ",\n"
+      << "  \"end\": " << json_string(s.end) << ",\n"
+      << "  \"steps\": " << s.steps << ",\n"
+      << "  \"frames\": " << s.frames << ",\n"
+      << "  \"memory_bytes\": {\"OpenMP\": " << json_number(s.device_bytes) << ", \"Cuda\": "
+      << json_number(s.device_bytes) << ", \"HIP\": " << json_number(s.device_bytes) << "}\n"
+      << "}\n";
+  return out.str();
+}
+
+}  // namespace talus::io

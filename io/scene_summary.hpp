@@ -1,0 +1,48 @@
+#pragma once
+// What a built scene holds, in numbers: what `talus inspect` prints and the
+// one-screen summary at the start of `talus run`.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/scene.hpp"
+#include "io/scene_builder.hpp"
+
+namespace talus::io {
+
+struct ShapeStatistics {
+  std::int64_t polyhedra = 0, spheres = 0;
+  double vertices_mean = 0, edges_mean = 0, faces_mean = 0;
+  std::int64_t vertices_max = 0, edges_max = 0, faces_max = 0;
+  double sphero_radius_min = 0, sphero_radius_max = 0;
+  double bounding_radius_min = 0, bounding_radius_max = 0;
+};
+
+struct GeneratorSummary {
+  std::string name;
+  std::int64_t cells = 0, rejected = 0, removed = 0, grains = 0;
+  double prism_volume = 0, solid_fraction = 0;
+  double equivalent_diameter_mean = 0, equivalent_diameter_std = 0;
+};
+
+struct SceneSummary {
+  std::string source;
+  std::int64_t grains = 0, shapes = 0;
+  double total_mass = 0, solid_volume = 0;
+  Vector3 lo{0, 0, 0}, hi{0, 0, 0};
+  Vector3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
+  ShapeStatistics shape_statistics;
+  std::vector<GeneratorSummary> generators;
+  double dt = 0, time_scale = 0, stability_limit = 0;
+  std::string dt_reason;
+  std::string end;  // "duration 0.6 s" or "rest (E_kin < 1e-06 of peak), at most 5 s"
+  std::int64_t steps = 0;  // planned (at most, for rest)
+  std::int64_t frames = 0;
+  double device_bytes = 0;
+};
+
+SceneSummary summarize(const Scene& scene, const BuiltScene& built);
+std::string format_summary(const SceneSummary& summary, const std::string& backend, std::int64_t threads);
+std::string format_summary_json(const SceneSummary& summary);
+
+}  // namespace talus::io

@@ -1,0 +1,253 @@
+// Scene parser: every class of bad scene gives its own message with file,
+// line and key; overrides land in the resolved scene; the resolved scene
+// reads back to itself.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "io/scene_parser.hpp"
+
+namespace {
+
+using talus::io::parse_scene_text;
+using talus::io::SceneError;
+
+const char* kSphereScene = R"(
+[simulation]
+dt = "auto"
+end = "duration"
+duration = 0.01
+
+[[materials]]
+name = "glass"
+density = 2500
+normal_stiffness = 1e5
+restitution = 0.5
+friction = 0.3
+
+[[walls]]
+name = "base"
+material = "glass"
+
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0, 0, 0.002]
+material = "glass"
+)";
+
+// The messages of the SceneError that parsing `text` throws ("" if none is thrown).
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_scene_text(text, "scene.toml", overrides);
+  } catch (const SceneError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(SceneParser, ReadsAValidSceneWithDefaults) {
+  const auto scene = parse_scene_text(kSphereScene, "scene.toml");
+  ASSERT_EQ(scene.materials.size(), 1u);
+  EXPECT_DOUBLE_EQ(scene.materials[0].density, 2500.0);
+  EXPECT_DOUBLE_EQ(scene.materials[0].tangential_stiffness, 0.5e5);  // derived: Kn / 2
+  EXPECT_FALSE(scene.simulation.dt.has_value());                     // "auto"
+  EXPECT_DOUBLE_EQ(scene.simulation.safety_factor, 0.05);
+  EXPECT_DOUBLE_EQ(scene.gravity[2], -9.81);
+  ASSERT_EQ(scene.walls.size(), 1u);
+  EXPECT_DOUBLE_EQ(scene.walls[0].normal[2], 1.0);
+  ASSERT_EQ(scene.grains.size(), 1u);
+  EXPECT_DOUBLE_EQ(scene.grains[0].orientation[0], 1.0);
+  EXPECT_DOUBLE_EQ(scene.output.series_interval, 0.001);  // derived: frame_interval / 10
+}
+
+TEST(SceneParser, UnknownKeySuggestsTheNearest) {
+  std::string text = kSphereScene;
+  text.replace(text.find("friction = 0.3"), 14, "frictoin = 0.3");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("scene.toml:12: materials[0].frictoin: unknown key (did you mean 'friction'?)"),
+            std::string::npos)
+      << message;
+}
+
+TEST(SceneParser, UnknownTopLevelTableSuggestsTheNearest) {
+  const std::string message = error_of(std::string(kSphereScene) + "\n[outptu]\nframe_interval = 0.1\n");
+  EXPECT_NE(message.find("outptu: unknown key (did you mean 'output'?)"), std::string::npos) << message;
+}
+
+TEST(SceneParser, WrongTypeNamesWhatIsAccepted) {
+  std::string text = kSphereScene;
+  text.replace(text.find("density = 2500"), 14, "density = \"heavy\"");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("scene.toml:9: materials[0].density: expected a number, got string"), std::string::npos)
+      << message;
+}
+
+TEST(SceneParser, OutOfRangeGivesTheAcceptedRange) {
+  std::string text = kSphereScene;
+  text.replace(text.find("restitution = 0.5"), 17, "restitution = 1.5");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("scene.toml:11: materials[0].restitution: 1.5 is out of range: accepted (0, 1]"),
+            std::string::npos)
+      << message;
+}
+
+TEST(SceneParser, MisspeltChoiceIsNotADefault) {
+  std::string text = kSphereScene;
+  text.replace(text.find("end = \"duration\""), 16, "end = \"durations\"");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("simulation.end: \"durations\" is not accepted (did you mean \"duration\"?)"),
+            std::string::npos)
+      << message;
+}
+
+TEST(SceneParser, MissingRequiredKeyIsNamed) {
+  std::string text = kSphereScene;
+  text.replace(text.find("duration = 0.01"), 15, "");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("simulation.duration: missing required key 'duration'"), std::string::npos) << message;
+}
+
+TEST(SceneParser, KeyOfAnotherKindIsRefused) {
+  std::string text = kSphereScene;
+  text.replace(text.find("radius = 0.001"), 14, "radius = 0.001\nsize = [1, 1, 1]");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("grains[0].size: applies only where shape is box"), std::string::npos) << message;
+}
+
+TEST(SceneParser, BothDampingFormsAreRefused) {
+  std::string text = kSphereScene;
+  text.replace(text.find("restitution = 0.5"), 17, "restitution = 0.5\ndamping_ratio = 0.1");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("give exactly one of 'restitution'"), std::string::npos) << message;
+}
+
+TEST(SceneParser, MaterialReferenceMustExist) {
+  std::string text = kSphereScene;
+  text.replace(text.rfind("material = \"glass\""), 18, "material = \"glas\"");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("no material called \"glas\" (did you mean \"glass\"?)"), std::string::npos) << message;
+}
+
+TEST(SceneParser, GrainInsideAWallIsRefused) {
+  std::string text = kSphereScene;
+  text.replace(text.find("position = [0, 0, 0.002]"), 24, "position = [0, 0, 0.0005]");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("m inside wall \"base\""), std::string::npos) << message;
+}
+
+TEST(SceneParser, ImpossibleColumnGeometryIsRefused) {
+  const std::string column = std::string(kSphereScene) + R"(
+[[generators]]
+type = "column"
+cross_section = "square"
+side = 0.05
+height = 0.05
+cell_size = 0.002
+sphero_radius = 0.0015
+material = "glass"
+)";
+  const std::string message = error_of(column);
+  EXPECT_NE(message.find("generators[0].sphero_radius: impossible geometry: sphero_radius 0.0015 m must be less than "
+                         "cell_size / 2 = 0.001 m"),
+            std::string::npos)
+      << message;
+  const std::string wide = error_of(column, {"generators.column.sphero_radius=0.0002", "generators[0].side=0.001"});
+  EXPECT_NE(wide.find("cell_size 0.002 m must be smaller than the cross-section's smallest dimension 0.001 m"),
+            std::string::npos)
+      << wide;
+}
+
+TEST(SceneParser, NonConvexPolygonIsRefused) {
+  const std::string polygon = std::string(kSphereScene) + R"(
+[[generators]]
+type = "column"
+cross_section = "polygon"
+vertices = [[0, 0], [0.05, 0], [0.01, 0.01], [0, 0.05]]
+height = 0.05
+cell_size = 0.002
+material = "glass"
+)";
+  EXPECT_NE(error_of(polygon).find("the polygon must be convex"), std::string::npos) << error_of(polygon);
+}
+
+TEST(SceneParser, InvalidTomlNamesTheLine) {
+  const std::string message = error_of("[simulation]\ndt = = 3\n");
+  EXPECT_NE(message.find("scene.toml:2"), std::string::npos) << message;
+  EXPECT_NE(message.find("not valid TOML"), std::string::npos) << message;
+}
+
+TEST(SceneParser, ReportsEveryErrorAtOnce) {
+  std::string text = kSphereScene;
+  text.replace(text.find("friction = 0.3"), 14, "frictoin = 0.3");
+  text.replace(text.find("density = 2500"), 14, "density = -1");
+  try {
+    parse_scene_text(text, "scene.toml");
+    FAIL() << "no error";
+  } catch (const SceneError& error) {
+    // unknown key, out-of-range density, and the missing friction it hides
+    EXPECT_EQ(error.messages().size(), 3u) << error.what();
+  }
+}
+
+TEST(SceneOverrides, LandInTheScene) {
+  const auto scene = parse_scene_text(kSphereScene, "scene.toml",
+                                      {"materials.glass.friction=0.45", "simulation.dt=1e-6", "gravity=[0, 0, -9.8]",
+                                       "materials[0].restitution=0.25", "output.frame_interval=0.002"});
+  EXPECT_DOUBLE_EQ(scene.materials[0].friction, 0.45);
+  EXPECT_DOUBLE_EQ(*scene.simulation.dt, 1e-6);
+  EXPECT_DOUBLE_EQ(scene.gravity[2], -9.8);
+  EXPECT_DOUBLE_EQ(*scene.materials[0].restitution, 0.25);
+  EXPECT_DOUBLE_EQ(scene.output.frame_interval, 0.002);
+  const auto restful = parse_scene_text(kSphereScene, "scene.toml", {"simulation.end=rest", "simulation.duration=", "simulation.dt=auto"});
+  EXPECT_EQ(restful.simulation.end, talus::io::EndCondition::Rest);
+  EXPECT_FALSE(restful.simulation.dt.has_value());
+}
+
+TEST(SceneOverrides, AreCheckedLikeTheFile) {
+  EXPECT_NE(error_of(kSphereScene, {"materials.glass.frictoin=0.45"}).find("did you mean 'friction'?"),
+            std::string::npos);
+  EXPECT_NE(error_of(kSphereScene, {"materials.glass.friction=-1"}).find("--set materials.glass.friction=-1"),
+            std::string::npos)
+      << error_of(kSphereScene, {"materials.glass.friction=-1"});
+  EXPECT_NE(error_of(kSphereScene, {"materials.sand.friction=0.4"}).find("no element 'sand' in materials"),
+            std::string::npos);
+  EXPECT_NE(error_of(kSphereScene, {"simulation.dt"}).find("an override is written path.key=value"),
+            std::string::npos);
+  EXPECT_NE(error_of(kSphereScene, {"simulation.dt=fast"}).find("expected a number or \"auto\", got string"),
+            std::string::npos);
+}
+
+TEST(ResolvedScene, ReadsBackToItself) {
+  const auto scene =
+      parse_scene_text(kSphereScene, "scene.toml", {"materials.glass.friction=0.45", "simulation.dt=1.25e-7"});
+  const std::string resolved = talus::io::resolved_scene_toml(scene);
+  EXPECT_NE(resolved.find("friction = 0.45"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("dt = 1.25e-7"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("tangential_stiffness = 50000.0"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("safety_factor = 0.05"), std::string::npos) << resolved;
+  const auto again = parse_scene_text(resolved, "resolved.toml");
+  const std::string again_text = talus::io::resolved_scene_toml(again);
+  EXPECT_EQ(again_text.substr(again_text.find('\n')), resolved.substr(resolved.find('\n')));
+}
+
+TEST(ResolvedScene, ShippedConfigsParse) {
+  for (const char* name : {"configs/default.toml", "configs/paper/square_5cm.toml", "configs/paper/triangle_6cm.toml",
+                           "configs/paper/rect_6x3cm.toml", "configs/paper/rect_8x2cm.toml",
+                           "configs/paper/circle_equal_area.toml"}) {
+    const std::string path = std::string(TALUS_SOURCE_DIR) + "/" + name;
+    EXPECT_NO_THROW(talus::io::parse_scene_file(path)) << path;
+  }
+}
+
+TEST(SceneReference, DocumentMatchesTheKeyTable) {
+  std::ifstream in(std::string(TALUS_SOURCE_DIR) + "/io/scene_reference.md");
+  ASSERT_TRUE(in) << "io/scene_reference.md is missing";
+  std::ostringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), talus::io::scene_reference_markdown())
+      << "io/scene_reference.md is out of date: regenerate it with `talus scene-reference > io/scene_reference.md`";
+}
+
+}  // namespace
