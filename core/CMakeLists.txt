@@ -8,6 +8,7 @@ add_library(talus_core STATIC
   packing_report.cpp
   shape.cpp
   simulation.cpp
+  sphere_bed.cpp
   voronoi_packing.cpp
 )
 target_include_directories(talus_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -22,9 +22,13 @@
 // tangential damping.
 //
 // Energy bookkeeping (TrackEnergy): damping dissipates c v_n^2 dt per step;
-// the tangential spring loses 0.5 Kt (|xi_old + v_t dt|^2 - |xi_new|^2), the
-// energy the re-projection and the Coulomb cap remove (slip work), and the
-// energy left in the spring when a contact ends.
+// friction dissipates the work of the spring force, taken at the middle of the
+// step, minus what the spring stored:
+//   Kt (xi_old + xi_new)/2 . v_t dt - Kt (|xi_new|^2 - |xi_old|^2) / 2,
+// exactly 0 while the contact sticks and mu Kn delta |v_t| dt while it slides
+// (the slip work, even when one step's slip exceeds the spring's elastic
+// range), plus what the re-projection removes; and the energy left in the
+// spring when a contact ends.
 #include <kernels/materials.hpp>
 #include <kernels/vec3.hpp>
 
@@ -51,12 +55,14 @@ KOKKOS_INLINE_FUNCTION Vec3 contact_force(const PairLaw& law, const Real m_red, 
     const Real kt = law.tangential_stiffness;
     if (kt > 0) {
       const Vec3 vt = v_rel - dot(v_rel, n) * n;
+      const Vec3 xi_old = xi;
       const Vec3 loaded = xi + dt * vt;
       xi = loaded - dot(loaded, n) * n;
       const Real cap = law.friction * law.normal_stiffness * overlap / kt;
       const Real len2 = norm2(xi);
       if (len2 > cap * cap) xi = (cap / compat::sqrt(len2)) * xi;
-      if constexpr (TrackEnergy) lost.friction += Real(0.5) * kt * (norm2(loaded) - norm2(xi));
+      if constexpr (TrackEnergy)
+        lost.friction += Real(0.5) * kt * (dot(xi_old + xi, vt) * dt - (norm2(xi) - norm2(xi_old)));
       f -= kt * xi;
     }
   }

@@ -65,6 +65,10 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
   auto xi_view = history.tangential_displacement;
   Kokkos::parallel_for(
       "talus::sphere_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        // nvcc: a capture first used inside `if constexpr` is an error; name them here.
+        (void)xi_view;
+        (void)force;
+        (void)dissipation;
         const int i = first(k), j = second(k);
         const Vec3 xi_pos = position(i), xj_pos = position(j);
         const SphereSphereGeometry g = sphere_sphere_geometry(xi_pos, xj_pos, radius(i), radius(j));
@@ -211,6 +215,7 @@ class SphereContacts {
     Kokkos::parallel_reduce(
         "talus::pair_elastic", Policy(0, np),
         KOKKOS_LAMBDA(const int k, Real& e) {
+          (void)xi_view;  // nvcc: not first captured inside `if constexpr`
           const int i = first(k), j = second(k);
           const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
           if (overlap > 0) {
@@ -248,6 +253,7 @@ class SphereContacts {
       Kokkos::parallel_reduce(
           "talus::wall_elastic", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, Real& e) {
+            (void)wall_history;  // nvcc: not first captured inside `if constexpr`
             for (int k = 0; k < nw; ++k) {
               const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
               if (overlap > 0) {

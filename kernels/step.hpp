@@ -79,8 +79,8 @@ class StepEngine {
 template <class Physics, bool Kick, class WallContacts>
 void gather_forces(const GrainState& s, const PairList& list, const DeviceView<PairForce*>& forces,
                    const DeviceView<ContactDissipation*>& pair_lost, const DeviceView<ContactDissipation*>& grain_lost,
-                   const WallContacts& walls, const Vec3 gravity, const Real dt, const Real history_dt,
-                   const Real prediction_dt) {
+                   const DeviceView<ContactDissipation*>& grain_lost_last, const WallContacts& walls,
+                   const Vec3 gravity, const Real dt, const Real history_dt, const Real prediction_dt) {
   auto row_offset = list.row_offset;
   auto as_second_offset = list.as_second_offset;
   auto as_second_pair = list.as_second_pair;
@@ -94,6 +94,28 @@ void gather_forces(const GrainState& s, const PairList& list, const DeviceView<P
   const Real h = Real(0.5) * dt;
   Kokkos::parallel_for(
       "talus::gather_kick", Kokkos::RangePolicy<ExecSpace>(0, s.count), KOKKOS_LAMBDA(const int i) {
+        // nvcc: a capture first used inside `if constexpr` is an error; name them here.
+        (void)pair_lost;
+        (void)grain_lost;
+        (void)grain_lost_last;
+        (void)walls;
+        (void)velocity;
+        (void)angular_velocity;
+        (void)orientation;
+        (void)mass;
+        (void)inertia;
+        // nvcc: a capture first used inside `if constexpr` is an error; name them here.
+        (void)pair_lost;
+        (void)walls;
+        (void)grain_lost;
+        (void)grain_lost_last;
+        (void)velocity;
+        (void)angular_velocity;
+        (void)orientation;
+        (void)mass;
+        (void)inertia;
+        (void)gravity;
+        (void)h;
         Vec3 f{0, 0, 0}, t{0, 0, 0};
         ContactDissipation lost{0, 0};
         for (int k = row_offset(i); k < row_offset(i + 1); ++k) {
@@ -114,10 +136,16 @@ void gather_forces(const GrainState& s, const PairList& list, const DeviceView<P
         (void)history_dt;
         (void)prediction_dt;
         if constexpr (Physics::track_energy) {
+          // The dashpot's loss is a rate at t + dt: integrate it by the
+          // trapezoid, as velocity Verlet applies that force (half in this
+          // step's second kick, half in the next one's first). The friction
+          // loss is already the work over [t, t + dt] (contact_law.hpp).
           ContactDissipation total = grain_lost(i);
-          total.damping += lost.damping;
+          const ContactDissipation last = grain_lost_last(i);
+          total.damping += Real(0.5) * (last.damping + lost.damping);
           total.friction += lost.friction;
           grain_lost(i) = total;
+          grain_lost_last(i) = lost;
         }
         force(i) = f;
         torque(i) = t;
@@ -162,7 +190,10 @@ class Step final : public StepEngine {
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())
       throw std::invalid_argument("Step: the physics policy's walls flag does not match the walls given");
-    if constexpr (Physics::track_energy) grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
+    if constexpr (Physics::track_energy) {
+      grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
+      grain_lost_last_ = DeviceView<ContactDissipation*>("grain_lost_last", s_.count);
+    }
     rebuild();
     // Forces at t = 0 for the first half kick; history does not grow (dt 0).
     contacts_.evaluate(s_, lists_[current_], table_, 0, 0);
@@ -201,11 +232,13 @@ class Step final : public StepEngine {
     const Real history_dt = dt, prediction_dt = Real(0.5) * dt;
     if constexpr (Physics::walls)
       gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
-                                   contacts_.wall_contacts(s_, table_, settings_.gravity), settings_.gravity, dt,
+                                   grain_lost_last_, contacts_.wall_contacts(s_, table_, settings_.gravity),
+                                   settings_.gravity, dt,
                                    history_dt, prediction_dt);
     else
       gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
-                                   NoWallContacts{}, settings_.gravity, dt, history_dt, prediction_dt);
+                                   grain_lost_last_, NoWallContacts{}, settings_.gravity, dt, history_dt,
+                                   prediction_dt);
   }
 
   void rebuild() {
@@ -237,7 +270,8 @@ class Step final : public StepEngine {
   PairList lists_[2];
   int current_ = 0;
   Contacts contacts_;
-  DeviceView<ContactDissipation*> grain_lost_;
+  DeviceView<ContactDissipation*> grain_lost_;       // running totals (TrackEnergy)
+  DeviceView<ContactDissipation*> grain_lost_last_;  // the last step's (TrackEnergy)
   long rebuilds_ = 0;
 };
 
