@@ -5,10 +5,13 @@
 #include "core/erosion.hpp"
 #include "core/packing_report.hpp"
 
+#include "point_distance.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <random>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -182,6 +185,54 @@ TEST(VoronoiPacking, GrainsArePlacedInsideTheirCells) {
     EXPECT_LT(closest, 1e-15);
     EXPECT_NEAR(g.orientation.norm(), 1.0, 1e-14);
     EXPECT_DOUBLE_EQ(g.shape.sphero_radius, r);
+  }
+}
+
+TEST(VoronoiPacking, GrainMassPropertiesMatchMonteCarlo) {
+  // Eroded Voronoi grains (body frame) against stratified Monte Carlo.
+  PackingParams p;
+  p.section = CrossSection::square(0.006);
+  p.height = 0.006;
+  p.removal_fraction = 0.0;
+  const auto packing = talus::core::generate_voronoi_packing(p);
+  ASSERT_GE(packing.grains.size(), 3u);
+  std::mt19937_64 rng(99);
+  for (std::size_t gi = 0; gi < 3; ++gi) {
+    const auto& g = packing.grains[gi * packing.grains.size() / 3];
+    const double r = g.shape.sphero_radius;
+    Eigen::Vector3d lo = g.shape.vertices[0], hi = lo;
+    for (const auto& v : g.shape.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    lo.array() -= r;
+    hi.array() += r;
+    const Eigen::Vector3d ext = hi - lo;
+    const int n = 90;
+    double hits = 0;
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          const Eigen::Vector3d u((rng() >> 11) * 0x1.0p-53, (rng() >> 11) * 0x1.0p-53, (rng() >> 11) * 0x1.0p-53);
+          const Eigen::Vector3d x = lo + ext.cwiseProduct(Eigen::Vector3d(i, j, k) + u) / n;
+          if (talus::core::testing::distance_to_core(g.shape, x) <= r) {
+            hits += 1;
+            first += x;
+            second += x * x.transpose();
+          }
+        }
+    const double w = ext.prod() / (double(n) * n * n);
+    const double vol = hits * w;
+    const Eigen::Vector3d centre = first / hits;
+    const Eigen::Matrix3d cov = second * w - vol * centre * centre.transpose();
+    const Eigen::Matrix3d inertia = cov.trace() * Eigen::Matrix3d::Identity() - cov;
+    EXPECT_NEAR(vol, g.mass.volume, 0.005 * g.mass.volume);
+    EXPECT_NEAR(centre.norm(), 0.0, 0.005 * std::cbrt(g.mass.volume));  // body frame: centre at origin
+    EXPECT_NEAR((inertia - g.mass.inertia).norm(), 0.0, 0.005 * g.mass.inertia.norm());
+    std::printf("grain %d: MC volume %.2e, inertia %.2e relative\n", g.cell_id, vol / g.mass.volume - 1,
+                (inertia - g.mass.inertia).norm() / g.mass.inertia.norm());
   }
 }
 
