@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 using talus::core::Shape;
@@ -39,6 +40,7 @@ TEST(Shape, BoxHasEightVerticesTwelveEdgesSixOutwardFaces) {
     EXPECT_NEAR(f.offset, f.normal.cwiseAbs().dot(half), 1e-15);
   }
   EXPECT_NO_THROW(talus::core::validate_shape(s));
+  EXPECT_NEAR(talus::core::core_diameter(s), std::sqrt(14.0), 1e-15);  // space diagonal
 }
 
 TEST(Shape, BadBoxAndSphereInputsThrow) {
