@@ -16,14 +16,27 @@ function(talus_add_test name)
                        PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
 endfunction()
 
+# talus_add_host_test(name SOURCES ... LIBS ...): a suite of host-only code
+# (no Kokkos): plain GoogleTest main, so GPU builds compile it with the host
+# compiler instead of nvcc/hipcc.
+function(talus_add_host_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  talus_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endfunction()
+
 talus_add_test(test_backend SOURCES backend_test.cpp)
-talus_add_test(test_runout SOURCES analysis/runout_test.cpp LIBS talus_analysis)
-talus_add_test(test_core_shape SOURCES core/shape_test.cpp LIBS talus_core)
-talus_add_test(test_core_mass_properties SOURCES core/mass_properties_test.cpp LIBS talus_core)
+talus_add_host_test(test_runout SOURCES analysis/runout_test.cpp LIBS talus_analysis)
+talus_add_host_test(test_core_shape SOURCES core/shape_test.cpp LIBS talus_geometry)
+talus_add_host_test(test_core_mass_properties SOURCES core/mass_properties_test.cpp LIBS talus_geometry)
 talus_add_test(test_physics_impact SOURCES physics/sphere_impact_test.cpp LIBS talus_core)
-talus_add_test(test_core_erosion SOURCES core/erosion_test.cpp LIBS talus_core)
-talus_add_test(test_core_cross_section SOURCES core/cross_section_test.cpp LIBS talus_core)
-talus_add_test(test_core_voronoi_packing SOURCES core/voronoi_packing_test.cpp LIBS talus_core)
+talus_add_host_test(test_core_erosion SOURCES core/erosion_test.cpp LIBS talus_geometry)
+talus_add_host_test(test_core_cross_section SOURCES core/cross_section_test.cpp LIBS talus_geometry)
+talus_add_host_test(test_core_voronoi_packing SOURCES core/voronoi_packing_test.cpp LIBS talus_geometry)
 talus_add_test(test_narrow_distance SOURCES narrow/feature_distance_test.cpp)
 talus_add_test(test_narrow_pairs SOURCES narrow/feature_pairs_test.cpp)
 talus_add_test(test_narrow_shape_table SOURCES narrow/shape_table_test.cpp)
