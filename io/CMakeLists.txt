@@ -13,7 +13,8 @@ add_library(talus_io STATIC
   checkpoint.cpp
   progress.cpp
   run_driver.cpp
+  run_engine.cpp
   scene_summary.cpp
 )
-target_link_libraries(talus_io PUBLIC talus_core tomlplusplus::tomlplusplus HDF5::HDF5)
+target_link_libraries(talus_io PUBLIC talus_polyhedra tomlplusplus::tomlplusplus HDF5::HDF5)
 talus_warnings(talus_io)

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "core/simulation.hpp"
+#include "io/run_engine.hpp"
 #include "io/h5_writer.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"
@@ -21,20 +21,9 @@ std::int64_t steps_for(double interval, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
 }
 
-GrainFrame frame_of(const ::talus::Simulation& sim) {
-  GrainFrame f;
-  f.time = sim.time();
-  f.step = sim.step_count();
-  for (const GrainDescription& g : sim.grains()) {
-    f.position.push_back(g.position);
-    f.orientation.push_back(g.orientation);
-    f.velocity.push_back(g.velocity);
-    f.angular_velocity.push_back(g.angular_velocity);
-  }
-  return f;
-}
+GrainFrame frame_of(const RunEngine& sim) { return sim.frame(); }
 
-SeriesSample sample_of(const ::talus::Simulation& sim, const EnergyReport& e) {
+SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e) {
   SeriesSample s;
   s.time = sim.time();
   s.step = sim.step_count();
@@ -115,7 +104,8 @@ std::int64_t planned_steps(const Scene& scene, double dt) {
 }
 
 RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptions& options) {
-  ::talus::Simulation sim(engine_scene(scene, built), engine_settings(scene, built));
+  const std::unique_ptr<RunEngine> engine = make_run_engine(scene, built);
+  RunEngine& sim = *engine;
   const double dt = sim.time_step();
   const std::string scene_toml = resolved_scene_toml(scene);
   if (options.resume) {

@@ -28,10 +28,13 @@ struct SimulationSettings {
   double max_duration = 10.0;               // s; a run until rest stops here at the latest
   std::string precision = "double";
   std::int64_t seed = 1;
-  // Pair list margin (m); none: 0.1 x the largest grain's bounding diameter,
-  // made explicit when the scene is built.
+  // Pair list margin (m); none: the engine's default for the scene's shape
+  // family, made explicit when the scene is built.
   std::optional<double> skin;
-  std::int64_t pairs_per_grain = 8;  // candidate pair (and history) slots per grain
+  // Candidate pair (and history) slots per grain; none: 8 for spheres, 16
+  // with polyhedra, made explicit when the scene is built.
+  std::optional<std::int64_t> pairs_per_grain;
+  std::int64_t feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (polyhedra)
 };
 
 // Box that every grain centre must stay inside (the engine's cell grid covers

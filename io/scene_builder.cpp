@@ -197,7 +197,11 @@ BuiltScene build_scene(Scene& scene) {
     built.total_mass += g.mass;
   }
 
-  if (!scene.simulation.skin) scene.simulation.skin = 0.2 * largest_radius;
+  // The engines' own defaults, made explicit (core/simulation, core/polyhedral_grains).
+  const bool polyhedra = std::any_of(built.shapes.begin(), built.shapes.end(),
+                                     [](const core::Shape& s) { return !s.is_sphere(); });
+  if (!scene.simulation.skin) scene.simulation.skin = (polyhedra ? 0.1 : 0.2) * largest_radius;
+  if (!scene.simulation.pairs_per_grain) scene.simulation.pairs_per_grain = polyhedra ? 16 : 8;
   if (!scene.domain.lo) {
     const double ex = built.hi[0] - built.lo[0], ey = built.hi[1] - built.lo[1], ez = built.hi[2] - built.lo[2];
     const double side = 2.0 * ez + std::max(ex, ey);
@@ -274,7 +278,7 @@ BuiltScene build_scene(Scene& scene) {
   ::talus::SimulationSettings s;
   s.time_step = built.time_step.dt;
   s.time_step_safety = scene.simulation.safety_factor;
-  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain);
+  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(8));
   s.track_energy = true;
   return s;
 }
@@ -284,7 +288,11 @@ double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
   // State: 4 Vec3 + Quat + force, torque, inertia (Vec3) + mass, radius + 2 ints.
   const double state = n * (8 * 3 * 8 + 4 * 8 + 2 * 8 + 2 * 4);
   // Candidate pairs: two ints, a force record (two Vec3 + torque Vec3) and a history Vec3 per slot.
-  const double pairs = n * static_cast<double>(scene.simulation.pairs_per_grain) * (2 * 4 + 9 * 8 + 3 * 8);
+  const double pairs = n * static_cast<double>(scene.simulation.pairs_per_grain.value_or(8)) * (2 * 4 + 9 * 8 + 3 * 8);
+  // Polyhedra: listed feature pairs (two feature ids, a history Vec3 and a force record each).
+  const bool polyhedra = std::any_of(built.shapes.begin(), built.shapes.end(),
+                                     [](const core::Shape& s) { return !s.is_sphere(); });
+  const double features = polyhedra ? n * static_cast<double>(scene.simulation.feature_pairs_per_grain) * (4 * 4 + 3 * 8 + 9 * 8) : 0.0;
   double shapes = 0.0;
   for (const core::Shape& s : built.shapes) {
     std::size_t face_entries = 0;
@@ -292,7 +300,7 @@ double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
     shapes += static_cast<double>(s.vertices.size() * 24 + s.edges.size() * 8 + s.faces.size() * 32 +
                                   face_entries * 4 + 16);
   }
-  return state + pairs + shapes;
+  return state + pairs + features + shapes;
 }
 
 }  // namespace talus::io

@@ -252,7 +252,9 @@ void SceneReader::read_element(const TableSpec& table, const toml::table* node, 
     for (auto&& [key, value] : *node) {
       const std::string name(key.str());
       if (!table.find(name)) {
-        diagnostics_.error(place_of(key.source(), source_), path + "." + name,
+        // A key added by --set has no source of its own; its value has.
+        const auto& source = key.source().path ? key.source() : value.source();
+        diagnostics_.error(place_of(source, source_), path + "." + name,
                            "unknown key (did you mean '" + schema::nearest(name, table.key_names()) +
                                "'?). Accepted keys: " + list_of(table.key_names()));
         continue;

@@ -322,6 +322,22 @@ Key optional_real(ElemAt<Elem> at, std::optional<double> Elem::*member, std::str
 }
 
 template <class Elem>
+Key optional_integer(ElemAt<Elem> at, std::optional<std::int64_t> Elem::*member, std::string key,
+                     std::string description) {
+  Key k;
+  k.spec.key = std::move(key);
+  k.spec.kind = ValueKind::Integer;
+  k.spec.description = std::move(description);
+  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { at(s, i).*member = v.integer; };
+  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
+    const auto& field = at(const_cast<Scene&>(s), i).*member;
+    if (!field) return std::nullopt;
+    return make(*field);
+  };
+  return k;
+}
+
+template <class Elem>
 Key optional_vector3(ElemAt<Elem> at, std::optional<Vector3> Elem::*member, std::string key, std::string description) {
   Key k;
   k.spec.key = std::move(key);
@@ -581,14 +597,22 @@ std::vector<TableSpec> build_tables() {
                                    "Pair list margin: pairs closer than their bounding radii plus this are listed; "
                                    "the list is rebuilt when a grain has moved more than half of it.")
                          .unit("m")
-                         .derived("0.1 * the largest grain's bounding diameter (written out when the scene is built)")
+                         .derived("spheres only: 0.1 x the largest grain's bounding diameter; with polyhedra: 0.1 x "
+                                  "the largest bounding radius (written out when the scene is built)")
                          .positive());
-    t.keys.push_back(field(simulation_at, &SimulationSettings::pairs_per_grain, ValueKind::Integer, "pairs_per_grain",
-                           "Candidate pair (and contact history) slots per grain; a full buffer stops the run and "
-                           "says how many are needed.")
+    t.keys.push_back(optional_integer(simulation_at, &SimulationSettings::pairs_per_grain, "pairs_per_grain",
+                                      "Candidate pair (and contact history) slots per grain; a full buffer stops the "
+                                      "run and says how many are needed.")
                          .unit("-")
-                         .by_default(make(std::int64_t{8}))
+                         .derived("8 for spheres only, 16 with polyhedra (written out when the scene is built)")
                          .range(1.0, 4096.0, true, true));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::feature_pairs_per_grain, ValueKind::Integer,
+                           "feature_pairs_per_grain",
+                           "Listed feature pair slots per grain for sphero-polyhedra (a fresh Voronoi packing lists "
+                           "about 600); a full buffer stops the run and says how many are needed.")
+                         .unit("-")
+                         .by_default(make(std::int64_t{1000}))
+                         .range(1.0, 1e6, true, true));
     tables.push_back(std::move(t));
   }
   {

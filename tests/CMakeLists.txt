@@ -49,3 +49,6 @@ talus_add_test(test_physics_incline SOURCES physics/incline_test.cpp LIBS talus_
 talus_add_test(test_physics_energy SOURCES physics/energy_balance_test.cpp LIBS talus_core)
 talus_add_test(test_physics_determinism SOURCES physics/determinism_test.cpp LIBS talus_core)
 talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIBS talus_core)
+talus_add_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_io)
+target_compile_definitions(test_app_cli PRIVATE TALUS_BINARY="$<TARGET_FILE:talus>")
+add_dependencies(test_app_cli talus)

@@ -1,0 +1,423 @@
+// End-to-end tests of the `talus` command: bad scenes are refused with their
+// message and leave nothing behind; a tiny run writes a readable run.h5 /
+// run.xdmf whose frames and energies agree with the scene; an interrupted
+// run leaves a closed file marked incomplete and a checkpoint, and resuming
+// from it ends bit for bit where the uninterrupted run ends; inspect's
+// numbers are the packing's.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "core/voronoi_packing.hpp"
+#include "io/h5_file.hpp"
+
+#ifndef TALUS_BINARY
+#error "TALUS_BINARY (the talus executable) must be defined"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace h5 = talus::io::h5;
+
+fs::path work_dir() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / ("talus_cli_test_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+fs::path write_file(const std::string& name, const std::string& text) {
+  const fs::path path = work_dir() / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs talus with `arguments` (already quoted), one host thread.
+Result talus(const std::string& arguments) {
+  const fs::path log = work_dir() / "last_output.txt";
+  const std::string command = std::string("OMP_PROC_BIND=false OMP_NUM_THREADS=1 '") + TALUS_BINARY + "' " +
+                              arguments + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_file(log);
+  return r;
+}
+
+// Three spheres above a frictional base; the third spins, the second moves.
+// Soft contacts so that a run of a few thousand steps covers the drop.
+const std::string kSpheres = R"(
+[simulation]
+end = "duration"
+duration = 0.3
+safety_factor = 0.05
+
+# A sphere rolls on a plane for ever (no rolling resistance): a roomy domain.
+[domain]
+lo = [-0.1, -0.1, -0.001]
+hi = [0.1, 0.1, 0.05]
+
+[[materials]]
+name = "glass"
+density = 2500
+normal_stiffness = 20
+restitution = 0.5
+friction = 0.3
+
+[[walls]]
+name = "base"
+material = "glass"
+
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0, 0, 0.0015]
+material = "glass"
+
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.0005, 0, 0.0040]
+velocity = [0.01, 0, 0]
+material = "glass"
+
+[[grains]]
+shape = "sphere"
+radius = 0.0012
+position = [-0.002, 0.001, 0.003]
+angular_velocity = [0, 0, 10]
+material = "glass"
+
+[output]
+frame_interval = 0.05
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(Cli, BadScenesGiveTheirMessageAndWriteNothing) {
+  const std::string column = std::string(kSpheres) + R"(
+[[generators]]
+type = "column"
+cross_section = "square"
+side = 0.01
+height = 0.01
+cell_size = 0.002
+sphero_radius = 0.0012
+material = "glass"
+)";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {replaced(kSpheres, "friction = 0.3", "frictoin = 0.3"), "unknown key (did you mean 'friction'?)"},
+      {replaced(kSpheres, "density = 2500", "density = \"heavy\""), "expected a number, got string"},
+      {replaced(kSpheres, "restitution = 0.5", "restitution = 1.5"), "1.5 is out of range: accepted (0, 1]"},
+      {replaced(kSpheres, "safety_factor = 0.05", "dt = 0.001"), "unsafe time step"},
+      {column, "impossible geometry: sphero_radius 0.0012 m must be less than cell_size / 2"},
+  };
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
+    const fs::path out = work_dir() / ("bad_out_" + std::to_string(k));
+    const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+    EXPECT_EQ(run.code, 2) << run.output;
+    EXPECT_NE(run.output.find(cases[k].second), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find(scene.string() + ":"), std::string::npos) << "names the file: " << run.output;
+    EXPECT_FALSE(fs::exists(out)) << "a bad scene wrote " << out;
+    const Result inspect = talus("inspect '" + scene.string() + "'");
+    EXPECT_EQ(inspect.code, 2) << inspect.output;
+    EXPECT_NE(inspect.output.find(cases[k].second), std::string::npos) << inspect.output;
+  }
+  // A misspelt override is refused the same way.
+  const fs::path scene = write_file("good.toml", kSpheres);
+  const Result set = talus("run '" + scene.string() + "' --set materials.glass.frictoin=0.2 --out '" +
+                           (work_dir() / "bad_set").string() + "'");
+  EXPECT_EQ(set.code, 2);
+  EXPECT_NE(set.output.find("--set materials.glass.frictoin=0.2"), std::string::npos) << set.output;
+  EXPECT_FALSE(fs::exists(work_dir() / "bad_set"));
+}
+
+TEST(Cli, ExistingOutputDirectoryNeedsForce) {
+  const fs::path scene = write_file("exists.toml", kSpheres);
+  const fs::path out = work_dir() / "exists_out";
+  fs::create_directories(out);
+  std::ofstream(out / "notes.txt") << "keep me";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(run.code, 3) << run.output;
+  EXPECT_NE(run.output.find("--force"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(out / "run.h5"));
+  EXPECT_EQ(read_file(out / "notes.txt"), "keep me");
+}
+
+std::vector<double> dataset(const fs::path& file, const std::string& path, std::vector<hsize_t>* dims = nullptr) {
+  auto f = h5::open_file(file.string(), false);
+  return h5::read_dataset<double>(f.id(), path, dims);
+}
+
+TEST(Cli, TinyRunWritesFramesEnergiesAndTheResolvedScene) {
+  const fs::path scene = write_file("tiny.toml", kSpheres);
+  const fs::path out = work_dir() / "tiny_out";
+  const Result run = talus("run '" + scene.string() + "' --set materials.glass.friction=0.25 --set "
+                           "output.frame_interval=0.1 --out '" + out.string() + "' --threads 1");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find("grains     3"), std::string::npos) << run.output;
+  const fs::path h5_path = out / "run.h5";
+  ASSERT_TRUE(fs::exists(h5_path));
+  EXPECT_FALSE(fs::exists(out / "run.h5.part"));
+  EXPECT_TRUE(fs::exists(out / "run.xdmf"));
+  EXPECT_TRUE(fs::exists(out / "checkpoint.bin"));
+
+  // The override is in the resolved scene, both beside the file and inside it.
+  const std::string resolved = read_file(out / "scene.resolved.toml");
+  EXPECT_NE(resolved.find("friction = 0.25"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("frame_interval = 0.1"), std::string::npos) << resolved;
+  auto file = h5::open_file(h5_path.string(), false);
+  EXPECT_EQ(h5::read_string_attribute(file.id(), "scene"), resolved);
+  EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
+  const double dt = h5::read_double_attribute(file.id(), "dt");
+
+  // Frames at 0, 0.1, 0.2, 0.3 s (whole steps of dt).
+  std::vector<hsize_t> dims;
+  const auto time = dataset(h5_path, "frames/time");
+  const auto position = dataset(h5_path, "frames/position", &dims);
+  ASSERT_EQ(time.size(), 4u);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{4, 3, 3}));
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(time[k], 0.1 * static_cast<double>(k), dt);
+  // Frame 0 is the scene's initial state; the spheres fall and settle on the base.
+  EXPECT_EQ(position[2], 0.0015);
+  EXPECT_EQ(position[3 + 0], 0.0005);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double z = position[(3 * 3 + i) * 3 + 2];
+    EXPECT_LT(z, position[i * 3 + 2] + 1e-12) << "grain " << i;
+    EXPECT_GT(z, 0.0) << "grain " << i << " went through the base";
+  }
+  const auto radius = dataset(h5_path, "grains/bounding_radius");
+  EXPECT_EQ(radius, (std::vector<double>{0.001, 0.001, 0.0012}));
+
+  // Energies: at t = 0 the kinetic energy is the scene's (grain 1 moving at 1 cm/s,
+  // grain 2 spinning at 10 rad/s), and the potential is m g z summed.
+  const double pi = 3.14159265358979323846;
+  const double m1 = 2500 * 4.0 / 3.0 * pi * 1e-9, m2 = 2500 * 4.0 / 3.0 * pi * std::pow(0.0012, 3);
+  const auto kinetic = dataset(h5_path, "series/kinetic_translational");
+  const auto spin = dataset(h5_path, "series/kinetic_rotational");
+  const auto potential = dataset(h5_path, "series/potential_gravitational");
+  ASSERT_GT(kinetic.size(), 10u);
+  EXPECT_NEAR(kinetic[0], 0.5 * m1 * 1e-4, 1e-12 * m1);
+  EXPECT_NEAR(spin[0], 0.5 * 0.4 * m2 * 0.0012 * 0.0012 * 100.0, 1e-9 * m2);
+  EXPECT_NEAR(potential[0], 9.81 * (m1 * 0.0015 + m1 * 0.0040 + m2 * 0.003), 1e-12);
+  // The balance closes: mechanical energy lost = energy dissipated (to the
+  // accuracy of the explicit step), at every sample.
+  const auto elastic = dataset(h5_path, "series/elastic");
+  const auto damping = dataset(h5_path, "series/dissipated_damping");
+  const auto friction = dataset(h5_path, "series/dissipated_friction");
+  const double total0 = kinetic[0] + spin[0] + potential[0] + elastic[0];
+  for (std::size_t k = 0; k < kinetic.size(); ++k) {
+    const double total = kinetic[k] + spin[k] + potential[k] + elastic[k] + damping[k] + friction[k];
+    EXPECT_NEAR(total, total0, 0.02 * total0) << "sample " << k;
+  }
+  EXPECT_GT(damping.back(), 0.0);
+
+  const std::string xdmf = read_file(out / "run.xdmf");
+  EXPECT_NE(xdmf.find("<Grid Name=\"frame_3\""), std::string::npos);
+  EXPECT_NE(xdmf.find("run.h5:/grains/bounding_radius"), std::string::npos);
+}
+
+// Final state of every frame of a run, flattened.
+std::vector<double> all_frames(const fs::path& h5_path) {
+  std::vector<double> out;
+  for (const char* field : {"frames/position", "frames/quaternion", "frames/velocity", "frames/angular_velocity"}) {
+    const auto data = dataset(h5_path, field);
+    out.insert(out.end(), data.begin(), data.end());
+  }
+  return out;
+}
+
+TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
+  // Long enough (about 2.2e5 steps, seconds of wall time) that the interruption comes mid-run.
+  // Side walls keep the rolling spheres in.
+  std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
+  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
+                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
+    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  const fs::path scene = write_file("resume.toml", text);
+  const fs::path whole = work_dir() / "whole_out", parted = work_dir() / "parted_out";
+
+  const Result full = talus("run '" + scene.string() + "' --out '" + whole.string() + "'");
+  ASSERT_EQ(full.code, 0) << full.output;
+
+  // The same run, stopped with SIGTERM once it is under way.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string log = (work_dir() / "parted_log.txt").string();
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("OMP_PROC_BIND", "false", 1);
+    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--out", parted.c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(parted / "run.h5.part") && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const std::string log = read_file(work_dir() / "parted_log.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  ASSERT_EQ(WEXITSTATUS(status), 130) << "the run ended before the interruption; " << log;
+
+  // A valid, closed file marked incomplete, and a checkpoint.
+  {
+    auto file = h5::open_file((parted / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
+    EXPECT_NE(h5::read_string_attribute(file.id(), "end_reason").find("interrupted"), std::string::npos);
+    EXPECT_GE(h5::read_int_attribute(file.id(), "frame_count"), 2);
+  }
+  EXPECT_FALSE(fs::exists(parted / "run.h5.part"));
+  ASSERT_TRUE(fs::exists(parted / "checkpoint.bin"));
+
+  const Result resumed = talus("run '" + scene.string() + "' --resume '" + (parted / "checkpoint.bin").string() + "'");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  {
+    auto file = h5::open_file((parted / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
+  }
+  const auto a = all_frames(whole / "run.h5"), b = all_frames(parted / "run.h5");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << "resumed run differs from the whole run";
+  EXPECT_EQ(read_file(whole / "checkpoint.bin").size(), read_file(parted / "checkpoint.bin").size());
+
+  // A checkpoint is refused for another scene.
+  const fs::path other = write_file("other.toml", replaced(text, "friction = 0.3", "friction = 0.35"));
+  const Result wrong = talus("run '" + other.string() + "' --resume '" + (parted / "checkpoint.bin").string() +
+                             "' --out '" + (work_dir() / "wrong_out").string() + "'");
+  EXPECT_NE(wrong.code, 0);
+  EXPECT_NE(wrong.output.find("another scene"), std::string::npos) << wrong.output;
+}
+
+TEST(Cli, InspectNumbersAreThePackings) {
+  const std::string column = R"(
+[simulation]
+duration = 0.1
+[[materials]]
+name = "sand"
+density = 2650
+normal_stiffness = 1e4
+restitution = 0.2
+friction = 0.4
+[[walls]]
+material = "sand"
+[[generators]]
+type = "column"
+cross_section = "triangle"
+side = 0.02
+height = 0.012
+cell_size = 0.003
+removal_fraction = 0.2
+material = "sand"
+seed = 7
+)";
+  const fs::path scene = write_file("column.toml", column);
+  const Result inspect = talus("inspect '" + scene.string() + "' --json");
+  ASSERT_EQ(inspect.code, 0) << inspect.output;
+
+  talus::core::PackingParams params;
+  params.section = talus::core::CrossSection::triangle(0.02);
+  params.height = 0.012;
+  params.cell_size = 0.003;
+  params.sphero_ratio = 0.1;
+  params.removal_fraction = 0.2;
+  params.seed = 7;
+  const talus::core::Packing packing = talus::core::generate_voronoi_packing(params);
+  double volume = 0.0;
+  for (const auto& g : packing.grains) volume += g.mass.volume;
+
+  auto number = [&](const std::string& key) {
+    std::smatch m;
+    const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
+    EXPECT_TRUE(std::regex_search(inspect.output, m, pattern)) << key << " in " << inspect.output;
+    return m.size() > 1 ? std::stod(m[1]) : std::nan("");
+  };
+  EXPECT_EQ(number("grains"), static_cast<double>(packing.grains.size()));
+  EXPECT_EQ(number("removed"), static_cast<double>(packing.removed_count));
+  EXPECT_EQ(number("cells"), static_cast<double>(packing.cell_count));
+  EXPECT_DOUBLE_EQ(number("total_mass"), 2650 * volume);
+  EXPECT_DOUBLE_EQ(number("solid_fraction"), volume / packing.prism_volume);
+  // dt: 0.05 sqrt(m_min / Kn), m_min the lightest grain.
+  double m_min = 1e300;
+  for (const auto& g : packing.grains) m_min = std::min(m_min, 2650 * g.mass.volume);
+  EXPECT_DOUBLE_EQ(number("dt"), 0.05 * std::sqrt(m_min / 1e4));
+}
+
+TEST(Cli, PolyhedralRunWritesSurfaces) {
+  const std::string boxes = R"(
+[simulation]
+duration = 0.002
+[[materials]]
+name = "m"
+density = 2650
+normal_stiffness = 1e3
+restitution = 0.3
+friction = 0.4
+[[walls]]
+material = "m"
+[[grains]]
+shape = "box"
+size = [0.004, 0.004, 0.004]
+sphero_radius = 0.0004
+position = [0, 0, 0.0021]
+material = "m"
+[[grains]]
+shape = "polyhedron"
+vertices = [[0, 0, 0], [0.003, 0, 0], [0, 0.003, 0], [0, 0, 0.003]]
+sphero_radius = 0.0003
+position = [0.006, 0, 0.001]
+material = "m"
+[output]
+frame_interval = 0.001
+)";
+  const fs::path scene = write_file("boxes.toml", boxes);
+  const fs::path out = work_dir() / "boxes_out";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.output;
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
+  EXPECT_NE(h5::read_string_attribute(file.id(), "physics").find("polyhedra"), std::string::npos)
+      << h5::read_string_attribute(file.id(), "physics");
+  EXPECT_TRUE(h5::exists(file.id(), "surfaces/frame_0/triangles"));
+  const std::int64_t last = h5::read_int_attribute(file.id(), "frame_count") - 1;
+  EXPECT_TRUE(h5::exists(file.id(), "surfaces/frame_" + std::to_string(last) + "/points"));
+  const std::string xdmf = read_file(out / "run.xdmf");
+  EXPECT_NE(xdmf.find("surfaces/frame_" + std::to_string(last) + "/triangles"), std::string::npos);
+}
+
+}  // namespace
