@@ -226,9 +226,9 @@ BuiltScene build_scene(Scene& scene) {
     const double ratio = t.dt / t.time_scale;
     if (ratio > kMaxSafetyFactor)
       throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
-                        " s is " + schema::format_real(ratio) + " x " + scale_text + "; at most " +
-                        schema::format_real(kMaxSafetyFactor) + " x is accepted (dt <= " +
-                        schema::format_real(kMaxSafetyFactor * t.time_scale) +
+                        " s is " + short_number(ratio) + " x " + scale_text + "; at most " +
+                        short_number(kMaxSafetyFactor) + " x is accepted (dt <= " +
+                        short_number(kMaxSafetyFactor * t.time_scale) +
                         " s): lower dt or write dt = \"auto\""});
     t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
   } else {
@@ -237,7 +237,7 @@ BuiltScene build_scene(Scene& scene) {
   }
   if (t.dt > t.stability_limit)
     throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
-                      " s exceeds the explicit scheme's limit " + schema::format_real(t.stability_limit) +
+                      " s exceeds the explicit scheme's limit " + short_number(t.stability_limit) +
                       " s for the stiffest contact on the lightest grain"});
   return built;
 }

@@ -362,8 +362,14 @@ void SceneReader::apply_override(toml::table& root, const std::string& assignmen
   try {
     holder = toml::parse("value = " + text, "--set " + assignment);
   } catch (const toml::parse_error&) {
-    holder = toml::table{};
-    holder.insert("value", text);
+    std::string quoted = "\"";
+    for (const char c : text) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    try {
+      holder = toml::parse("value = " + quoted + "\"", "--set " + assignment);
+    } catch (const toml::parse_error& error) {
+      diagnostics_.error(place, path, "the value is neither TOML nor a plain word: " + std::string(error.description()));
+      return;
+    }
   }
 
   // Split "materials[0].friction" and "materials.0.friction" alike.
