@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
-#include "io/scene_builder.hpp"
+#include "io/engine_setup.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"
 #include "kernels/backend_info.hpp"
@@ -25,7 +25,7 @@ CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args) {
 int inspect_command(const InspectArguments& args) {
   try {
     io::Scene scene = io::parse_scene_file(args.scene, args.overrides);
-    const io::BuiltScene built = io::build_scene(scene);
+    const io::BuiltScene built = io::prepare_scene(scene);
     const io::SceneSummary summary = io::summarize(scene, built);
     if (args.json) {
       std::cout << io::format_summary_json(summary);

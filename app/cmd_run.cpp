@@ -11,7 +11,7 @@
 #include "app/version.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_driver.hpp"
-#include "io/scene_builder.hpp"
+#include "io/engine_setup.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"
 #include "kernels/backend_info.hpp"
@@ -60,7 +60,7 @@ int run_command(const RunArguments& args) {
     scene = io::parse_scene_file(args.scene, args.overrides);
     if (!args.resume.empty()) checkpoint = io::read_checkpoint(args.resume);
     io::check_output_directory(out_dir, force);
-    built = io::build_scene(scene);
+    built = io::prepare_scene(scene);
   } catch (const io::SceneError& error) {
     std::cerr << "talus run: the scene is not valid (nothing was written):\n" << error.what() << "\n";
     return kExitBadScene;
@@ -101,6 +101,12 @@ int run_command(const RunArguments& args) {
     return kExitFailure;
   } catch (const std::exception& error) {
     std::cerr << "talus run: the run failed: " << error.what() << "\n";
+    const std::string what = error.what();
+    if (what.find("capacity") != std::string::npos || what.find("buffer") != std::string::npos)
+      std::cerr << "  (the scene's capacities: simulation.pairs_per_grain = "
+                << scene.simulation.pairs_per_grain.value_or(0)
+                << ", simulation.feature_pairs_per_grain = " << scene.simulation.feature_pairs_per_grain
+                << " per grain; raise them with --set)\n";
     return kExitFailure;
   }
 }

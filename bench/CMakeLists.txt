@@ -5,3 +5,7 @@ find_package(benchmark REQUIRED)
 add_executable(talus_packing_figures packing_figures.cpp)
 target_link_libraries(talus_packing_figures PRIVATE talus_core)
 talus_warnings(talus_packing_figures)
+
+add_executable(talus_polyhedra_column polyhedra_column.cpp)
+target_link_libraries(talus_polyhedra_column PRIVATE talus_polyhedra)
+talus_warnings(talus_polyhedra_column)

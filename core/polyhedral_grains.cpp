@@ -113,7 +113,10 @@ const Factory polyhedral_factories[16] = {
     make_step<true, true, false, false>,   make_step<true, true, false, true>,   make_step<true, true, true, false>,
     make_step<true, true, true, true>};
 
-GrainState make_grain_state(const PolyhedralScene& scene) {
+}  // namespace
+
+GrainState make_polyhedral_grain_state(const PolyhedralScene& scene) {
+  validate_scene(scene);
   const int n = static_cast<int>(scene.grains.size());
   std::vector<double> bounding(scene.shapes.size());
   for (std::size_t s = 0; s < scene.shapes.size(); ++s)
@@ -152,6 +155,8 @@ GrainState make_grain_state(const PolyhedralScene& scene) {
   Kokkos::deep_copy(s.material_id, material);
   return s;
 }
+
+namespace {
 
 // Counts listed feature pairs (and exact tests) and those that touch.
 struct CensusVisitor {
@@ -295,7 +300,7 @@ std::unique_ptr<StepEngine> make_polyhedral_step(const PolyhedralScene& scene, c
   const int index = (friction ? 8 : 0) + (damping ? 4 : 0) + (walls.empty() ? 0 : 2) + (settings.track_energy ? 1 : 0);
 
   const PolyhedralSetupScope scope(setup);
-  return polyhedral_factories[index](make_grain_state(scene), walls, MaterialTable(scene.materials, wall_materials),
+  return polyhedral_factories[index](make_polyhedral_grain_state(scene), walls, MaterialTable(scene.materials, wall_materials),
                                      step);
 }
 

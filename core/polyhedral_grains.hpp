@@ -61,7 +61,7 @@ void add_voronoi_packing(PolyhedralScene& scene, const core::Packing& packing, d
 struct PolyhedralStepSettings {
   double time_step = 0;                // s, > 0 and below polyhedral_stability_limit
   int pairs_per_grain = 16;            // candidate pair slots per grain
-  int feature_pairs_per_grain = 400;   // listed feature pair slots per grain
+  int feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (a fresh Voronoi packing lists ~600)
   bool track_energy = true;
 };
 
@@ -74,8 +74,10 @@ double polyhedral_stability_limit(const PolyhedralScene& scene);
 // builds the step variant it needs (friction, damping, walls, energy).
 std::unique_ptr<StepEngine> make_polyhedral_step(const PolyhedralScene& scene, const PolyhedralStepSettings& settings);
 
-// The device shape table of a scene (shape ids as in the scene).
+// The device shape table of a scene (shape ids as in the scene), and the
+// device grain state (bounding radius = core radius + sphero-radius).
 ShapeTable make_shape_table(const PolyhedralScene& scene);
+GrainState make_polyhedral_grain_state(const PolyhedralScene& scene);
 
 // Counts of the feature pair listing at the current state of a step: a fresh
 // candidate pair list (skin as the scene's) and its feature pairs.

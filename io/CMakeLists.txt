@@ -1,20 +1,31 @@
-# talus_io: scene files (TOML), HDF5 + XDMF output, checkpoints.
-add_library(talus_io STATIC
+# talus_scene: scene files (TOML), the built scene, run.h5 / run.xdmf,
+# checkpoints, progress. Host code only, no Kokkos: GPU builds compile it
+# with the host compiler (toml++ does not get through nvcc).
+add_library(talus_scene STATIC
   scene.cpp
   scene_schema.cpp
   scene_parser.cpp
   scene_writer.cpp
   scene_reference.cpp
   scene_builder.cpp
+  scene_summary.cpp
   h5_file.cpp
   h5_writer.cpp
   surface_mesh.cpp
   xdmf_writer.cpp
   checkpoint.cpp
   progress.cpp
-  run_driver.cpp
-  run_engine.cpp
-  scene_summary.cpp
 )
-target_link_libraries(talus_io PUBLIC talus_polyhedra tomlplusplus::tomlplusplus HDF5::HDF5)
+target_include_directories(talus_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(talus_scene PUBLIC talus_geometry tomlplusplus::tomlplusplus HDF5::HDF5)
+talus_warnings(talus_scene)
+
+# talus_io: the Kokkos side: engine inputs and the time step, the engines
+# behind a run, the run driver.
+add_library(talus_io STATIC
+  engine_setup.cpp
+  run_engine.cpp
+  run_driver.cpp
+)
+target_link_libraries(talus_io PUBLIC talus_scene talus_polyhedra)
 talus_warnings(talus_io)

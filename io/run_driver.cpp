@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "io/run_engine.hpp"
+#include "io/scene_summary.hpp"
 #include "io/h5_writer.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"
@@ -97,11 +98,6 @@ void check_output_directory(const std::string& dir, bool force) {
                              "replace its run files");
 }
 
-std::int64_t planned_steps(const Scene& scene, double dt) {
-  const double end = scene.simulation.end == EndCondition::Duration ? scene.simulation.duration
-                                                                    : scene.simulation.max_duration;
-  return steps_for(end, dt);
-}
 
 RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptions& options) {
   const std::unique_ptr<RunEngine> engine = make_run_engine(scene, built);

@@ -57,7 +57,4 @@ const std::vector<std::string>& run_output_files();
 // Throws std::runtime_error if `dir` exists and `force` is false.
 void check_output_directory(const std::string& dir, bool force);
 
-// Steps the run takes at most (from the end condition and dt).
-std::int64_t planned_steps(const Scene& scene, double dt);
-
 }  // namespace talus::io

@@ -2,6 +2,7 @@
 
 #include "core/polyhedral_grains.hpp"
 #include "core/simulation.hpp"
+#include "io/engine_setup.hpp"
 
 namespace talus::io {
 

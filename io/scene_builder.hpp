@@ -1,15 +1,15 @@
 #pragma once
 // From a parsed Scene to grains: generators run (Voronoi columns), explicit
 // grains take their shapes, every shape goes to its body frame, masses and
-// inertias follow from the materials' densities; the time step, skin and
-// domain are resolved and written back into the Scene so that the resolved
-// scene states them. Then the description the time loop takes.
+// inertias follow from the materials' densities; skin, domain and capacities
+// are resolved and written back into the Scene so that the resolved scene
+// states them. Host code only (no Kokkos): the time step, which needs the
+// engine's contact laws, is chosen by io/engine_setup.hpp.
 #include <string>
 #include <vector>
 
 #include "core/packing_report.hpp"
 #include "core/shape.hpp"
-#include "core/simulation.hpp"
 #include "io/scene.hpp"
 
 namespace talus::io {
@@ -52,19 +52,11 @@ struct BuiltScene {
   double total_mass = 0.0;
 };
 
-// Largest explicit dt accepted, as a fraction of sqrt(m_min / Kn_max); above
-// it a scene is refused as unsafe (the one-contact limit is 2, and a grain
-// in a packing carries several stiff contacts at once).
-constexpr double kMaxSafetyFactor = 0.3;
-
-// Builds the grains and resolves dt, skin and domain into `scene`. Throws
-// SceneError (naming the key) for an unsafe dt or a scene that gives no grain.
+// Builds the grains and resolves skin, domain and capacities into `scene`
+// (not the time step: see prepare_scene in io/engine_setup.hpp). Throws
+// SceneError (naming the key) for a scene that gives no grain or a shape
+// that cannot be made.
 BuiltScene build_scene(Scene& scene);
-
-// The time loop's input.
-// (talus:: names: the engine's types, not the scene file's of the same name.)
-::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built);
-::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built);
 
 // Bytes of device memory the run needs (state, shapes, pair buffers),
 // estimated from the scene; the same on every backend up to alignment.

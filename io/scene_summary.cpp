@@ -6,10 +6,15 @@
 #include <limits>
 #include <sstream>
 
-#include "io/run_driver.hpp"
 #include "io/scene_schema.hpp"
 
 namespace talus::io {
+
+std::int64_t planned_steps(const Scene& scene, double dt) {
+  const double end = scene.simulation.end == EndCondition::Duration ? scene.simulation.duration
+                                                                    : scene.simulation.max_duration;
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(end / dt)));
+}
 
 SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
   SceneSummary s;
@@ -78,9 +83,9 @@ SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
             " of its peak), at most " + schema::format_number(scene.simulation.max_duration) + " s";
   }
   s.steps = planned_steps(scene, s.dt);
-  const double end = scene.simulation.end == EndCondition::Duration ? scene.simulation.duration
-                                                                    : scene.simulation.max_duration;
-  s.frames = 1 + static_cast<std::int64_t>(std::floor(end / scene.output.frame_interval + 1e-9));
+  const std::int64_t frame_steps =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(scene.output.frame_interval / s.dt)));
+  s.frames = 1 + s.steps / frame_steps + (s.steps % frame_steps != 0 ? 1 : 0);
   s.device_bytes = estimated_device_bytes(scene, built);
   return s;
 }

@@ -41,6 +41,9 @@ struct SceneSummary {
   double device_bytes = 0;
 };
 
+// Steps a run takes at most: the end condition's time in whole steps of dt.
+std::int64_t planned_steps(const Scene& scene, double dt);
+
 SceneSummary summarize(const Scene& scene, const BuiltScene& built);
 std::string format_summary(const SceneSummary& summary, const std::string& backend, std::int64_t threads);
 std::string format_summary_json(const SceneSummary& summary);

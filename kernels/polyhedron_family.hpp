@@ -121,7 +121,6 @@ struct FeaturePairList {
   DeviceView<Vec3*> xi;                   // capacity (friction only)
   DeviceView<int*> touching;              // capacity (friction only): touched at the last step
   DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
-  DeviceView<PolyhedralContactGeometry*> geometry;  // capacity (friction only): this step's, scratch
 
   FeaturePairList() = default;
   FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
@@ -130,7 +129,6 @@ struct FeaturePairList {
       xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
       touching = DeviceView<int*>("feature_pair_touching", feature_capacity);
       last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
-      geometry = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", feature_capacity);
     }
   }
 };
@@ -139,14 +137,36 @@ KOKKOS_INLINE_FUNCTION GrainPose grain_pose(const GrainState& s, int i) {
   return GrainPose{s.position(i), s.orientation(i), s.shape_id(i)};
 }
 
+// Is world point p inside (or on) the core of grain g: behind every face plane?
+// Point and segment cores have no faces and contain no outside point.
+KOKKOS_INLINE_FUNCTION bool inside_core(const ShapeTable& t, const GrainPose& g, const Vec3& p) {
+  const int f0 = t.face_begin(g.shape), f1 = t.face_begin(g.shape + 1);
+  if (f0 == f1) return false;
+  const Vec3 b = rotate_inverse(g.orientation, p - g.position);
+  for (int f = f0; f < f1; ++f)
+    if (dot(t.face_normal(f), b) > t.face_offset(f)) return false;
+  return true;
+}
+
 // Contact geometry of one listed feature pair; overlap <= 0 where the pair
 // does not own a contact (its exclusive rule fails) or does not touch.
+//
+// A negative core distance (the feature of j behind the feature of i along
+// n) is a contact only where the cores really interpenetrate there: one of
+// the two closest points lies inside the other grain's core. Without this
+// test a vertex just outside a slanted side face of a Voronoi core, but
+// behind the plane of a neighbouring face whose inward prism it lies in
+// (within face_depth / 2), is taken as a contact of overlap ~ r_i + r_j + |d|
+// (seen in Voronoi piles as overlaps of half a grain size).
 KOKKOS_INLINE_FUNCTION PolyhedralContactGeometry feature_pair_contact(const ShapeTable& t, const GrainPose& gi,
                                                                       const GrainPose& gj, FeaturePairId id) {
   const FeaturePairGeometry g = evaluate_feature_pair(t, gi, gj, id);
   PolyhedralContactGeometry c =
       polyhedral_contact_geometry(g.contact, t.sphero_radius(gi.shape), t.sphero_radius(gj.shape));
-  if (!g.contact.valid) c.overlap = 0;
+  bool owns = g.contact.valid;
+  if (owns && g.contact.distance < Real(0))
+    owns = inside_core(t, gj, g.contact.p_i) || inside_core(t, gi, g.contact.p_j);
+  if (!owns) c.overlap = 0;
   return c;
 }
 
@@ -324,6 +344,7 @@ struct PairEvaluation {
   DeviceView<int*> first, second;
   DeviceView<PairLaw**> laws;
   FeaturePairList fp;
+  DeviceView<PolyhedralContactGeometry*> geometry;  // this step's, per listed feature pair (friction only)
   DeviceView<PairForce*> forces;
   DeviceView<ContactDissipation*> lost_view;
   Real history_dt, prediction_dt;
@@ -331,12 +352,12 @@ struct PairEvaluation {
   // Hands over history inside [begin, end) at this step (see the header).
   KOKKOS_INLINE_FUNCTION void hand_over(const int begin, const int end) const {
     for (int m = begin; m < end; ++m) {
-      if (!(fp.geometry(m).overlap > 0) || fp.touching(m)) continue;  // not starting
-      const Vec3 p = fp.geometry(m).point;
+      if (!(geometry(m).overlap > 0) || fp.touching(m)) continue;  // not starting
+      const Vec3 p = geometry(m).point;
       int best = -1;
       Real best_d2 = 0;
       for (int o = begin; o < end; ++o) {
-        if (!fp.touching(o) || fp.geometry(o).overlap > 0) continue;  // not stopping (or already handed over)
+        if (!fp.touching(o) || geometry(o).overlap > 0) continue;  // not stopping (or already handed over)
         const Real d2 = norm2(fp.last_point(o) - p);
         if (best < 0 || d2 < best_d2) {
           best = o;
@@ -369,7 +390,7 @@ struct PairEvaluation {
       int starting = 0, stopping = 0;
       for (int m = begin; m < end; ++m) {
         const PolyhedralContactGeometry c = feature_pair_contact(t, gi, gj, fp.id(m));
-        fp.geometry(m) = c;
+        geometry(m) = c;
         const bool now = c.overlap > 0;
         if (now && !fp.touching(m)) ++starting;
         if (!now && fp.touching(m)) ++stopping;
@@ -380,7 +401,7 @@ struct PairEvaluation {
     for (int m = begin; m < end; ++m) {
       PolyhedralContactGeometry c;
       if constexpr (friction)
-        c = fp.geometry(m);
+        c = geometry(m);
       else
         c = feature_pair_contact(t, gi, gj, fp.id(m));
       Vec3 xi{0, 0, 0};
@@ -583,6 +604,8 @@ class PolyhedralContacts {
     polyhedral::check_shape_ids(s, shapes_);
     lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
+    if constexpr (Physics::friction)
+      geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
     counts_ = DeviceView<int*>("feature_pair_count", pair_capacity + 1);
     ref_position_ = DeviceView<Vec3*>("feature_reference_position", s.count);
     ref_orientation_ = DeviceView<Quat*>("feature_reference_orientation", s.count);
@@ -612,8 +635,9 @@ class PolyhedralContacts {
                 const Real prediction_dt) {
     if (polyhedral::max_vertex_motion(s, shapes_, ref_position_, ref_orientation_) > Real(0.5) * margin_)
       relist(list, list);
-    polyhedral::PairEvaluation<Physics> eval{shapes_,          s,         list.first, list.second,   table.grain_grain,
-                                             lists_[current_], forces,    pair_lost,  history_dt,    prediction_dt};
+    polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
+                                             lists_[current_], geometry_, forces, pair_lost, history_dt,
+                                             prediction_dt};
     Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
   }
 
@@ -730,6 +754,7 @@ class PolyhedralContacts {
   int current_ = 0;
   long relists_ = 0;
   FeaturePairList lists_[2];
+  DeviceView<PolyhedralContactGeometry*> geometry_;  // scratch of the evaluation (friction only)
   DeviceView<int*> counts_;
   DeviceView<Vec3*> ref_position_;
   DeviceView<Quat*> ref_orientation_;

@@ -1,0 +1,119 @@
+#include "io/engine_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "io/scene_parser.hpp"
+#include "io/scene_schema.hpp"
+
+namespace talus::io {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string short_number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
+}
+
+}  // namespace
+
+::talus::Material engine_material(const Material& m) {
+  ::talus::Material out;
+  out.normal_stiffness = m.normal_stiffness;
+  out.tangential_stiffness = m.tangential_stiffness;
+  if (m.restitution) {
+    out.restitution = *m.restitution;
+  } else {
+    const double zeta = m.damping_ratio.value_or(0.0);
+    out.restitution = std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
+  }
+  out.friction = m.friction;
+  return out;
+}
+
+
+::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built) {
+  ::talus::SceneDescription d;
+  for (const BuiltGrain& g : built.grains) {
+    GrainDescription e;
+    e.position = g.position;
+    e.velocity = g.velocity;
+    e.angular_velocity = g.angular_velocity;
+    e.orientation = g.orientation;
+    e.mass = g.mass;
+    e.principal_inertia = g.principal_inertia;
+    e.bounding_radius = g.bounding_radius;
+    e.shape_id = 0;  // the sphere path's only shape family (polyhedral scenes go to io/run_engine.cpp)
+    e.material_id = g.material;
+    d.grains.push_back(e);
+  }
+  for (const Material& m : scene.materials) d.materials.push_back(engine_material(m));
+  for (const Wall& w : scene.walls) {
+    WallDescription e;
+    e.point = w.point;
+    e.normal = w.normal;
+    e.material = engine_material(scene.materials[scene.material_index(w.material)]);
+    d.walls.push_back(e);
+  }
+  d.gravity = scene.gravity;
+  if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
+  if (scene.domain.hi) d.domain_hi = *scene.domain.hi;
+  d.skin = scene.simulation.skin.value_or(0.0);
+  return d;
+}
+
+::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built) {
+  ::talus::SimulationSettings s;
+  s.time_step = built.time_step.dt;
+  s.time_step_safety = scene.simulation.safety_factor;
+  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(8));
+  s.track_energy = true;
+  return s;
+}
+
+void choose_time_step(const Scene& scene, BuiltScene& built) {
+  const double inf = std::numeric_limits<double>::infinity();
+  // Time step: from the lightest grain and the stiffest material in use.
+  const ::talus::SceneDescription description = engine_scene(scene, built);
+  TimeStepChoice& t = built.time_step;
+  t.lightest_mass = inf;
+  for (const BuiltGrain& g : built.grains) t.lightest_mass = std::min(t.lightest_mass, g.mass);
+  t.stiffest = 0.0;
+  for (const auto& m : description.materials) t.stiffest = std::max(t.stiffest, m.normal_stiffness);
+  for (const auto& w : description.walls) t.stiffest = std::max(t.stiffest, w.material.normal_stiffness);
+  t.time_scale = contact_time_scale(description);
+  t.stability_limit = stability_limit(description);
+  const std::string scale_text = "sqrt(m_min / Kn_max) = sqrt(" + short_number(t.lightest_mass) + " kg / " +
+                                 short_number(t.stiffest) + " N/m) = " + short_number(t.time_scale) + " s";
+  if (scene.simulation.dt) {
+    t.dt = *scene.simulation.dt;
+    const double ratio = t.dt / t.time_scale;
+    if (ratio > kMaxSafetyFactor)
+      throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+                        " s is " + short_number(ratio) + " x " + scale_text + "; at most " +
+                        short_number(kMaxSafetyFactor) + " x is accepted (dt <= " +
+                        short_number(kMaxSafetyFactor * t.time_scale) +
+                        " s): lower dt or write dt = \"auto\""});
+    t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
+  } else {
+    t.dt = scene.simulation.safety_factor * t.time_scale;
+    t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
+  }
+  if (t.dt > t.stability_limit)
+    throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+                      " s exceeds the explicit scheme's limit " + short_number(t.stability_limit) +
+                      " s for the stiffest contact on the lightest grain"});
+}
+
+BuiltScene prepare_scene(Scene& scene) {
+  BuiltScene built = build_scene(scene);
+  choose_time_step(scene, built);
+  return built;
+}
+
+}  // namespace talus::io

@@ -1,0 +1,208 @@
+// Tangential history of polyhedral contacts, on PolyhedralContacts directly:
+// kept across relistings (rotation-triggered and candidate pair rebuilds),
+// handed over when a contact passes from one feature pair to another of the
+// same grain pair, and a full feature pair buffer is an error that states
+// the size needed.
+//
+// Set-up: an axis-aligned rounded cube (grain 0) and a cube standing on a
+// corner (grain 1) whose lowest core vertex is over grain 0's top face, at
+// core distance 2 r - delta. Evaluations use history_dt = 0, so xi changes
+// only by what is tested (carry, hand-over, projection on the tangent plane).
+#include "polyhedra_helpers.hpp"
+
+#include <kernels/binning.hpp>
+#include <kernels/pair_list.hpp>
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace talus::test {
+namespace {
+
+constexpr double kEdge = 0.01, kR = 0.0005, kHalf = kEdge / 2 - kR;
+constexpr double kDelta = 1e-5, kMargin = 1e-4;
+using Physics = PhysicsPolicy<true, false, false, false, PolyhedronFamily>;
+
+Eigen::Quaterniond corner_down() {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX())) *
+         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(0, 0, -1));
+}
+
+PolyhedralScene corner_on_face(double x, double y) {
+  PolyhedralScene scene = open_scene();
+  const double kn = 1e4;
+  scene.materials = {make_material(kn, 0.5 * kn, 1, 0.5)};
+  scene.skin = kMargin;
+  add_cube(scene, kEdge, kR, {0, 0, 0});
+  const int corner = add_cube(scene, kEdge, kR, {0, 0, 0.03}, corner_down());
+  Eigen::Vector3d low = world_vertices(scene, corner).front();
+  for (const auto& v : world_vertices(scene, corner))
+    if (v.z() < low.z()) low = v;
+  translate(scene, corner, Eigen::Vector3d(x, y, kHalf + 2 * kR - kDelta) - low);
+  return scene;
+}
+
+PairList candidate_pairs(const GrainState& s, const PolyhedralScene& scene) {
+  CellBins bins(make_grid_spec({-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 0.03), s.count);
+  EXPECT_LT(bin_grains(s.position, bins), 0);
+  PairList list(s.count, 4);
+  EXPECT_EQ(build_pair_list(bins, s.position, s.bounding_radius, scene.skin, list), 1);
+  return list;
+}
+
+// The system under test with its inputs.
+struct Fixture {
+  PolyhedralScene scene;
+  GrainState s;
+  MaterialTable table;
+  PairList list;
+  std::unique_ptr<PolyhedralContacts<Physics>> contacts;
+
+  explicit Fixture(PolyhedralScene sc)
+      : scene(std::move(sc)), s(make_polyhedral_grain_state(scene)), table(scene.materials, {}),
+        list(candidate_pairs(s, scene)) {
+    PolyhedralSetup setup;
+    setup.shapes = make_shape_table(scene);
+    setup.feature_pair_capacity = 2000;
+    setup.margin = scene.skin;
+    const PolyhedralSetupScope scope(setup);
+    contacts = std::make_unique<PolyhedralContacts<Physics>>(s, 4, std::vector<PlaneWall>{});
+    const PairList none(s.count, 4);
+    EXPECT_TRUE(contacts->on_rebuild(none, list).ok);
+  }
+
+  void evaluate() { contacts->evaluate(s, list, table, 0, 0); }
+
+  struct Touching {
+    int slot;
+    FeatureKind kind;
+    Vec3 xi;
+  };
+  // The touching feature pairs (slots in list order).
+  std::vector<Touching> touching() const {
+    const FeaturePairList& fp = contacts->feature_pairs();
+    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.id);
+    auto touch = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.touching);
+    auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.xi);
+    std::vector<Touching> out;
+    for (int m = 0; m < fp.count; ++m)
+      if (touch(m)) out.push_back({m, feature_pair_kind(ids(m)), xi(m)});
+    return out;
+  }
+  Vec3 xi_at(int slot) const {
+    Vec3 v;
+    Kokkos::deep_copy(v, Kokkos::subview(contacts->feature_pairs().xi, slot));
+    return v;
+  }
+  void set_xi(int slot, const Vec3& v) { Kokkos::deep_copy(Kokkos::subview(contacts->feature_pairs().xi, slot), v); }
+  void move_grain(int i, const Vec3& shift, const Quat& turn = {1, 0, 0, 0}) {
+    auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
+    auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.orientation);
+    p(i) += shift;
+    q(i) = normalized(turn * q(i));
+    Kokkos::deep_copy(s.position, p);
+    Kokkos::deep_copy(s.orientation, q);
+  }
+};
+
+void expect_vec_eq(const Vec3& a, const Vec3& b, double tol) {
+  EXPECT_NEAR(a.x, b.x, tol);
+  EXPECT_NEAR(a.y, b.y, tol);
+  EXPECT_NEAR(a.z, b.z, tol);
+}
+
+TEST(FeatureHistory, HandedOverWhenACornerSlidesOverAnEdge) {
+  const double eps = 1e-6;
+  Fixture f(corner_on_face(kHalf - eps, 0.0003));
+  f.evaluate();
+  auto before = f.touching();
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(before[0].kind, FeatureKind::FaceVertex);  // face of grain 0, corner of grain 1
+  const Vec3 xi{0, 1e-7, 0};                           // along the edge: tangent before and after
+  f.set_xi(before[0].slot, xi);
+  // Slide the corner 2 eps along x, past the face's edge x = h: the contact
+  // now belongs to (edge of grain 0, corner of grain 1).
+  f.move_grain(1, {2 * eps, 0, 0});
+  f.evaluate();
+  auto after = f.touching();
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].kind, FeatureKind::EdgeVertex);
+  expect_vec_eq(after[0].xi, xi, 1e-20);
+  expect_vec_eq(f.xi_at(before[0].slot), Vec3{0, 0, 0}, 0);  // the ended pair forgot it
+  // And back: the vertex–face pair takes it again.
+  f.move_grain(1, {-2 * eps, 0, 0});
+  f.evaluate();
+  auto back = f.touching();
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].slot, before[0].slot);
+  expect_vec_eq(back[0].xi, xi, 1e-20);
+}
+
+TEST(FeatureHistory, KeptWhenRotationAloneTriggersARelisting) {
+  Fixture f(corner_on_face(0.0005, 0.0003));
+  f.evaluate();
+  ASSERT_EQ(f.contacts->relist_count(), 1);
+  auto before = f.touching();
+  ASSERT_EQ(before.size(), 1u);
+  const Vec3 xi{2e-7, -1e-7, 0};
+  f.set_xi(before[0].slot, xi);
+  // Turn the lower cube about its vertical axis (its centre does not move,
+  // the contact stays on the same face): the corners move by
+  // 2 sin(theta / 2) core_radius ~ 1.6e-4 m > margin / 2, so the feature
+  // pairs are listed again; the contact's history is matched by its id.
+  const double theta = 0.02;
+  f.move_grain(0, {0, 0, 0}, {std::cos(theta / 2), 0, 0, std::sin(theta / 2)});
+  f.evaluate();
+  EXPECT_EQ(f.contacts->relist_count(), 2);
+  auto after = f.touching();
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].kind, before[0].kind);
+  expect_vec_eq(after[0].xi, xi, 1e-20);
+  // A turn below the bound does not relist.
+  f.move_grain(0, {0, 0, 0}, {std::cos(1e-4), 0, 0, std::sin(1e-4)});
+  f.evaluate();
+  EXPECT_EQ(f.contacts->relist_count(), 2);
+}
+
+TEST(FeatureHistory, KeptAcrossACandidatePairRebuild) {
+  Fixture f(corner_on_face(0.0005, 0.0003));
+  f.evaluate();
+  auto before = f.touching();
+  ASSERT_EQ(before.size(), 1u);
+  const Vec3 xi{-3e-7, 1e-7, 0};
+  f.set_xi(before[0].slot, xi);
+  const PairList rebuilt = candidate_pairs(f.s, f.scene);
+  ASSERT_TRUE(f.contacts->on_rebuild(f.list, rebuilt).ok);
+  f.list = rebuilt;
+  f.evaluate();
+  auto after = f.touching();
+  ASSERT_EQ(after.size(), 1u);
+  expect_vec_eq(after[0].xi, xi, 1e-20);
+}
+
+TEST(FeatureHistory, FullBufferIsAnErrorWithTheSizeNeeded) {
+  // Two cubes face to face list many feature pairs (corners on faces, edges
+  // on edges).
+  PolyhedralScene scene = open_scene();
+  scene.materials = {make_material(1e4, 5e3, 1, 0.5)};
+  scene.skin = kMargin;
+  add_cube(scene, kEdge, kR, {0, 0, 0});
+  add_cube(scene, kEdge, kR, {0, 0, kEdge - kDelta});
+  const FeaturePairCensus census = census_feature_pairs(scene, make_polyhedral_grain_state(scene));
+  ASSERT_GT(census.listed, 2);
+  PolyhedralStepSettings settings;
+  settings.time_step = 1e-7;
+  settings.feature_pairs_per_grain = 1;  // 2 slots for 2 grains
+  try {
+    make_polyhedral_step(scene, settings);
+    FAIL() << "a full feature pair buffer must throw";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("feature pair buffer full"), std::string::npos) << what;
+    EXPECT_NE(what.find("at least " + std::to_string(census.listed)), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace talus::test
