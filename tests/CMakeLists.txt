@@ -52,3 +52,5 @@ talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIB
 talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene)
 target_compile_definitions(test_app_cli PRIVATE TALUS_BINARY="$<TARGET_FILE:talus>")
 add_dependencies(test_app_cli talus)
+talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_polyhedra)
+talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_polyhedra)

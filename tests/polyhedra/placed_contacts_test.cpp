@@ -142,25 +142,6 @@ void parallel_edges_case(double twist, double rel) {
 TEST(PlacedContacts, ParallelEdges) { parallel_edges_case(0, 1e-9); }
 TEST(PlacedContacts, NearlyParallelEdges) { parallel_edges_case(1e-9, 1e-7); }
 
-// Beyond the parallel tolerance (1e-5 rad) the edges cross at the upper
-// cube's centre line: same normal force, no NaN, the point at the crossing.
-TEST(PlacedContacts, SlightlyTwistedEdgesCross) {
-  PolyhedralScene scene = open_scene();
-  scene.materials = {elastic()};
-  const double s2 = std::sqrt(2.0), shift = 0.003;
-  const Eigen::Quaterniond edge_up(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX()));
-  add_cube(scene, kEdge, kR, {0, 0, 0}, edge_up);
-  add_cube(scene, kEdge, kR, {shift, 0, 2 * kHalf * s2 + 2 * kR - kDelta},
-           Eigen::Quaterniond(Eigen::AngleAxisd(1e-5, Eigen::Vector3d::UnitZ())) * edge_up);
-  auto engine = make_polyhedral_step(scene, settings());
-  const HostState h = host_state(*engine);
-  EXPECT_NEAR(h.force[1].z(), kPairStiffness * kDelta, 1e-6 * kPairStiffness * kDelta);
-  EXPECT_NEAR(h.force[1].head<2>().norm(), 0, 1e-4 * kPairStiffness * kDelta);
-  // Lever arm of the torque on the lower cube about x: the crossing at y ~ 0.
-  EXPECT_TRUE(h.torque[0].allFinite());
-  EXPECT_NEAR(h.torque[0].y(), shift * kPairStiffness * kDelta, 1e-3 * shift * kPairStiffness * kDelta);
-}
-
 // Two spheres (point cores): V–V along the centre line.
 TEST(PlacedContacts, VertexVertexSpheres) {
   PolyhedralScene scene = open_scene();

@@ -1,0 +1,129 @@
+// A small Voronoi column (each grain its own sphero-polyhedral shape)
+// released on the base: it collapses and comes to rest, with no grain
+// through the base and small overlaps; and the same run twice is bitwise the
+// same (fixed-order reductions, no floating-point atomics).
+//
+// Size and stiffness are reduced for CI (a few seconds on 2 cores): a
+// 1 cm x 1 cm x 1.2 cm column of d = 2 mm cells (about 120 grains, r = 0.1 d,
+// 20 % removed) with Kn = 1e3 rho g d^2 (1e6 in the paper-equivalent set,
+// DESIGN.md) and dt = 0.035 sqrt(m_mean / Kn) (the paper-equivalent factor;
+// 0.1 leaves a kinetic energy floor of about 5e-6 of the peak: the several
+// vertex contacts of one face-to-face contact stiffen it beyond Kn).
+#include "polyhedra_helpers.hpp"
+
+#include "core/voronoi_packing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+
+namespace talus::test {
+namespace {
+
+constexpr double kD = 0.002, kG = 9.81;
+
+struct Pile {
+  PolyhedralScene scene;
+  PolyhedralStepSettings settings;
+};
+
+Pile make_pile(std::uint64_t seed) {
+  core::PackingParams params;
+  params.section = core::CrossSection::square(0.01);
+  params.height = 0.012;
+  params.cell_size = kD;
+  params.seed = seed;
+  const core::Packing packing = core::generate_voronoi_packing(params);
+  Pile p;
+  p.scene = open_scene({0, 0, -kG}, 0.05);
+  p.scene.domain_lo[2] = -0.005;
+  const double kn = 1e3 * kDensity * kG * kD * kD;
+  const Material m = make_material(kn, 0.5 * kn, 0.2, 0.4);
+  p.scene.materials = {m};
+  p.scene.walls = {base_wall(m)};
+  p.scene.skin = 0.1 * kD;
+  add_voronoi_packing(p.scene, packing, kDensity);
+  double m_mean = 0;
+  for (const auto& g : p.scene.grains) m_mean += g.mass;
+  m_mean /= p.scene.grains.size();
+  double m_min = m_mean;
+  for (const auto& g : p.scene.grains) m_min = std::min(m_min, g.mass);
+  std::printf("pile: %zu grains, m_min / m_mean = %.3f\n", p.scene.grains.size(), m_min / m_mean);
+  p.settings.time_step = 0.035 * std::sqrt(m_mean / kn);
+  return p;
+}
+
+// Lowest core vertex over all grains (z of the base is 0).
+double lowest_core_point(const PolyhedralScene& scene, const HostState& h) {
+  double low = INFINITY;
+  for (std::size_t i = 0; i < scene.grains.size(); ++i)
+    for (const auto& v : scene.shapes[scene.grains[i].shape_id].vertices)
+      low = std::min(low, (h.position[i] + h.orientation[i] * v).z());
+  return low;
+}
+
+TEST(VoronoiPile, ComesToRestOnTheBase) {
+  Pile p = make_pile(3);
+  const int n = static_cast<int>(p.scene.grains.size());
+  ASSERT_GT(n, 80);
+  auto engine = make_polyhedral_step(p.scene, p.settings);
+  const long check = 250, max_steps = 40000;
+  double peak = 0, kinetic = 0, max_overlap = 0;
+  long steps = 0;
+  bool rest = false;
+  while (steps < max_steps) {
+    engine->advance(check);
+    steps += check;
+    const EnergyReport r = engine->energy();
+    kinetic = r.kinetic();
+    peak = std::max(peak, kinetic);
+    max_overlap = std::max(max_overlap, r.max_overlap);
+    if (steps % 2500 == 0 || r.max_overlap > 0.05 * kD)
+      std::printf("t = %.4f s  kinetic %.3e J (%.2e of peak)  max speed %.2e m/s  max overlap %.2e d  pair contacts %d  "
+                  "walls %d\n",
+                  steps * p.settings.time_step, kinetic, kinetic / peak, r.max_speed, r.max_overlap / kD,
+                  r.pair_contacts, r.wall_contacts);
+    if (peak > 0 && kinetic < 1e-8 * peak) {
+      rest = true;
+      break;
+    }
+  }
+  std::printf("%d grains: kinetic %.3e J = %.2e of the peak %.3e J after %ld steps (%.3f s); max overlap %.3e d\n", n,
+              kinetic, kinetic / peak, peak, steps, steps * p.settings.time_step, max_overlap / kD);
+  EXPECT_TRUE(rest) << "kinetic energy " << kinetic / peak << " of its peak after " << steps << " steps";
+  EXPECT_LT(max_overlap, 0.05 * kD);
+  const HostState h = host_state(*engine);
+  // No core below the base: the dilated grain reaches at most r below a core
+  // vertex, and the overlap with the base is < 5 % of d.
+  EXPECT_GT(lowest_core_point(p.scene, h), p.scene.shapes[0].sphero_radius - 0.05 * kD);
+  EXPECT_GT(engine->rebuild_count(), 0);
+}
+
+TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
+  auto run = [] {
+    Pile p = make_pile(5);
+    auto engine = make_polyhedral_step(p.scene, p.settings);
+    engine->advance(800);
+    return host_state(*engine);
+  };
+  const HostState a = run(), b = run();
+  ASSERT_EQ(a.position.size(), b.position.size());
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
+        << "grain " << i;
+  }
+  // And the run did something: grains moved.
+  Pile p = make_pile(5);
+  double moved = 0;
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    const auto& x0 = p.scene.grains[i].position;
+    moved = std::max(moved, (a.position[i] - Eigen::Vector3d(x0[0], x0[1], x0[2])).norm());
+  }
+  EXPECT_GT(moved, 1e-4);
+}
+
+}  // namespace
+}  // namespace talus::test
