@@ -159,50 +159,67 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   // not change the trajectory (the engine's state carries over whole).
   std::int64_t chunk = 16;
   std::int64_t step = 0;
-  while (step < end_steps) {
-    std::int64_t next = std::min({end_steps, next_multiple(step, frame_steps), next_multiple(step, series_steps),
-                                  step + chunk});
-    if (checkpoint_steps > 0) next = std::min(next, next_multiple(step, checkpoint_steps));
-    if (resume_step > step) next = std::min(next, resume_step);
-    const auto t0 = std::chrono::steady_clock::now();
-    sim.run_steps(next - step);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (next - step == chunk) chunk = seconds < 0.1 ? chunk * 2 : (seconds > 0.4 && chunk > 1 ? chunk / 2 : chunk);
-    step = next;
+  auto xdmf_input = [&] {
+    XdmfInput xdmf;
+    xdmf.grain_count = static_cast<std::int64_t>(built.grains.size());
+    xdmf.frame_times = writer.frame_times();
+    xdmf.fields = scene.output.fields;
+    xdmf.surfaces = writer.surface_frames();
+    return xdmf;
+  };
+  try {
+    while (step < end_steps) {
+      std::int64_t next = std::min({end_steps, next_multiple(step, frame_steps), next_multiple(step, series_steps),
+                                    step + chunk});
+      if (checkpoint_steps > 0) next = std::min(next, next_multiple(step, checkpoint_steps));
+      if (resume_step > step) next = std::min(next, resume_step);
+      const auto t0 = std::chrono::steady_clock::now();
+      sim.run_steps(next - step);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (next - step == chunk) chunk = seconds < 0.1 ? chunk * 2 : (seconds > 0.4 && chunk > 1 ? chunk / 2 : chunk);
+      step = next;
 
-    bool at_rest = false;
-    if (step % series_steps == 0 || step == end_steps) {
-      const EnergyReport e = sim.energy();
-      writer.append_series(sample_of(sim, e));
-      peak_kinetic = std::max(peak_kinetic, e.kinetic());
-      at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
-    }
-    const bool frame_due = step % frame_steps == 0;
-    const bool checkpoint_due = checkpoint_steps > 0 && step % checkpoint_steps == 0;
-    const bool stop = options.stop && options.stop->load();
-    if (frame_due || checkpoint_due || stop || at_rest || step == end_steps || step == resume_step) {
-      frame = frame_of(sim);
-      if (step == resume_step) verify_replay(*options.resume, frame);
-      if (frame_due) {
-        writer.append_frame(frame);
-        last_frame_step = step;
-        if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
+      bool at_rest = false;
+      if (step % series_steps == 0 || step == end_steps) {
+        const EnergyReport e = sim.energy();
+        writer.append_series(sample_of(sim, e));
+        peak_kinetic = std::max(peak_kinetic, e.kinetic());
+        at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
       }
-      if (checkpoint_due) write_checkpoint_now(frame);
+      const bool frame_due = step % frame_steps == 0;
+      const bool checkpoint_due = checkpoint_steps > 0 && step % checkpoint_steps == 0;
+      const bool stop = options.stop && options.stop->load();
+      if (frame_due || checkpoint_due || stop || at_rest || step == end_steps || step == resume_step) {
+        frame = frame_of(sim);
+        if (step == resume_step) verify_replay(*options.resume, frame);
+        if (frame_due) {
+          writer.append_frame(frame);
+          last_frame_step = step;
+          if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
+        }
+        if (checkpoint_due) write_checkpoint_now(frame);
+      }
+      progress.update(sim.time(), step);
+      if (at_rest) {
+        outcome.at_rest = true;
+        outcome.end_reason = "rest: kinetic energy below " + std::to_string(scene.simulation.rest_kinetic_energy_ratio) +
+                             " of its peak at t = " + std::to_string(sim.time()) + " s";
+        break;
+      }
+      if (stop) {
+        outcome.interrupted = true;
+        outcome.end_reason = "interrupted at t = " + std::to_string(sim.time()) + " s (step " + std::to_string(step) +
+                             "); resume with --resume " + dir + "/checkpoint.bin";
+        break;
+      }
     }
-    progress.update(sim.time(), step);
-    if (at_rest) {
-      outcome.at_rest = true;
-      outcome.end_reason = "rest: kinetic energy below " + std::to_string(scene.simulation.rest_kinetic_energy_ratio) +
-                           " of its peak at t = " + std::to_string(sim.time()) + " s";
-      break;
-    }
-    if (stop) {
-      outcome.interrupted = true;
-      outcome.end_reason = "interrupted at t = " + std::to_string(sim.time()) + " s (step " + std::to_string(step) +
-                           "); resume with --resume " + dir + "/checkpoint.bin";
-      break;
-    }
+  } catch (const std::exception& error) {
+    // The engine stopped (a grain left the domain, a buffer is full): what
+    // was written stays readable, marked incomplete with the reason.
+    progress.finish(sim.time(), step, "failed");
+    writer.finish(false, std::string("failed at step ") + std::to_string(step) + ": " + error.what());
+    write_xdmf(dir + "/run.xdmf", xdmf_input());
+    throw;
   }
   if (outcome.end_reason.empty())
     outcome.end_reason = until_rest ? "max_duration reached before rest" : "duration reached";
@@ -217,11 +234,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   outcome.time = sim.time();
   outcome.frames = writer.frame_count();
   outcome.wall_seconds = progress.elapsed();
-  XdmfInput xdmf;
-  xdmf.grain_count = static_cast<std::int64_t>(built.grains.size());
-  xdmf.frame_times = writer.frame_times();
-  xdmf.fields = scene.output.fields;
-  xdmf.surfaces = writer.surface_frames();
+  const XdmfInput xdmf = xdmf_input();
   writer.finish(outcome.complete, outcome.end_reason);
   write_xdmf(dir + "/run.xdmf", xdmf);
   progress.finish(outcome.time, outcome.steps, outcome.end_reason);
