@@ -54,3 +54,4 @@ target_compile_definitions(test_app_cli PRIVATE TALUS_BINARY="$<TARGET_FILE:talu
 add_dependencies(test_app_cli talus)
 talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_polyhedra)
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_polyhedra)
+talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
