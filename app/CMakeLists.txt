@@ -9,6 +9,7 @@ talus_warnings(talus_analysis)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.hpp @ONLY)
 add_executable(talus
   main.cpp
+  cmd_analyze.cpp
   cmd_inspect.cpp
   cmd_run.cpp
 )

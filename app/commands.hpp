@@ -4,6 +4,7 @@
 // core/ (the time loop); these files only parse and wire.
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,16 @@ struct InspectArguments {
 };
 CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args);
 int inspect_command(const InspectArguments& args);
+
+struct AnalyzeArguments {
+  std::string run;                     // output directory of `talus run`, or its run.h5
+  double sector_width_deg = 3.6;       // full width of the sector around a direction
+  double link_factor = 1.2;            // deposit clusters: link when closer than this times r_a + r_b
+  std::optional<double> alpha_c_inf;   // for the finite-size scaling axis
+  bool no_plots = false;
+};
+CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args);
+int analyze_command(const AnalyzeArguments& args);
 
 CLI::App* add_scene_reference_command(CLI::App& app);
 int scene_reference_command();

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   auto* run = talus::app::add_run_command(app, run_args);
   talus::app::InspectArguments inspect_args;
   auto* inspect = talus::app::add_inspect_command(app, inspect_args);
+  talus::app::AnalyzeArguments analyze_args;
+  auto* analyze = talus::app::add_analyze_command(app, analyze_args);
   auto* reference = talus::app::add_scene_reference_command(app);
 
   CLI11_PARSE(app, argc, argv);
@@ -60,6 +62,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (reference->parsed()) return talus::app::scene_reference_command();
+  if (analyze->parsed()) return talus::app::analyze_command(analyze_args);  // host only: no Kokkos
   // Kokkos takes its own options from this argument list; --threads becomes one.
   std::vector<std::string> kokkos_args{argv[0]};
   if (run->parsed() && run_args.threads > 0) kokkos_args.push_back(talus::compat::threads_argument(run_args.threads));

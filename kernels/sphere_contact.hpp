@@ -69,6 +69,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
         (void)xi_view;
         (void)force;
         (void)dissipation;
+        (void)prediction_dt;
         const int i = first(k), j = second(k);
         const Vec3 xi_pos = position(i), xj_pos = position(j);
         const SphereSphereGeometry g = sphere_sphere_geometry(xi_pos, xj_pos, radius(i), radius(j));

@@ -116,6 +116,8 @@ void gather_forces(const GrainState& s, const PairList& list, const DeviceView<P
         (void)inertia;
         (void)gravity;
         (void)h;
+        (void)history_dt;
+        (void)prediction_dt;
         Vec3 f{0, 0, 0}, t{0, 0, 0};
         ContactDissipation lost{0, 0};
         for (int k = row_offset(i); k < row_offset(i + 1); ++k) {

@@ -3,6 +3,14 @@
 # Discovery happens when ctest runs, so a CUDA build links here without a GPU.
 include(GoogleTest)
 
+# Paths the suites need, as a generated header rather than -D string flags
+# (Kokkos' compiler launcher drops the quotes of string definitions).
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.hpp CONTENT
+"#pragma once
+#define TALUS_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"
+#define TALUS_BINARY \"$<TARGET_FILE:talus>\"
+")
+
 add_library(talus_test_main STATIC kokkos_main.cpp)
 target_link_libraries(talus_test_main PUBLIC GTest::gtest talus_kernels)
 
@@ -10,7 +18,7 @@ function(talus_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE talus_test_main ${T_LIBS})
-  target_compile_definitions(${name} PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   talus_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
@@ -23,7 +31,7 @@ function(talus_add_host_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
-  target_compile_definitions(${name} PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   talus_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
@@ -49,9 +57,8 @@ talus_add_test(test_physics_incline SOURCES physics/incline_test.cpp LIBS talus_
 talus_add_test(test_physics_energy SOURCES physics/energy_balance_test.cpp LIBS talus_core)
 talus_add_test(test_physics_determinism SOURCES physics/determinism_test.cpp LIBS talus_core)
 talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIBS talus_core)
-talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene)
-target_compile_definitions(test_app_cli PRIVATE TALUS_BINARY="$<TARGET_FILE:talus>")
-add_dependencies(test_app_cli talus)
+talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_polyhedra)
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_polyhedra)
-talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
+talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene)
+add_dependencies(test_app_cli talus)

@@ -4,6 +4,7 @@
 // run leaves a closed file marked incomplete and a checkpoint, and resuming
 // from it ends bit for bit where the uninterrupted run ends; inspect's
 // numbers are the packing's.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>

@@ -1,6 +1,7 @@
 // Scene parser: every class of bad scene gives its own message with file,
 // line and key; overrides land in the resolved scene; the resolved scene
 // reads back to itself.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 
 #include <fstream>

@@ -1,0 +1,275 @@
+// `talus analyze RUN`: run-out analysis of a finished (or interrupted) run.
+// Reads RUN/run.h5 — the resolved scene, the grains and every frame — takes
+// the column's cross-section from the scene's column generator, and writes
+// RUN/runout.json (all numbers), RUN/runout_directions.csv (one row per
+// measured direction) and, through app/plots/plot_runout.py, the PNG plots.
+// The deposit rule is app/analysis/runout.hpp's.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "app/analysis/runout.hpp"
+#include "app/version.hpp"
+#include "app/commands.hpp"
+#include "core/cross_section.hpp"
+#include "io/h5_file.hpp"
+#include "io/h5_writer.hpp"
+#include "io/scene_parser.hpp"
+
+namespace talus::app {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+struct NamedDirection {
+  double theta;
+  std::string kind;  // "edge", "vertex", "long edge", "short edge", "any"
+};
+
+core::CrossSection CrossSectionOf(const io::ColumnGenerator& g) {
+  core::CrossSection c = [&] {
+    switch (g.cross_section) {
+      case io::CrossSection::Square: return core::CrossSection::square(g.side);
+      case io::CrossSection::Triangle: return core::CrossSection::triangle(g.side);
+      case io::CrossSection::Rectangle: return core::CrossSection::rectangle(g.length, g.width);
+      case io::CrossSection::Circle:
+        return core::CrossSection::circle(g.radius, core::circle_segments(g.radius, g.cell_size));
+      case io::CrossSection::Polygon: break;
+    }
+    std::vector<Eigen::Vector2d> v;
+    for (const auto& p : g.vertices) v.emplace_back(p[0], p[1]);
+    return core::CrossSection::polygon(v);
+  }();
+  return c;
+}
+
+std::vector<NamedDirection> MeasuredDirections(const core::CrossSection& c) {
+  std::vector<NamedDirection> out;
+  if (c.kind() == core::CrossSection::Kind::Circle) {
+    for (int k = 0; k < 8; ++k) out.push_back({k * kPi / 4, "any"});
+    return out;
+  }
+  if (c.kind() == core::CrossSection::Kind::Rectangle) {
+    for (double t : c.long_edge_directions()) out.push_back({t, "long edge"});
+    for (double t : c.short_edge_directions()) out.push_back({t, "short edge"});
+  } else {
+    for (double t : c.edge_directions()) out.push_back({t, "edge"});
+  }
+  for (double t : c.vertex_directions()) out.push_back({t, "vertex"});
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.theta < b.theta; });
+  return out;
+}
+
+std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+std::string JsonArray(const std::vector<double>& values) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < values.size(); ++k) s += (k ? "," : "") + JsonNumber(values[k]);
+  return s + "]";
+}
+
+std::string JsonString(const std::string& text) {
+  std::string s = "\"";
+  for (char ch : text) {
+    if (ch == '"' || ch == '\\') s += '\\';
+    s += ch;
+  }
+  return s + "\"";
+}
+
+}  // namespace
+
+CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args) {
+  auto* cmd = app.add_subcommand(
+      "analyze", "Run-out analysis of a run: R_inf per direction, Rn, Rt, alpha_eff, polar histograms, fronts "
+                 "against time, deposit height map, plots");
+  cmd->add_option("run", args.run, "Output directory of `talus run` (or its run.h5)")->required();
+  cmd->add_option("--sector-width", args.sector_width_deg,
+                  "Full width of the sector around each direction in which R_inf is taken [deg]")
+      ->check(CLI::Range(0.1, 90.0))
+      ->capture_default_str();
+  cmd->add_option("--link-factor", args.link_factor,
+                  "Grains closer than this times the sum of their radii belong to one cluster; the deposit is "
+                  "the largest cluster")
+      ->check(CLI::Range(1.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--alpha-c-inf", args.alpha_c_inf,
+                  "Transitional effective aspect ratio at infinite size, for the finite-size scaling axis");
+  cmd->add_flag("--no-plots", args.no_plots, "Write the numbers only, no PNG plots");
+  return cmd;
+}
+
+int analyze_command(const AnalyzeArguments& args) {
+  const fs::path given(args.run);
+  const fs::path h5_path = fs::is_directory(given) ? given / "run.h5" : given;
+  const fs::path out_dir = h5_path.parent_path().empty() ? fs::path(".") : h5_path.parent_path();
+  if (!fs::exists(h5_path)) {
+    std::cerr << "talus analyze: " << h5_path.string() << " does not exist; give the output directory of "
+              << "`talus run` or its run.h5\n";
+    return kExitFailure;
+  }
+  try {
+    io::h5::Handle file = io::h5::open_file(h5_path.string(), false);
+    const std::string scene_text = io::h5::read_string_attribute(file.id(), "scene");
+    const bool complete = io::h5::read_int_attribute(file.id(), "complete") != 0;
+    const io::Scene scene = io::parse_scene_text(scene_text, h5_path.string() + " (resolved scene)");
+    if (scene.generators.size() != 1) {
+      std::cerr << "talus analyze: the run's scene has " << scene.generators.size()
+                << " column generators; the run-out analysis needs exactly one column\n";
+      return kExitFailure;
+    }
+    const io::ColumnGenerator& column = scene.generators.front();
+    const core::CrossSection section = CrossSectionOf(column);
+    const double axis_x = column.center[0], axis_y = column.center[1];
+
+    // Friction of the base (the wall the column stands on: the first wall) and between grains.
+    analysis::ScalingParameters scaling;
+    scaling.mu_p = scene.materials.at(scene.material_index(column.material)).friction;
+    if (scene.walls.empty()) {
+      std::cerr << "talus analyze: the scene has no wall; alpha_eff needs the base friction mu_w\n";
+      return kExitFailure;
+    }
+    scaling.mu_w = scene.materials.at(scene.material_index(scene.walls.front().material)).friction;
+    if (args.alpha_c_inf) scaling.alpha_c_inf = *args.alpha_c_inf;
+
+    std::vector<hsize_t> dims;
+    const auto generator = io::h5::read_dataset<std::int64_t>(file.id(), "grains/generator");
+    const auto volume = io::h5::read_dataset<double>(file.id(), "grains/volume");
+    const auto times = io::h5::read_dataset<double>(file.id(), "frames/time");
+    const auto positions = io::h5::read_dataset<double>(file.id(), "frames/position", &dims);
+    const std::size_t n = generator.size();
+    if (times.empty() || dims.size() != 3 || dims[1] != n || dims[2] != 3) {
+      std::cerr << "talus analyze: " << h5_path.string() << " holds no frames of grain positions\n";
+      return kExitFailure;
+    }
+    // Grains of the column only; each by its volume-equivalent radius (the
+    // bounding radius of a Voronoi grain overstates its extent).
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < n; ++i)
+      if (generator[i] == 0) members.push_back(i);
+    auto frame_points = [&](std::size_t f) {
+      std::vector<analysis::GrainPoint> pts;
+      pts.reserve(members.size());
+      for (std::size_t i : members) {
+        const double* p = &positions[(f * n + i) * 3];
+        pts.push_back({p[0], p[1], p[2], std::cbrt(3.0 * volume[i] / (4.0 * kPi))});
+      }
+      return pts;
+    };
+
+    analysis::DepositRule rule;
+    rule.link_factor = args.link_factor;
+    rule.sector_half_width = 0.5 * args.sector_width_deg * kPi / 180.0;
+    const auto directions = MeasuredDirections(section);
+
+    // Fronts against time: the same rule on every frame.
+    std::vector<std::vector<double>> fronts(directions.size());
+    for (std::size_t f = 0; f < times.size(); ++f) {
+      const auto pts = frame_points(f);
+      const auto member = analysis::DepositMembership(pts, rule);
+      for (std::size_t k = 0; k < directions.size(); ++k)
+        fronts[k].push_back(analysis::RunoutAlong(pts, member, axis_x, axis_y, directions[k].theta, rule));
+    }
+    const auto initial = frame_points(0);
+    const auto final_pts = frame_points(times.size() - 1);
+    const auto final_member = analysis::DepositMembership(final_pts, rule);
+    const auto map = analysis::DepositHeightMap(final_pts, final_member, column.cell_size);
+    std::size_t excluded = 0;
+    for (auto m : final_member) excluded += m ? 0 : 1;
+
+    std::vector<analysis::DirectionMeasures> measures;
+    for (std::size_t k = 0; k < directions.size(); ++k) {
+      const double R_i = section.radius_along(directions[k].theta);
+      measures.push_back(analysis::MeasureDirection(directions[k].theta, R_i, fronts[k].back(), column.height,
+                                                    section.equivalent_radius(), column.cell_size, scaling));
+    }
+
+    // runout.json, written under a temporary name and renamed.
+    std::ostringstream json;
+    json << "{\n \"run\": " << JsonString(h5_path.string()) << ",\n \"complete\": " << (complete ? "true" : "false")
+         << ",\n \"final_time\": " << JsonNumber(times.back())
+         << ",\n \"cross_section\": {\"description\": " << JsonString(section.describe())
+         << ", \"area\": " << JsonNumber(section.area()) << ", \"R_equiv\": " << JsonNumber(section.equivalent_radius())
+         << ", \"vertices\": [";
+    for (std::size_t k = 0; k < section.vertices().size(); ++k)
+      json << (k ? "," : "") << "[" << JsonNumber(section.vertices()[k].x() + axis_x) << ","
+           << JsonNumber(section.vertices()[k].y() + axis_y) << "]";
+    json << "]},\n \"height\": " << JsonNumber(column.height) << ",\n \"grain_size\": " << JsonNumber(column.cell_size)
+         << ",\n \"mu_w\": " << JsonNumber(scaling.mu_w) << ", \"mu_p\": " << JsonNumber(scaling.mu_p)
+         << ",\n \"rule\": {\"link_factor\": " << JsonNumber(rule.link_factor)
+         << ", \"sector_width_deg\": " << JsonNumber(args.sector_width_deg)
+         << ", \"grain_radius\": \"volume-equivalent\", \"count_grain_extent\": true}"
+         << ",\n \"grains\": " << members.size() << ", \"excluded_from_deposit\": " << excluded
+         << ",\n \"directions\": [\n";
+    for (std::size_t k = 0; k < measures.size(); ++k) {
+      const auto& m = measures[k];
+      json << "  {\"theta_deg\": " << JsonNumber(m.theta * 180 / kPi) << ", \"kind\": " << JsonString(directions[k].kind)
+           << ", \"R_i\": " << JsonNumber(m.R_i) << ", \"R_inf\": " << JsonNumber(m.R_inf)
+           << ", \"alpha\": " << JsonNumber(m.alpha) << ", \"alpha_eff\": " << JsonNumber(m.alpha_eff)
+           << ", \"Rn\": " << JsonNumber(m.Rn) << ", \"Rt\": " << JsonNumber(m.Rt) << ", \"fss_y\": " << JsonNumber(m.fss_y)
+           << ", \"fss_x\": " << (m.fss_x ? JsonNumber(*m.fss_x) : "null") << "}"
+           << (k + 1 < measures.size() ? ",\n" : "\n");
+    }
+    json << " ],\n \"polar_histogram\": {\"initial\": " << JsonArray(analysis::PolarHistogram(initial, axis_x, axis_y))
+         << ",\n  \"final\": " << JsonArray(analysis::PolarHistogram(final_pts, axis_x, axis_y)) << "},\n";
+    json << " \"fronts\": {\"time\": " << JsonArray(times) << ", \"theta_deg\": [";
+    for (std::size_t k = 0; k < directions.size(); ++k) json << (k ? "," : "") << JsonNumber(directions[k].theta * 180 / kPi);
+    json << "], \"front\": [";
+    for (std::size_t k = 0; k < fronts.size(); ++k) json << (k ? "," : "") << JsonArray(fronts[k]);
+    json << "]},\n \"height_map\": {\"x0\": " << JsonNumber(map.x0) << ", \"y0\": " << JsonNumber(map.y0)
+         << ", \"cell\": " << JsonNumber(map.cell) << ", \"nx\": " << map.nx << ", \"ny\": " << map.ny
+         << ", \"top\": " << JsonArray(map.top) << "}\n}\n";
+    io::write_text_atomically((out_dir / "runout.json").string(), json.str());
+
+    std::ostringstream csv;
+    csv << "theta_deg,kind,R_i_m,R_inf_m,alpha,alpha_eff,Rn,Rt,fss_y,fss_x\n";
+    for (std::size_t k = 0; k < measures.size(); ++k) {
+      const auto& m = measures[k];
+      csv << JsonNumber(m.theta * 180 / kPi) << "," << directions[k].kind << "," << JsonNumber(m.R_i) << ","
+          << JsonNumber(m.R_inf) << "," << JsonNumber(m.alpha) << "," << JsonNumber(m.alpha_eff) << ","
+          << JsonNumber(m.Rn) << "," << JsonNumber(m.Rt) << "," << JsonNumber(m.fss_y) << ","
+          << (m.fss_x ? JsonNumber(*m.fss_x) : "") << "\n";
+    }
+    io::write_text_atomically((out_dir / "runout_directions.csv").string(), csv.str());
+
+    // The table a person reads first.
+    std::printf("run-out of %s (%s, t = %.4g s, %zu grains, %zu outside the deposit)\n", section.describe().c_str(),
+                complete ? "complete" : "INCOMPLETE run", times.back(), members.size(), excluded);
+    std::printf("  H = %.4g m, d = %.4g m, R_equiv = %.4g m, mu_w = %.3g, mu_p = %.3g\n", column.height,
+                column.cell_size, section.equivalent_radius(), scaling.mu_w, scaling.mu_p);
+    std::printf("  %8s %-10s %9s %9s %7s %9s %7s %7s\n", "theta", "direction", "R_i [m]", "R_inf [m]", "alpha",
+                "alpha_eff", "Rn", "Rt");
+    for (std::size_t k = 0; k < measures.size(); ++k) {
+      const auto& m = measures[k];
+      std::printf("  %7.1f° %-10s %9.4f %9.4f %7.3f %9.3f %7.3f %7.3f\n", m.theta * 180 / kPi,
+                  directions[k].kind.c_str(), m.R_i, m.R_inf, m.alpha, m.alpha_eff, m.Rn, m.Rt);
+    }
+    std::printf("  written: %s, %s\n", (out_dir / "runout.json").string().c_str(),
+                (out_dir / "runout_directions.csv").string().c_str());
+
+    if (!args.no_plots) {
+      const fs::path script = fs::path(TALUS_SOURCE_DIR) / "app" / "plots" / "plot_runout.py";
+      const std::string command = "python3 \"" + script.string() + "\" \"" + (out_dir / "runout.json").string() + "\"";
+      if (std::system(command.c_str()) != 0)
+        std::cerr << "talus analyze: the plots failed (" << command
+                  << "); the numbers are written. Plots need python3 with numpy and matplotlib.\n";
+    }
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "talus analyze: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace talus::app

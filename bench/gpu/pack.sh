@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Packs the CUDA build's test and bench binaries (and the shared libraries the
+# GPU machine may lack) into .carry/gpu.tar.xz for bench/gpu/run_h100.sh.
+#   bench/gpu/pack.sh [build/cuda]
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=${1:-$top/build/cuda}
+stage=$(mktemp -d)
+mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
+for f in "$build"/tests/test_* "$build"/bench/talus_* "$build"/app/talus; do
+  [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
+done
+# Libraries outside the C/C++ runtime and CUDA (HDF5, toml++, voro++ and theirs).
+for f in "$stage"/bin/*; do
+  ldd "$f" | awk '/=> \// {print $3}'
+done | sort -u | grep -v -E '/(libc|libm|libdl|libpthread|librt|libstdc\+\+|libgcc_s|libgomp|libcudart)\.so' |
+  while read -r lib; do cp -L "$lib" "$stage/lib/"; done
+tar -C "$stage" -cJf "$top/.carry/gpu.tar.xz" bin lib
+rm -rf "$stage"
+ls -la "$top/.carry/gpu.tar.xz"
