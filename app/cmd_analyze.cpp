@@ -62,6 +62,11 @@ std::vector<NamedDirection> MeasuredDirections(const core::CrossSection& c) {
     for (double t : c.edge_directions()) out.push_back({t, "edge"});
   }
   for (double t : c.vertex_directions()) out.push_back({t, "vertex"});
+  for (auto& d : out) {  // [0, 2 pi), and -0 or 2 pi - eps printed as 0
+    d.theta = std::fmod(d.theta, 2 * kPi);
+    if (d.theta < 0) d.theta += 2 * kPi;
+    if (d.theta > 2 * kPi - 1e-12 || d.theta < 1e-12) d.theta = 0.0;
+  }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.theta < b.theta; });
   return out;
 }
@@ -95,10 +100,6 @@ CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args) {
       "analyze", "Run-out analysis of a run: R_inf per direction, Rn, Rt, alpha_eff, polar histograms, fronts "
                  "against time, deposit height map, plots");
   cmd->add_option("run", args.run, "Output directory of `talus run` (or its run.h5)")->required();
-  cmd->add_option("--sector-width", args.sector_width_deg,
-                  "Full width of the sector around each direction in which R_inf is taken [deg]")
-      ->check(CLI::Range(0.1, 90.0))
-      ->capture_default_str();
   cmd->add_option("--link-factor", args.link_factor,
                   "Grains closer than this times the sum of their radii belong to one cluster; the deposit is "
                   "the largest cluster")
@@ -170,7 +171,6 @@ int analyze_command(const AnalyzeArguments& args) {
 
     analysis::DepositRule rule;
     rule.link_factor = args.link_factor;
-    rule.sector_half_width = 0.5 * args.sector_width_deg * kPi / 180.0;
     const auto directions = MeasuredDirections(section);
 
     // Fronts against time: the same rule on every frame.
@@ -179,7 +179,7 @@ int analyze_command(const AnalyzeArguments& args) {
       const auto pts = frame_points(f);
       const auto member = analysis::DepositMembership(pts, rule);
       for (std::size_t k = 0; k < directions.size(); ++k)
-        fronts[k].push_back(analysis::RunoutAlong(pts, member, axis_x, axis_y, directions[k].theta, rule));
+        fronts[k].push_back(analysis::RunoutAlong(pts, member, axis_x, axis_y, directions[k].theta));
     }
     const auto initial = frame_points(0);
     const auto final_pts = frame_points(times.size() - 1);
@@ -208,8 +208,8 @@ int analyze_command(const AnalyzeArguments& args) {
     json << "]},\n \"height\": " << JsonNumber(column.height) << ",\n \"grain_size\": " << JsonNumber(column.cell_size)
          << ",\n \"mu_w\": " << JsonNumber(scaling.mu_w) << ", \"mu_p\": " << JsonNumber(scaling.mu_p)
          << ",\n \"rule\": {\"link_factor\": " << JsonNumber(rule.link_factor)
-         << ", \"sector_width_deg\": " << JsonNumber(args.sector_width_deg)
-         << ", \"grain_radius\": \"volume-equivalent\", \"count_grain_extent\": true}"
+         << ", \"runout\": \"farthest point of the ray in a deposit grain's plan-view disc\""
+         << ", \"grain_radius\": \"volume-equivalent\"}"
          << ",\n \"grains\": " << members.size() << ", \"excluded_from_deposit\": " << excluded
          << ",\n \"directions\": [\n";
     for (std::size_t k = 0; k < measures.size(); ++k) {
@@ -258,9 +258,13 @@ int analyze_command(const AnalyzeArguments& args) {
     std::printf("  written: %s, %s\n", (out_dir / "runout.json").string().c_str(),
                 (out_dir / "runout_directions.csv").string().c_str());
 
+    std::fflush(stdout);  // the table before the plot script's own lines
     if (!args.no_plots) {
       const fs::path script = fs::path(TALUS_SOURCE_DIR) / "app" / "plots" / "plot_runout.py";
-      const std::string command = "python3 \"" + script.string() + "\" \"" + (out_dir / "runout.json").string() + "\"";
+      // Debian's python3 carries matplotlib (cmake/bootstrap.sh); TALUS_PYTHON overrides.
+      const char* chosen = std::getenv("TALUS_PYTHON");
+      const std::string python = chosen ? chosen : (fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3");
+      const std::string command = python + " \"" + script.string() + "\" \"" + (out_dir / "runout.json").string() + "\"";
       if (std::system(command.c_str()) != 0)
         std::cerr << "talus analyze: the plots failed (" << command
                   << "); the numbers are written. Plots need python3 with numpy and matplotlib.\n";

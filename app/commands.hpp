@@ -40,7 +40,6 @@ int inspect_command(const InspectArguments& args);
 
 struct AnalyzeArguments {
   std::string run;                     // output directory of `talus run`, or its run.h5
-  double sector_width_deg = 3.6;       // full width of the sector around a direction
   double link_factor = 1.2;            // deposit clusters: link when closer than this times r_a + r_b
   std::optional<double> alpha_c_inf;   // for the finite-size scaling axis
   bool no_plots = false;

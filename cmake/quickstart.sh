@@ -11,3 +11,9 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(nproc)} OMP_PROC_BIND=${OMP_PROC_BIN
 talus=build/openmp/app/talus
 "$talus" --version
 "$talus" selftest
+# The default scene (configs/default.toml): a small square column collapse.
+out=${TALUS_OUT:-runs/default}
+"$talus" run configs/default.toml --out "$out" --force
+# Its run-out analysis: table on screen, runout.json/csv and PNG plots in $out.
+"$talus" analyze "$out"
+echo "[quickstart] results in $out: run.h5 (open run.xdmf in ParaView), runout.json, *.png"

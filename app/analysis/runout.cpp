@@ -28,9 +28,6 @@ struct DisjointSets {
   }
 };
 
-// Angle difference wrapped into [-pi, pi].
-double WrappedAngle(double a) { return std::remainder(a, kTwoPi); }
-
 }  // namespace
 
 std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grains, const DepositRule& rule) {
@@ -87,17 +84,20 @@ std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grai
 }
 
 double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                   double axis_x, double axis_y, double theta, const DepositRule& rule) {
+                   double axis_x, double axis_y, double theta) {
   if (in_deposit.size() != grains.size())
     throw std::invalid_argument("RunoutAlong: membership flags and grains differ in length");
+  const double ux = std::cos(theta), uy = std::sin(theta);
   double farthest = -1.0;
   for (std::size_t a = 0; a < grains.size(); ++a) {
     if (!in_deposit[a]) continue;
     const double dx = grains[a].x - axis_x, dy = grains[a].y - axis_y;
-    const double r = std::hypot(dx, dy);
-    if (r == 0.0) continue;  // a grain on the axis has no direction
-    if (std::fabs(WrappedAngle(std::atan2(dy, dx) - theta)) > rule.sector_half_width) continue;
-    farthest = std::max(farthest, r + (rule.count_grain_extent ? grains[a].radius : 0.0));
+    const double along = dx * ux + dy * uy;      // centre's projection on the ray
+    const double across = dx * uy - dy * ux;     // its distance from the ray's line
+    const double r = grains[a].radius;
+    if (std::fabs(across) > r) continue;         // the disc misses the line
+    const double exit = along + std::sqrt(r * r - across * across);  // where the ray leaves the disc
+    if (exit > 0.0) farthest = std::max(farthest, exit);
   }
   return farthest < 0.0 ? std::numeric_limits<double>::quiet_NaN() : farthest;
 }

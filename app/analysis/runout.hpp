@@ -10,11 +10,12 @@
 //     link_factor * (radius_a + radius_b). The deposit is the connected cluster
 //     holding the most grains; grains of other clusters (ballistic grains,
 //     isolated rollers) are excluded from R_inf.
-//  2. R_inf(theta) is the largest horizontal distance from the axis reached by
-//     a deposit grain whose centre lies in the sector |phi - theta| <=
-//     sector_half_width; with count_grain_extent the grain's radius is added
-//     (the deposit's outer edge rather than the outermost centre).
-//  3. A sector with no deposit grain has no run-out (reported as NaN).
+//  2. In plan view each deposit grain is a disc of its radius. R_inf(theta) is
+//     the farthest point of the ray from the axis along theta that lies in a
+//     deposit grain's disc: the deposit's outer edge on that ray. (A sector
+//     rule — the farthest centre within +-w of theta — depends on w and finds
+//     nothing when grains are coarse; the ray rule has no parameter.)
+//  3. A ray that meets no deposit grain has no run-out (reported as NaN).
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -27,9 +28,7 @@ struct GrainPoint {
 };
 
 struct DepositRule {
-  double link_factor = 1.2;                       // link when |c_a - c_b| < link_factor (r_a + r_b)
-  double sector_half_width = 1.8 * 3.14159265358979323846 / 180.0;  // [rad], half of the paper's 3.6° bin
-  bool count_grain_extent = true;                 // add the grain radius to its centre's distance
+  double link_factor = 1.2;  // link when |c_a - c_b| < link_factor (r_a + r_b)
 };
 
 // Flags (1 = in the deposit) per grain, by rule 1. Cost O(N) with a cell grid.
@@ -37,7 +36,7 @@ std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grai
 
 // R_inf(theta) by rules 2 and 3; `in_deposit` from DepositMembership.
 double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                   double axis_x, double axis_y, double theta, const DepositRule& rule);
+                   double axis_x, double axis_y, double theta);
 
 // Fraction of grains (all grains, as the paper's figures) whose centre's angle
 // lies in each of `bins` equal sectors (theta_k, theta_k + 2 pi / bins],

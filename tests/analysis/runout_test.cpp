@@ -35,16 +35,12 @@ TEST(Runout, SquareDepositGivesEdgeAndVertexRadii) {
   DepositRule rule;
   const auto member = DepositMembership(grains, rule);
   ASSERT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(grains.size()));
-  // Edge direction: the sector (half-width 1.8°) holds the edge grains (h, j r)
-  // with j r / h <= tan 1.8°, i.e. j <= 1 here; the farthest is (h, r).
-  const double edge = std::hypot(h, r) + r;
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, 0.0, rule), edge, 1e-12);
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 2, rule), edge, 1e-12);
-  // Vertex direction: the corner grain at (h, h).
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 4, rule), std::sqrt(2.0) * h + r, 1e-12);
-  // Without the grain extent the outermost centre counts.
-  rule.count_grain_extent = false;
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, -3 * kPi / 4, rule), std::sqrt(2.0) * h, 1e-12);
+  // Edge direction: the ray along +x runs through the centre of the edge grain (h, 0).
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, 0.0), h + r, 1e-12);
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 2), h + r, 1e-12);
+  // Vertex direction: through the corner grain's centre (h, h).
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
+  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, -3 * kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
 }
 
 TEST(Runout, IsolatedGrainsDoNotCount) {
@@ -52,21 +48,31 @@ TEST(Runout, IsolatedGrainsDoNotCount) {
   auto grains = SquareLayer(h, r, 0.0, 0.0);
   const std::size_t body = grains.size();
   const std::vector<unsigned char> all_body(body, 1);
-  const double body_runout = RunoutAlong(grains, all_body, 0.0, 0.0, 0.0, DepositRule{});
-  EXPECT_NEAR(body_runout, h + r, 1e-12);  // r / h = 0.05: only (h, 0) lies within 1.8°
+  const double body_runout = RunoutAlong(grains, all_body, 0.0, 0.0, 0.0);
+  EXPECT_NEAR(body_runout, h + r, 1e-12);
   grains.push_back({0.1, 0.0, r, r});  // a ballistic grain far out along +x
   grains.push_back({0.1 + 1.5 * r, 0.0, r, r});  // and its partner: a pair is still not the deposit
   const auto member = DepositMembership(grains, DepositRule{});
   EXPECT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(body));
   EXPECT_EQ(member[body], 0);
   EXPECT_EQ(member[body + 1], 0);
-  EXPECT_EQ(RunoutAlong(grains, member, 0.0, 0.0, 0.0, DepositRule{}), body_runout);
+  EXPECT_EQ(RunoutAlong(grains, member, 0.0, 0.0, 0.0), body_runout);
 }
 
-TEST(Runout, EmptySectorHasNoRunout) {
+TEST(Runout, RayMeetsTheDiscOffItsCentre) {
+  // A grain of radius r whose centre lies 0.6 r off the ray: the ray leaves
+  // its disc at along + sqrt(r^2 - (0.6 r)^2) = along + 0.8 r.
+  const double r = 0.001;
+  std::vector<GrainPoint> grains{{0.02, 0.0006, 0.0, r}};
+  const std::vector<unsigned char> all(1, 1);
+  EXPECT_NEAR(RunoutAlong(grains, all, 0.0, 0.0, 0.0), 0.02 + 0.8 * r, 1e-15);
+}
+
+TEST(Runout, RayThatMeetsNoGrainHasNoRunout) {
   std::vector<GrainPoint> grains{{0.01, 0.0, 0.0, 0.001}, {0.011, 0.0, 0.0, 0.001}};
   const auto member = DepositMembership(grains, DepositRule{});
-  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi / 2, DepositRule{})));
+  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi / 2)));
+  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi)));  // behind the axis
 }
 
 TEST(Runout, NonFiniteGrainIsAnError) {
