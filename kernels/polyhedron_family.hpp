@@ -468,6 +468,7 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
   DeviceView<int*> pair_contacts("pair_contacts", np);
   Kokkos::parallel_for(
       "talus::feature_pair_measure", Policy(0, np), KOKKOS_LAMBDA(const int k) {
+        (void)xi_view;  // nvcc: a capture may not be first used inside `if constexpr`
         const int i = first(k), j = second(k);
         const GrainPose gi = grain_pose(st, i), gj = grain_pose(st, j);
         const PairLaw law = laws(material(i), material(j));
@@ -678,6 +679,8 @@ class PolyhedralContacts {
     DeviceView<int*> grain_touching("wall_touching", s.count);
     Kokkos::parallel_for(
         "talus::polyhedral_wall_measure", Policy(0, s.count), KOKKOS_LAMBDA(const int i) {
+          (void)history;  // nvcc: a capture may not be first used inside `if constexpr`
+          (void)slot;
           const GrainPose g = grain_pose(st, i);
           const Real rad = t.sphero_radius(g.shape);
           const int v0 = t.vertex_begin(g.shape), v1 = t.vertex_begin(g.shape + 1);
