@@ -7,13 +7,15 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$top/build/cuda}
 stage=$(mktemp -d)
 mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
-for f in "$build"/tests/test_* "$build"/bench/talus_* "$build"/app/talus; do
+# Suites that run kernels (the host-only ones -- core geometry, analysis, io,
+# cli -- prove nothing on a GPU and look for the source tree by its path here).
+for f in "$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*} "$build"/bench/talus_* "$build"/app/talus; do
   [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
 done
 # Libraries outside the C/C++ runtime and CUDA (HDF5, toml++, voro++ and theirs).
 for f in "$stage"/bin/*; do
   ldd "$f" | awk '/=> \// {print $3}'
-done | sort -u | grep -v -E '/(libc|libm|libdl|libpthread|librt|libstdc\+\+|libgcc_s|libgomp|libcudart)\.so' |
+done | sort -u | grep -v -E '/(libc|libm|libdl|libpthread|librt|libresolv|libnsl|libutil|libanl|libstdc\+\+|libgcc_s|libgomp|libcudart)\.so' |
   while read -r lib; do cp -L "$lib" "$stage/lib/"; done
 tar -C "$stage" -cJf "$top/.carry/gpu.tar.xz" bin lib
 rm -rf "$stage"
