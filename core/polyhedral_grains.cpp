@@ -4,6 +4,7 @@
 
 #include <kernels/binning.hpp>
 #include <kernels/pair_list.hpp>
+#include <kernels/step_variants.hpp>
 
 #include <Eigen/Geometry>
 
@@ -89,29 +90,6 @@ double default_skin(const PolyhedralScene& scene) {
   for (const auto& s : scene.shapes) r = std::max(r, core_radius(s) + s.sphero_radius);
   return 0.1 * r;
 }
-
-double critical_step(double k, double m_red, double zeta) {
-  return 2 * (std::sqrt(1 + zeta * zeta) - zeta) / std::sqrt(k / m_red);
-}
-
-using Factory = std::unique_ptr<StepEngine> (*)(GrainState, const std::vector<PlaneWall>&, MaterialTable,
-                                                const StepSettings&);
-
-template <bool Friction, bool Damping, bool Walls, bool TrackEnergy>
-std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<PlaneWall>& walls, MaterialTable table,
-                                      const StepSettings& settings) {
-  using Physics = PhysicsPolicy<Friction, Damping, Walls, TrackEnergy, PolyhedronFamily>;
-  return std::make_unique<Step<Physics>>(std::move(s), walls, std::move(table), settings);
-}
-
-// Every variant, indexed friction*8 + damping*4 + walls*2 + energy.
-const Factory polyhedral_factories[16] = {
-    make_step<false, false, false, false>, make_step<false, false, false, true>, make_step<false, false, true, false>,
-    make_step<false, false, true, true>,   make_step<false, true, false, false>, make_step<false, true, false, true>,
-    make_step<false, true, true, false>,   make_step<false, true, true, true>,   make_step<true, false, false, false>,
-    make_step<true, false, false, true>,   make_step<true, false, true, false>,  make_step<true, false, true, true>,
-    make_step<true, true, false, false>,   make_step<true, true, false, true>,   make_step<true, true, true, false>,
-    make_step<true, true, true, true>};
 
 }  // namespace
 
@@ -232,18 +210,7 @@ double polyhedral_stability_limit(const PolyhedralScene& scene) {
   validate_scene(scene);
   double m_min = scene.grains.front().mass;
   for (const auto& g : scene.grains) m_min = std::min(m_min, g.mass);
-  double limit = INFINITY;
-  for (const auto& a : scene.materials)
-    for (const auto& b : scene.materials) {
-      const PairLaw law = combine_grain_grain(a, b);
-      limit = std::min(limit, critical_step(law.normal_stiffness, 0.5 * m_min, law.damping_ratio));
-    }
-  for (const auto& w : scene.walls)
-    for (const auto& a : scene.materials) {
-      const PairLaw law = combine_wall_grain(w.material, a);
-      limit = std::min(limit, critical_step(law.normal_stiffness, m_min, law.damping_ratio));
-    }
-  return limit;
+  return stability_limit(scene.materials, scene.walls, m_min);
 }
 
 ShapeTable make_shape_table(const PolyhedralScene& scene) {
@@ -297,11 +264,10 @@ std::unique_ptr<StepEngine> make_polyhedral_step(const PolyhedralScene& scene, c
   bool friction = false, damping = false;
   for (const auto& m : scene.materials) friction = friction || frictional(m), damping = damping || damped(m);
   for (const auto& m : wall_materials) friction = friction || frictional(m), damping = damping || damped(m);
-  const int index = (friction ? 8 : 0) + (damping ? 4 : 0) + (walls.empty() ? 0 : 2) + (settings.track_energy ? 1 : 0);
-
   const PolyhedralSetupScope scope(setup);
-  return polyhedral_factories[index](make_polyhedral_grain_state(scene), walls, MaterialTable(scene.materials, wall_materials),
-                                     step);
+  return make_step_variant<PolyhedronFamily>({friction, damping, !walls.empty(), settings.track_energy},
+                                             make_polyhedral_grain_state(scene), walls,
+                                             MaterialTable(scene.materials, wall_materials), step);
 }
 
 FeaturePairCensus census_feature_pairs(const PolyhedralScene& scene, const GrainState& state) {

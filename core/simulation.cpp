@@ -1,5 +1,7 @@
 #include "core/simulation.hpp"
 
+#include <kernels/step_variants.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -82,25 +84,6 @@ double critical_step(double k, double m_red, double zeta) {
   return 2 * (std::sqrt(1 + zeta * zeta) - zeta) / std::sqrt(k / m_red);
 }
 
-using Factory = std::unique_ptr<StepEngine> (*)(GrainState, const std::vector<PlaneWall>&, MaterialTable,
-                                                const StepSettings&);
-
-template <bool Friction, bool Damping, bool Walls, bool TrackEnergy>
-std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<PlaneWall>& walls, MaterialTable table,
-                                      const StepSettings& settings) {
-  using Physics = PhysicsPolicy<Friction, Damping, Walls, TrackEnergy, SphereFamily>;
-  return std::make_unique<Step<Physics>>(std::move(s), walls, std::move(table), settings);
-}
-
-// Every variant of the sphere family, indexed friction*8 + damping*4 + walls*2 + energy.
-const Factory sphere_factories[16] = {
-    make_step<false, false, false, false>, make_step<false, false, false, true>, make_step<false, false, true, false>,
-    make_step<false, false, true, true>,   make_step<false, true, false, false>, make_step<false, true, false, true>,
-    make_step<false, true, true, false>,   make_step<false, true, true, true>,   make_step<true, false, false, false>,
-    make_step<true, false, false, true>,   make_step<true, false, true, false>,  make_step<true, false, true, true>,
-    make_step<true, true, false, false>,   make_step<true, true, false, true>,   make_step<true, true, true, false>,
-    make_step<true, true, true, true>};
-
 }  // namespace
 
 ResolvedPhysics resolve_physics(const SceneDescription& scene, const SimulationSettings& settings) {
@@ -128,15 +111,19 @@ double contact_time_scale(const SceneDescription& scene) {
 }
 
 double stability_limit(const SceneDescription& scene) {
-  const double m_min = lightest_mass(scene);
+  return stability_limit(scene.materials, scene.walls, lightest_mass(scene));
+}
+
+double stability_limit(const std::vector<Material>& materials, const std::vector<WallDescription>& walls,
+                       double m_min) {
   double limit = INFINITY;
-  for (const auto& a : scene.materials)
-    for (const auto& b : scene.materials) {
+  for (const auto& a : materials)
+    for (const auto& b : materials) {
       const PairLaw law = combine_grain_grain(a, b);
       limit = std::min(limit, critical_step(law.normal_stiffness, 0.5 * m_min, law.damping_ratio));
     }
-  for (const auto& w : scene.walls)
-    for (const auto& a : scene.materials) {
+  for (const auto& w : walls)
+    for (const auto& a : materials) {
       const PairLaw law = combine_wall_grain(w.material, a);
       limit = std::min(limit, critical_step(law.normal_stiffness, m_min, law.damping_ratio));
     }
@@ -228,9 +215,9 @@ Simulation::Simulation(const SceneDescription& scene, const SimulationSettings& 
   if (capacity > (1L << 31) - 1) throw std::invalid_argument("pairs_per_grain x grains exceeds 2^31 pair slots");
   step.pair_capacity = static_cast<int>(capacity);
 
-  const int index = (physics_.friction ? 8 : 0) + (physics_.damping ? 4 : 0) + (physics_.walls ? 2 : 0) +
-                    (physics_.track_energy ? 1 : 0);
-  engine_ = sphere_factories[index](std::move(s), walls, MaterialTable(scene.materials, wall_materials), step);
+  engine_ = make_step_variant<SphereFamily>(
+      {physics_.friction, physics_.damping, physics_.walls, physics_.track_energy}, std::move(s), walls,
+      MaterialTable(scene.materials, wall_materials), step);
 }
 
 Simulation::~Simulation() = default;

@@ -75,6 +75,10 @@ double contact_time_scale(const SceneDescription& scene);
 // dt < 2 (sqrt(1 + zeta^2) - zeta) / omega, omega = sqrt(k_pair / m_red).
 // Necessary, not sufficient, in packings where a grain has many contacts.
 double stability_limit(const SceneDescription& scene);
+// The same over given materials and walls, for the lightest grain mass m_min
+// (every shape family's time loop uses it).
+double stability_limit(const std::vector<Material>& materials, const std::vector<WallDescription>& walls,
+                       double m_min);
 
 class Simulation;
 struct AnalysisHook {
