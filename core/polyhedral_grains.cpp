@@ -95,43 +95,15 @@ double default_skin(const PolyhedralScene& scene) {
 
 GrainState make_polyhedral_grain_state(const PolyhedralScene& scene) {
   validate_scene(scene);
-  const int n = static_cast<int>(scene.grains.size());
   std::vector<double> bounding(scene.shapes.size());
   for (std::size_t s = 0; s < scene.shapes.size(); ++s)
     bounding[s] = core_radius(scene.shapes[s]) + scene.shapes[s].sphero_radius;
-  GrainState s(n);
-  auto position = Kokkos::create_mirror_view(s.position);
-  auto orientation = Kokkos::create_mirror_view(s.orientation);
-  auto velocity = Kokkos::create_mirror_view(s.velocity);
-  auto angular_velocity = Kokkos::create_mirror_view(s.angular_velocity);
-  auto mass = Kokkos::create_mirror_view(s.mass);
-  auto inertia = Kokkos::create_mirror_view(s.principal_inertia);
-  auto radius = Kokkos::create_mirror_view(s.bounding_radius);
-  auto shape = Kokkos::create_mirror_view(s.shape_id);
-  auto material = Kokkos::create_mirror_view(s.material_id);
-  for (int i = 0; i < n; ++i) {
-    const auto& g = scene.grains[i];
-    const Quat q = normalized(Quat{g.orientation[0], g.orientation[1], g.orientation[2], g.orientation[3]});
-    position(i) = to_vec(g.position);
-    orientation(i) = q;
-    velocity(i) = to_vec(g.velocity);
-    angular_velocity(i) = rotate_inverse(q, to_vec(g.angular_velocity));
-    mass(i) = g.mass;
-    inertia(i) = to_vec(g.principal_inertia);
-    radius(i) = bounding[g.shape_id];
-    shape(i) = g.shape_id;
-    material(i) = g.material_id;
-  }
-  Kokkos::deep_copy(s.position, position);
-  Kokkos::deep_copy(s.orientation, orientation);
-  Kokkos::deep_copy(s.velocity, velocity);
-  Kokkos::deep_copy(s.angular_velocity, angular_velocity);
-  Kokkos::deep_copy(s.mass, mass);
-  Kokkos::deep_copy(s.principal_inertia, inertia);
-  Kokkos::deep_copy(s.bounding_radius, radius);
-  Kokkos::deep_copy(s.shape_id, shape);
-  Kokkos::deep_copy(s.material_id, material);
-  return s;
+  std::vector<GrainDescription> grains;
+  grains.reserve(scene.grains.size());
+  for (const auto& g : scene.grains)
+    grains.push_back({g.position, g.velocity, g.angular_velocity, g.orientation, g.mass, g.principal_inertia,
+                      bounding[g.shape_id], g.shape_id, g.material_id});
+  return make_grain_state(grains);
 }
 
 namespace {

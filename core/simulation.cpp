@@ -86,6 +86,43 @@ double critical_step(double k, double m_red, double zeta) {
 
 }  // namespace
 
+GrainState make_grain_state(const std::vector<GrainDescription>& grains) {
+  const int n = static_cast<int>(grains.size());
+  GrainState s(n);
+  auto position = Kokkos::create_mirror_view(s.position);
+  auto orientation = Kokkos::create_mirror_view(s.orientation);
+  auto velocity = Kokkos::create_mirror_view(s.velocity);
+  auto angular_velocity = Kokkos::create_mirror_view(s.angular_velocity);
+  auto mass = Kokkos::create_mirror_view(s.mass);
+  auto inertia = Kokkos::create_mirror_view(s.principal_inertia);
+  auto radius = Kokkos::create_mirror_view(s.bounding_radius);
+  auto shape = Kokkos::create_mirror_view(s.shape_id);
+  auto material = Kokkos::create_mirror_view(s.material_id);
+  for (int i = 0; i < n; ++i) {
+    const auto& g = grains[i];
+    const Quat q = normalized(Quat{g.orientation[0], g.orientation[1], g.orientation[2], g.orientation[3]});
+    position(i) = Vec3{g.position[0], g.position[1], g.position[2]};
+    orientation(i) = q;
+    velocity(i) = Vec3{g.velocity[0], g.velocity[1], g.velocity[2]};
+    angular_velocity(i) = rotate_inverse(q, Vec3{g.angular_velocity[0], g.angular_velocity[1], g.angular_velocity[2]});
+    mass(i) = g.mass;
+    inertia(i) = Vec3{g.principal_inertia[0], g.principal_inertia[1], g.principal_inertia[2]};
+    radius(i) = g.bounding_radius;
+    shape(i) = g.shape_id;
+    material(i) = g.material_id;
+  }
+  Kokkos::deep_copy(s.position, position);
+  Kokkos::deep_copy(s.orientation, orientation);
+  Kokkos::deep_copy(s.velocity, velocity);
+  Kokkos::deep_copy(s.angular_velocity, angular_velocity);
+  Kokkos::deep_copy(s.mass, mass);
+  Kokkos::deep_copy(s.principal_inertia, inertia);
+  Kokkos::deep_copy(s.bounding_radius, radius);
+  Kokkos::deep_copy(s.shape_id, shape);
+  Kokkos::deep_copy(s.material_id, material);
+  return s;
+}
+
 ResolvedPhysics resolve_physics(const SceneDescription& scene, const SimulationSettings& settings) {
   ResolvedPhysics p;
   auto frictional = [](const Material& m) { return m.friction > 0 && m.tangential_stiffness > 0; };
@@ -160,40 +197,7 @@ Simulation::Simulation(const SceneDescription& scene, const SimulationSettings& 
   }
 
   const int n = static_cast<int>(scene.grains.size());
-  GrainState s(n);
-  {
-    auto position = Kokkos::create_mirror_view(s.position);
-    auto orientation = Kokkos::create_mirror_view(s.orientation);
-    auto velocity = Kokkos::create_mirror_view(s.velocity);
-    auto angular_velocity = Kokkos::create_mirror_view(s.angular_velocity);
-    auto mass = Kokkos::create_mirror_view(s.mass);
-    auto inertia = Kokkos::create_mirror_view(s.principal_inertia);
-    auto radius = Kokkos::create_mirror_view(s.bounding_radius);
-    auto shape = Kokkos::create_mirror_view(s.shape_id);
-    auto material = Kokkos::create_mirror_view(s.material_id);
-    for (int i = 0; i < n; ++i) {
-      const auto& g = scene.grains[i];
-      const Quat q = normalized(Quat{g.orientation[0], g.orientation[1], g.orientation[2], g.orientation[3]});
-      position(i) = to_vec(g.position);
-      orientation(i) = q;
-      velocity(i) = to_vec(g.velocity);
-      angular_velocity(i) = rotate_inverse(q, to_vec(g.angular_velocity));
-      mass(i) = g.mass;
-      inertia(i) = to_vec(g.principal_inertia);
-      radius(i) = g.bounding_radius;
-      shape(i) = g.shape_id;
-      material(i) = g.material_id;
-    }
-    Kokkos::deep_copy(s.position, position);
-    Kokkos::deep_copy(s.orientation, orientation);
-    Kokkos::deep_copy(s.velocity, velocity);
-    Kokkos::deep_copy(s.angular_velocity, angular_velocity);
-    Kokkos::deep_copy(s.mass, mass);
-    Kokkos::deep_copy(s.principal_inertia, inertia);
-    Kokkos::deep_copy(s.bounding_radius, radius);
-    Kokkos::deep_copy(s.shape_id, shape);
-    Kokkos::deep_copy(s.material_id, material);
-  }
+  GrainState s = make_grain_state(scene.grains);
 
   std::vector<PlaneWall> walls;
   std::vector<Material> wall_materials;

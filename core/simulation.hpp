@@ -69,6 +69,9 @@ struct ResolvedPhysics {
 
 ResolvedPhysics resolve_physics(const SceneDescription& scene, const SimulationSettings& settings);
 
+// Device state of the given grains (angular velocity turned into the body frame).
+GrainState make_grain_state(const std::vector<GrainDescription>& grains);
+
 // sqrt(m_min / Kn_max): the time scale of the stiffest grain on the lightest.
 double contact_time_scale(const SceneDescription& scene);
 // Explicit scheme's limit for the stiffest, lightest, most damped contact:
