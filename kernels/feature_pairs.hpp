@@ -106,11 +106,20 @@ KOKKOS_INLINE_FUNCTION FeatureKind feature_pair_kind(FeaturePairId id) { return 
 KOKKOS_INLINE_FUNCTION int feature_pair_i(FeaturePairId id) { return static_cast<int>((id >> 28) & 0xFFFFFFFu); }
 KOKKOS_INLINE_FUNCTION int feature_pair_j(FeaturePairId id) { return static_cast<int>(id & 0xFFFFFFFu); }
 
-// A grain's pose: centre of mass, body-to-world rotation, shape index.
+// A grain's pose: centre of mass, body-to-world rotation, shape index, and
+// optionally this step's world-frame copies of its core vertices and face
+// normals (polyhedron_family.hpp's WorldFrameCache: vertex v of the shape is
+// world_vertices[v + vertex_shift], face f's normal world_normals[f +
+// face_shift]). Without them (null) every access rotates the body-frame value;
+// the cache holds bitwise the same expression, computed once per step.
 struct GrainPose {
   Vec3 position;
   Quat orientation;
   int shape;
+  const Vec3* world_vertices = nullptr;
+  int vertex_shift = 0;
+  const Vec3* world_normals = nullptr;
+  int face_shift = 0;
 };
 
 // Feature pair geometry: the contact (valid = the exclusive rule holds) and the
@@ -123,9 +132,11 @@ struct FeaturePairGeometry {
 namespace narrow {
 
 KOKKOS_INLINE_FUNCTION Vec3 world_vertex(const ShapeTable& t, const GrainPose& g, int v) {
+  if (g.world_vertices) return g.world_vertices[v + g.vertex_shift];
   return g.position + rotate(g.orientation, t.vertices(v));
 }
 KOKKOS_INLINE_FUNCTION Vec3 world_face_normal(const ShapeTable& t, const GrainPose& g, int f) {
+  if (g.world_normals) return g.world_normals[f + g.face_shift];
   return rotate(g.orientation, t.face_normal(f));
 }
 KOKKOS_INLINE_FUNCTION Vec3 world_face_centre(const ShapeTable& t, const GrainPose& g, int f) {

@@ -118,13 +118,16 @@ struct FeaturePairList {
   int count = 0;
   DeviceView<int*> offset;                // pair capacity + 1
   DeviceView<FeaturePairId*> id;          // capacity
+  DeviceView<int*> pair_of;               // capacity: the candidate grain pair (pair list slot) of each entry
+  DeviceView<Real*> separation;           // capacity: closed-feature distance at the listing
   DeviceView<Vec3*> xi;                   // capacity (friction only)
   DeviceView<int*> touching;              // capacity (friction only): touched at the last step
   DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
 
   FeaturePairList() = default;
   FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
-      : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity) {
+      : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity),
+        pair_of("feature_pair_grain_pair", feature_capacity), separation("feature_pair_separation", feature_capacity) {
     if (with_history) {
       xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
       touching = DeviceView<int*>("feature_pair_touching", feature_capacity);
@@ -135,6 +138,29 @@ struct FeaturePairList {
 
 KOKKOS_INLINE_FUNCTION GrainPose grain_pose(const GrainState& s, int i) {
   return GrainPose{s.position(i), s.orientation(i), s.shape_id(i)};
+}
+
+// World-frame core vertices and face normals of every grain at the current
+// poses: refreshed once per step (after the drift) and read by the listing,
+// the feature pair evaluation and the wall contacts of that step, instead of
+// rotating a body-frame vertex at every use (a V–V rule alone reads ~40).
+// Grain i owns the slots [vertex_slot(i), vertex_slot(i + 1)) and
+// [face_slot(i), face_slot(i + 1)), in its shape's order.
+struct WorldFrameCache {
+  DeviceView<int*> vertex_slot;  // grain count + 1
+  DeviceView<int*> face_slot;    // grain count + 1
+  DeviceView<Vec3*> vertices;
+  DeviceView<Vec3*> normals;
+};
+
+KOKKOS_INLINE_FUNCTION GrainPose cached_pose(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
+                                             int i) {
+  GrainPose g{s.position(i), s.orientation(i), s.shape_id(i)};
+  g.world_vertices = c.vertices.data();
+  g.vertex_shift = c.vertex_slot(i) - t.vertex_begin(g.shape);
+  g.world_normals = c.normals.data();
+  g.face_shift = c.face_slot(i) - t.face_begin(g.shape);
+  return g;
 }
 
 // Is world point p inside (or on) the core of grain g: behind every face plane?
@@ -210,43 +236,96 @@ inline void check_shape_ids(const GrainState& s, const ShapeTable& t) {
                                 std::to_string(n_shapes) + ") of the shape table");
 }
 
-// First slot of each grain's core vertices (prefix sum of the vertex counts
-// of the grains' shapes) into slot(0..count); returns the number of slots.
-inline int grain_vertex_slots(const GrainState& s, const ShapeTable& t, const DeviceView<int*>& slot) {
+// First slot of each grain's features (prefix sum over the grains of
+// begin(shape + 1) - begin(shape), begin = a shape table's vertex_begin or
+// face_begin) into slot(0..count); returns the number of slots.
+inline int grain_feature_slots(const GrainState& s, const DeviceView<int*>& begin, const DeviceView<int*>& slot) {
   auto shape = s.shape_id;
-  auto vertex_begin = t.vertex_begin;
-  DeviceView<int*> counts("wall_vertex_count", s.count + 1);
+  DeviceView<int*> counts("grain_feature_count", s.count + 1);
   Kokkos::parallel_for(
-      "talus::wall_vertex_count", Kokkos::RangePolicy<ExecSpace>(0, s.count),
-      KOKKOS_LAMBDA(const int i) { counts(i) = vertex_begin(shape(i) + 1) - vertex_begin(shape(i)); });
+      "talus::grain_feature_count", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      KOKKOS_LAMBDA(const int i) { counts(i) = begin(shape(i) + 1) - begin(shape(i)); });
   return detail::exclusive_scan(counts, slot, s.count);
 }
 
+inline WorldFrameCache make_world_frame_cache(const GrainState& s, const ShapeTable& t) {
+  WorldFrameCache c;
+  c.vertex_slot = DeviceView<int*>("world_vertex_slot", s.count + 1);
+  c.face_slot = DeviceView<int*>("world_face_slot", s.count + 1);
+  c.vertices = DeviceView<Vec3*>("world_vertices", grain_feature_slots(s, t.vertex_begin, c.vertex_slot));
+  c.normals = DeviceView<Vec3*>("world_face_normals", grain_feature_slots(s, t.face_begin, c.face_slot));
+  return c;
+}
+
+// The cache at the poses of s: the same expressions as narrow::world_vertex
+// and world_face_normal without a cache.
+inline void refresh_world_frame(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c) {
+  const GrainState st = s;
+  const ShapeTable table = t;
+  const WorldFrameCache cache = c;
+  Kokkos::parallel_for(
+      "talus::world_frame", Kokkos::RangePolicy<ExecSpace>(0, s.count), KOKKOS_LAMBDA(const int i) {
+        const int sh = st.shape_id(i);
+        const Vec3 x = st.position(i);
+        const Quat q = st.orientation(i);
+        int out = cache.vertex_slot(i);
+        for (int v = table.vertex_begin(sh); v < table.vertex_begin(sh + 1); ++v)
+          cache.vertices(out++) = x + rotate(q, table.vertices(v));
+        out = cache.face_slot(i);
+        for (int f = table.face_begin(sh); f < table.face_begin(sh + 1); ++f)
+          cache.normals(out++) = rotate(q, table.face_normal(f));
+      });
+}
+
 // Count pass: feature pairs of every candidate grain pair.
-inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const PairList& list, Real margin,
-                                         const DeviceView<int*>& counts) {
+inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
+                                         const PairList& list, Real margin, const DeviceView<int*>& counts) {
   auto first = list.first;
   auto second = list.second;
   const GrainState st = s;
   const ShapeTable table = t;
+  const WorldFrameCache cache = c;
   Kokkos::parallel_for(
       "talus::feature_pair_count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
-        counts(k) = count_feature_pairs(table, grain_pose(st, first(k)), grain_pose(st, second(k)), margin).listed;
+        counts(k) = count_feature_pairs(table, cached_pose(st, table, cache, first(k)),
+                                        cached_pose(st, table, cache, second(k)), margin)
+                        .listed;
       });
 }
 
+// Fill visitor: id, grain pair and listing separation of each entry.
+struct FeaturePairListWriter {
+  DeviceView<FeaturePairId*> ids;
+  DeviceView<int*> pair_of;
+  DeviceView<Real*> separation;
+  int pair;
+  int next;
+  KOKKOS_INLINE_FUNCTION void exact_test() {}
+  KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry& g) {
+    ids(next) = id;
+    pair_of(next) = pair;
+    separation(next) = g.separation;
+    ++next;
+  }
+};
+
 // Fill pass, in the listing order of feature_pairs.hpp (ids ascending).
-inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const PairList& list, Real margin,
-                                        const FeaturePairList& out) {
+inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
+                                        const PairList& list, Real margin, const FeaturePairList& out) {
   auto first = list.first;
   auto second = list.second;
   auto offset = out.offset;
   auto ids = out.id;
+  auto pair_of = out.pair_of;
+  auto separation = out.separation;
   const GrainState st = s;
   const ShapeTable table = t;
+  const WorldFrameCache cache = c;
   Kokkos::parallel_for(
       "talus::feature_pair_fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
-        fill_feature_pairs(table, grain_pose(st, first(k)), grain_pose(st, second(k)), margin, ids, offset(k));
+        FeaturePairListWriter writer{ids, pair_of, separation, k, offset(k)};
+        for_each_feature_pair(table, cached_pose(st, table, cache, first(k)), cached_pose(st, table, cache, second(k)),
+                              margin, writer);
       });
 }
 
@@ -312,25 +391,62 @@ inline void carry_feature_history(const PairList& old_pairs, const FeaturePairLi
       });
 }
 
-// Largest vertex displacement bound max_i u_i since the poses in
-// (ref_position, ref_orientation) (see the header comment).
-inline Real max_vertex_motion(const GrainState& s, const ShapeTable& t, const DeviceView<Vec3*>& ref_position,
-                              const DeviceView<Quat*>& ref_orientation) {
+// Vertex displacement bound u_i of every grain since the poses in
+// (ref_position, ref_orientation) into motion(i) (see the header comment);
+// returns max_i u_i.
+inline Real vertex_motion(const GrainState& s, const ShapeTable& t, const DeviceView<Vec3*>& ref_position,
+                          const DeviceView<Quat*>& ref_orientation, const DeviceView<Real*>& motion) {
   auto position = s.position;
   auto orientation = s.orientation;
   auto shape = s.shape_id;
   auto core_radius = t.core_radius;
   Real result = 0;
   Kokkos::parallel_reduce(
-      "talus::max_vertex_motion", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      "talus::vertex_motion", Kokkos::RangePolicy<ExecSpace>(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& m) {
         const Real u = norm(position(i) - ref_position(i)) +
                        rotation_chord(orientation(i), ref_orientation(i)) * core_radius(shape(i));
+        motion(i) = u;
         if (u > m) m = u;
       },
       Kokkos::Max<Real>(result));
   return result;
 }
+
+// Relative slack of the skip test below against roundoff in the distances.
+inline constexpr Real kSkipSlack = 1e-9;
+
+// Contact geometry of every listed feature pair, one thread per entry. An
+// entry whose listing separation s0 bounds its present distance away from
+// contact is skipped (overlap 0) without an exact evaluation: its closed
+// features are at least s0 - u_i - u_j apart now (u the vertex motion bound),
+// so s0 - u_i - u_j > r_i + r_j means no overlap. (The bound does not cover
+// cores interpenetrating deeper than r_i + r_j, where a V–F or E–E contact of
+// negative core distance d has separation |d|: an overlap above twice the
+// sphero-radius, far outside the model; the step's overlap diagnostics
+// report it long before.)
+struct FeaturePairGeometryPass {
+  ShapeTable t;
+  GrainState s;
+  WorldFrameCache cache;
+  DeviceView<int*> first, second;
+  FeaturePairList fp;
+  DeviceView<Real*> motion;
+  DeviceView<PolyhedralContactGeometry*> geometry;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int m) const {
+    const int k = fp.pair_of(m);
+    const int i = first(k), j = second(k);
+    const int si = s.shape_id(i), sj = s.shape_id(j);
+    const Real contact_reach = t.sphero_radius(si) + t.sphero_radius(sj);
+    const Real slack = kSkipSlack * (t.core_radius(si) + t.core_radius(sj));
+    if (fp.separation(m) - motion(i) - motion(j) > contact_reach + slack) {
+      geometry(m).overlap = 0;
+      return;
+    }
+    geometry(m) = feature_pair_contact(t, cached_pose(s, t, cache, i), cached_pose(s, t, cache, j), fp.id(m));
+  }
+};
 
 // The per-grain-pair evaluation (one thread per candidate grain pair).
 template <class Physics>
@@ -385,13 +501,11 @@ struct PairEvaluation {
     PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
 
     if constexpr (friction) {
-      // Geometry first, so that starting contacts can inherit the history of
-      // stopping ones before any force is computed.
+      // The geometry pass ran first, so that starting contacts can inherit
+      // the history of stopping ones before any force is computed.
       int starting = 0, stopping = 0;
       for (int m = begin; m < end; ++m) {
-        const PolyhedralContactGeometry c = feature_pair_contact(t, gi, gj, fp.id(m));
-        geometry(m) = c;
-        const bool now = c.overlap > 0;
+        const bool now = geometry(m).overlap > 0;
         if (now && !fp.touching(m)) ++starting;
         if (!now && fp.touching(m)) ++stopping;
       }
@@ -399,14 +513,22 @@ struct PairEvaluation {
     }
 
     for (int m = begin; m < end; ++m) {
-      PolyhedralContactGeometry c;
-      if constexpr (friction)
-        c = geometry(m);
-      else
-        c = feature_pair_contact(t, gi, gj, fp.id(m));
+      if (!(geometry(m).overlap > 0)) {
+        // Not touching: only a contact that touched at the last step ends.
+        if constexpr (friction) {
+          if (fp.touching(m)) {
+            Vec3 xi = fp.xi(m);
+            end_contact<friction, energy>(law, xi, lost);
+            fp.xi(m) = xi;
+            fp.touching(m) = 0;
+          }
+        }
+        continue;
+      }
+      const PolyhedralContactGeometry c = geometry(m);
       Vec3 xi{0, 0, 0};
       if constexpr (friction) xi = fp.xi(m);
-      if (c.overlap > 0) {
+      {
         const Vec3 arm_i = c.point - gi.position, arm_j = c.point - gj.position;
         const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
         Real vn_predicted = 0;
@@ -428,9 +550,6 @@ struct PairEvaluation {
           fp.touching(m) = 1;
           fp.last_point(m) = c.point;
         }
-      } else {
-        end_contact<friction, energy>(law, xi, lost);
-        if constexpr (friction) fp.touching(m) = 0;
       }
       if constexpr (friction) fp.xi(m) = xi;
     }
@@ -449,8 +568,8 @@ struct PairMeasure {
 };
 
 template <bool Friction>
-PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, const PairList& list,
-                                  const FeaturePairList& fp, const MaterialTable& table) {
+PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, const WorldFrameCache& cache,
+                                  const PairList& list, const FeaturePairList& fp, const MaterialTable& table) {
   auto first = list.first;
   auto second = list.second;
   auto offset = fp.offset;
@@ -470,7 +589,7 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
       "talus::feature_pair_measure", Policy(0, np), KOKKOS_LAMBDA(const int k) {
         (void)xi_view;  // nvcc: a capture may not be first used inside `if constexpr`
         const int i = first(k), j = second(k);
-        const GrainPose gi = grain_pose(st, i), gj = grain_pose(st, j);
+        const GrainPose gi = cached_pose(st, shapes, cache, i), gj = cached_pose(st, shapes, cache, j);
         const PairLaw law = laws(material(i), material(j));
         Real e = 0, mx = 0;
         int c = 0;
@@ -519,8 +638,8 @@ struct PolyhedralWallContacts {
   DeviceView<PairLaw**> laws;          // [wall][material]
   DeviceView<Vec3**> history;          // [vertex slot][wall], friction only
   DeviceView<int**> touching_vertices;  // [grain][wall]: vertices touching at the last step, friction only
-  DeviceView<int*> vertex_slot;        // grain -> its first vertex slot, friction only
   ShapeTable shapes;
+  WorldFrameCache cache;  // this step's world-frame vertices; cache.vertex_slot indexes the history too
   GrainState s;
   Vec3 gravity;
 
@@ -528,7 +647,7 @@ struct PolyhedralWallContacts {
   // are still the previous step's, used to predict the dashpot's velocity.
   KOKKOS_INLINE_FUNCTION void add(const int i, const Real history_dt, const Real prediction_dt, Vec3& force,
                                   Vec3& torque, ContactDissipation& lost) const {
-    const GrainPose g = grain_pose(s, i);
+    const GrainPose g = cached_pose(s, shapes, cache, i);
     const Vec3 vel = s.velocity(i), wb = s.angular_velocity(i);
     const Vec3 w = rotate(g.orientation, wb);
     const Real m = s.mass(i), r = shapes.sphero_radius(g.shape), reach = shapes.core_radius(g.shape) + r;
@@ -543,9 +662,9 @@ struct PolyhedralWallContacts {
         if constexpr (Physics::friction) {
           if (touching_vertices(i, k) > 0) {
             for (int v = 0; v < v1 - v0; ++v) {
-              Vec3 h = history(vertex_slot(i) + v, k);
+              Vec3 h = history(cache.vertex_slot(i) + v, k);
               end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
-              history(vertex_slot(i) + v, k) = h;
+              history(cache.vertex_slot(i) + v, k) = h;
             }
             touching_vertices(i, k) = 0;
           }
@@ -554,10 +673,10 @@ struct PolyhedralWallContacts {
       }
       int touching = 0;
       for (int v = v0; v < v1; ++v) {
-        const Vec3 p = g.position + rotate(g.orientation, shapes.vertices(v));
+        const Vec3 p = narrow::world_vertex(shapes, g, v);
         const Real overlap = r - dot(p - wall.point, wall.normal);
         Vec3 h{0, 0, 0};
-        if constexpr (Physics::friction) h = history(vertex_slot(i) + (v - v0), k);
+        if constexpr (Physics::friction) h = history(cache.vertex_slot(i) + (v - v0), k);
         if (overlap > 0) {
           // Contact point in the middle of the overlap, below the vertex.
           const Vec3 arm = (p - g.position) - (r - Real(0.5) * overlap) * wall.normal;
@@ -575,7 +694,7 @@ struct PolyhedralWallContacts {
         } else {
           end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
         }
-        if constexpr (Physics::friction) history(vertex_slot(i) + (v - v0), k) = h;
+        if constexpr (Physics::friction) history(cache.vertex_slot(i) + (v - v0), k) = h;
       }
       if constexpr (Physics::friction) touching_vertices(i, k) = touching;
       (void)touching;
@@ -605,8 +724,9 @@ class PolyhedralContacts {
     polyhedral::check_shape_ids(s, shapes_);
     lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
-    if constexpr (Physics::friction)
-      geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
+    geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
+    cache_ = polyhedral::make_world_frame_cache(s, shapes_);
+    motion_ = DeviceView<Real*>("feature_vertex_motion", s.count);
     counts_ = DeviceView<int*>("feature_pair_count", pair_capacity + 1);
     ref_position_ = DeviceView<Vec3*>("feature_reference_position", s.count);
     ref_orientation_ = DeviceView<Quat*>("feature_reference_orientation", s.count);
@@ -617,9 +737,7 @@ class PolyhedralContacts {
       for (std::size_t k = 0; k < walls.size(); ++k) host(k) = walls[k];
       Kokkos::deep_copy(walls_, host);
       if constexpr (Physics::friction) {
-        vertex_slot_ = DeviceView<int*>("wall_vertex_slot", s.count + 1);
-        const int slots = polyhedral::grain_vertex_slots(s, shapes_, vertex_slot_);
-        wall_history_ = DeviceView<Vec3**>("wall_history", slots, wall_count_);
+        wall_history_ = DeviceView<Vec3**>("wall_history", cache_.vertices.extent(0), wall_count_);
         wall_touching_ = DeviceView<int**>("wall_touching", s.count, wall_count_);
       }
     }
@@ -628,30 +746,36 @@ class PolyhedralContacts {
   // The candidate pairs were rebuilt from `old_list` into `new_list`: relist.
   HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
     if (new_list.pair_count > pair_capacity_) return {false, new_list.pair_count, pair_capacity_};
+    polyhedral::refresh_world_frame(state_, shapes_, cache_);
     relist(old_list, new_list);
     return {true, new_list.pair_count, pair_capacity_};
   }
 
   void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
                 const Real prediction_dt) {
-    if (polyhedral::max_vertex_motion(s, shapes_, ref_position_, ref_orientation_) > Real(0.5) * margin_)
+    polyhedral::refresh_world_frame(s, shapes_, cache_);
+    if (polyhedral::vertex_motion(s, shapes_, ref_position_, ref_orientation_, motion_) > Real(0.5) * margin_)
       relist(list, list);
+    const FeaturePairList& fp = lists_[current_];
+    polyhedral::FeaturePairGeometryPass pass{shapes_, s, cache_, list.first, list.second, fp, motion_, geometry_};
+    Kokkos::parallel_for("talus::feature_pair_geometry", Kokkos::RangePolicy<ExecSpace>(0, fp.count), pass);
     polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
-                                             lists_[current_], geometry_, forces, pair_lost, history_dt,
+                                             fp, geometry_, forces, pair_lost, history_dt,
                                              prediction_dt};
     Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
   }
 
   PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
                                                 const Vec3& gravity) const {
-    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, vertex_slot_, shapes_, s, gravity};
+    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity};
   }
 
   // Elastic energy, contact counts and the largest overlap. pair_contacts
   // counts touching grain pairs; wall_contacts touching (grain, wall) pairs.
   void measure(const GrainState& s, const PairList& list, const MaterialTable& table, EnergyReport& r) const {
+    polyhedral::refresh_world_frame(s, shapes_, cache_);  // the views are shared handles: const only in name
     const polyhedral::PairMeasure pm =
-        polyhedral::measure_feature_pairs<Physics::friction>(s, shapes_, list, lists_[current_], table);
+        polyhedral::measure_feature_pairs<Physics::friction>(s, shapes_, cache_, list, lists_[current_], table);
     r.elastic += pm.elastic;
     r.pair_contacts += pm.touching_pairs;
     if (pm.max_overlap > r.max_overlap) r.max_overlap = pm.max_overlap;
@@ -670,7 +794,7 @@ class PolyhedralContacts {
     auto walls = walls_;
     auto laws = table.wall_grain;
     auto history = wall_history_;
-    auto slot = vertex_slot_;
+    const WorldFrameCache cache = cache_;
     const ShapeTable t = shapes_;
     const GrainState st = s;
     const int nw = wall_count_;
@@ -680,8 +804,7 @@ class PolyhedralContacts {
     Kokkos::parallel_for(
         "talus::polyhedral_wall_measure", Policy(0, s.count), KOKKOS_LAMBDA(const int i) {
           (void)history;  // nvcc: a capture may not be first used inside `if constexpr`
-          (void)slot;
-          const GrainPose g = grain_pose(st, i);
+          const GrainPose g = cached_pose(st, t, cache, i);
           const Real rad = t.sphero_radius(g.shape);
           const int v0 = t.vertex_begin(g.shape), v1 = t.vertex_begin(g.shape + 1);
           Real e = 0, mx = 0;
@@ -689,11 +812,11 @@ class PolyhedralContacts {
           for (int k = 0; k < nw; ++k) {
             bool any = false;
             for (int v = v0; v < v1; ++v) {
-              const Vec3 p = g.position + rotate(g.orientation, t.vertices(v));
+              const Vec3 p = narrow::world_vertex(t, g, v);
               const Real overlap = rad - dot(p - walls(k).point, walls(k).normal);
               if (overlap > 0) {
                 Vec3 xi{0, 0, 0};
-                if constexpr (Physics::friction) xi = history(slot(i) + (v - v0), k);
+                if constexpr (Physics::friction) xi = history(cache.vertex_slot(i) + (v - v0), k);
                 e += contact_elastic_energy<Physics::friction>(laws(k, st.material_id(i)), overlap, xi);
                 if (overlap > mx) mx = overlap;
                 any = true;
@@ -730,7 +853,7 @@ class PolyhedralContacts {
   void relist(const PairList& old_pairs, const PairList& new_pairs) {
     FeaturePairList& fresh = lists_[1 - current_];
     const int np = new_pairs.pair_count;
-    polyhedral::count_feature_pairs_per_pair(state_, shapes_, new_pairs, margin_, counts_);
+    polyhedral::count_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, counts_);
     const int total = detail::exclusive_scan(counts_, fresh.offset, np);
     if (total > fresh.capacity)
       throw std::runtime_error("feature pair buffer full: " + std::to_string(np) + " candidate grain pairs list " +
@@ -738,12 +861,13 @@ class PolyhedralContacts {
                                std::to_string(fresh.capacity) +
                                "; raise the feature pair capacity (feature pairs per grain) to at least " +
                                std::to_string(total) + " slots");
-    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, new_pairs, margin_, fresh);
+    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh);
     fresh.count = total;
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
     Kokkos::deep_copy(ref_position_, state_.position);
     Kokkos::deep_copy(ref_orientation_, state_.orientation);
+    Kokkos::deep_copy(motion_, Real(0));  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
   }
@@ -757,14 +881,15 @@ class PolyhedralContacts {
   int current_ = 0;
   long relists_ = 0;
   FeaturePairList lists_[2];
-  DeviceView<PolyhedralContactGeometry*> geometry_;  // scratch of the evaluation (friction only)
+  DeviceView<PolyhedralContactGeometry*> geometry_;  // this step's, per listed feature pair
+  WorldFrameCache cache_;                            // this step's world-frame vertices and normals
+  DeviceView<Real*> motion_;                         // vertex motion bound u_i since the listing
   DeviceView<int*> counts_;
   DeviceView<Vec3*> ref_position_;
   DeviceView<Quat*> ref_orientation_;
   DeviceView<PlaneWall*> walls_;
   DeviceView<Vec3**> wall_history_;
   DeviceView<int**> wall_touching_;
-  DeviceView<int*> vertex_slot_;
 };
 
 struct PolyhedronFamily {
