@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
                 c.listed, c.listed_per_touching_pair(), c.candidate_pairs ? double(c.listed) / c.candidate_pairs : 0,
                 c.touching_pairs ? double(c.contacts) / c.touching_pairs : 0,
                 c.candidate_pairs ? double(c.exact_tests) / c.candidate_pairs : 0);
+    std::printf("listed feature pairs within r_i + r_j (evaluated exactly right after a listing): %ld (%.1f %%)\n",
+                c.within_reach, c.listed ? 100.0 * c.within_reach / c.listed : 0);
     std::printf("kinetic energy %.4g J, max overlap %.3g d\n", r.kinetic(), r.max_overlap / d);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "talus_polyhedra_column: %s\n", e.what());

@@ -115,28 +115,32 @@ struct CensusVisitor {
   const GrainPose& gj;
   FeaturePairCounter& counter;
   int& touching;
+  int& within_reach;
   KOKKOS_INLINE_FUNCTION void exact_test() const { counter.exact_test(); }
   KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry& g) const {
     counter(id, g);
     if (feature_pair_contact(t, gi, gj, id).overlap > 0) ++touching;
+    if (g.separation <= t.sphero_radius(gi.shape) + t.sphero_radius(gj.shape)) ++within_reach;
   }
 };
 
 // Per candidate pair: feature pairs listed, exact tests, contacts.
 void count_listing(const GrainState& s, const ShapeTable& t, const PairList& list, Real margin,
-                   const DeviceView<int*>& listed, const DeviceView<int*>& tests, const DeviceView<int*>& contacts) {
+                   const DeviceView<int*>& listed, const DeviceView<int*>& tests, const DeviceView<int*>& contacts,
+                   const DeviceView<int*>& near) {
   auto first = list.first;
   auto second = list.second;
   Kokkos::parallel_for(
       "talus::feature_pair_census", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
         const GrainPose gi = grain_pose(s, first(k)), gj = grain_pose(s, second(k));
         FeaturePairCounter counter;
-        int touching = 0;
-        CensusVisitor visit{t, gi, gj, counter, touching};
+        int touching = 0, within_reach = 0;
+        CensusVisitor visit{t, gi, gj, counter, touching, within_reach};
         for_each_feature_pair(t, gi, gj, margin, visit);
         listed(k) = counter.listed;
         tests(k) = counter.exact_tests;
         contacts(k) = touching;
+        near(k) = within_reach;
       });
 }
 
@@ -257,17 +261,19 @@ FeaturePairCensus census_feature_pairs(const PolyhedralScene& scene, const Grain
   PairList list(state.count, std::max(needed, 1));
   build_pair_list(bins, state.position, state.bounding_radius, skin, list);
   DeviceView<int*> listed("census_listed", list.pair_count), tests("census_tests", list.pair_count),
-      contacts("census_contacts", list.pair_count);
-  count_listing(state, t, list, skin, listed, tests, contacts);
+      contacts("census_contacts", list.pair_count), near("census_within_reach", list.pair_count);
+  count_listing(state, t, list, skin, listed, tests, contacts, near);
   auto h_listed = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), listed);
   auto h_tests = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), tests);
   auto h_contacts = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), contacts);
+  auto h_near = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), near);
   FeaturePairCensus c;
   c.candidate_pairs = list.pair_count;
   for (int k = 0; k < list.pair_count; ++k) {
     c.listed += h_listed(k);
     c.exact_tests += h_tests(k);
     c.contacts += h_contacts(k);
+    c.within_reach += h_near(k);
     if (h_contacts(k) > 0) {
       ++c.touching_pairs;
       c.listed_in_touching += h_listed(k);

@@ -88,6 +88,8 @@ struct FeaturePairCensus {
   long listed_in_touching = 0;    // feature pairs listed over touching grain pairs
   long contacts = 0;              // touching feature pairs
   long exact_tests = 0;           // exact feature distances computed by the listing
+  long within_reach = 0;          // listed with separation <= r_i + r_j: evaluated exactly by a step right
+                                  // after a listing (the others are skipped until the grains move)
   double listed_per_touching_pair() const { return touching_pairs ? double(listed_in_touching) / touching_pairs : 0; }
 };
 FeaturePairCensus census_feature_pairs(const PolyhedralScene& scene, const GrainState& state);
