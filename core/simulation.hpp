@@ -116,6 +116,12 @@ class Simulation {
   EnergyReport energy() const;
   std::vector<GrainDescription> grains() const;  // host copy of the current state
 
+  // The step itself (checkpoints: rebuild_now, export_state, import_state).
+  StepEngine& step_engine() { return *engine_; }
+  const StepEngine& step_engine() const { return *engine_; }
+  // After import_state: the step count the imported state was taken at.
+  void set_step_count(long steps) { steps_ = steps; }
+
  private:
   SimulationSettings settings_;
   ResolvedPhysics physics_;

@@ -64,6 +64,7 @@
 #include <kernels/contact_history.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/energy.hpp>
+#include <kernels/engine_state.hpp>
 #include <kernels/feature_pairs.hpp>
 #include <kernels/materials.hpp>
 #include <kernels/pair_list.hpp>
@@ -765,6 +766,114 @@ class PolyhedralContacts {
   DeviceView<Vec3**> wall_history_;
   DeviceView<int**> wall_touching_;
   DeviceView<int*> vertex_slot_;
+
+ public:
+  // Checkpoints (engine_state.hpp). Every listed feature pair of `list` that
+  // carries history (xi with any bit set, or touching at the last step),
+  // keyed by (i, j, FeaturePairId) in list order, with xi, touching and its
+  // last contact point; the wall history [vertex slot][wall] and the wall
+  // touching counts [grain][wall] whole. (The last point of a pair that did
+  // not touch is never read: the hand-over reads it for stopping pairs only.)
+  void export_history(const PairList& list, EngineState& out) const {
+    if constexpr (Physics::friction) {
+      const FeaturePairList& fp = lists_[current_];
+      const int np = list.pair_count;
+      auto first = state_io::host_prefix(list.first, np);
+      auto second = state_io::host_prefix(list.second, np);
+      auto offset = state_io::host_prefix(fp.offset, np + 1);
+      auto id = state_io::host_prefix(fp.id, fp.count);
+      auto xi = state_io::host_prefix(fp.xi, fp.count);
+      auto touching = state_io::host_prefix(fp.touching, fp.count);
+      auto point = state_io::host_prefix(fp.last_point, fp.count);
+      std::vector<std::int64_t> keys, flags;
+      std::vector<double> xis, points;
+      for (int k = 0; k < np; ++k)
+        for (int m = offset(k); m < offset(k + 1); ++m) {
+          if (!touching(m) && !state_io::any_bit(xi(m))) continue;
+          keys.insert(keys.end(), {first(k), second(k), static_cast<std::int64_t>(id(m))});
+          flags.push_back(touching(m));
+          state_io::put(xis, xi(m));
+          state_io::put(points, point(m));
+        }
+      out.integers["contacts.feature_key"] = keys;
+      out.integers["contacts.feature_touching"] = flags;
+      out.reals["contacts.feature_xi"] = xis;
+      out.reals["contacts.feature_last_point"] = points;
+      if constexpr (Physics::walls) {
+        out.reals["contacts.wall_history"] = state_io::export_vec3_table(wall_history_);
+        auto wt = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), wall_touching_);
+        std::vector<std::int64_t> counts;
+        for (std::size_t a = 0; a < wt.extent(0); ++a)
+          for (std::size_t b = 0; b < wt.extent(1); ++b) counts.push_back(wt(a, b));
+        out.integers["contacts.wall_touching"] = counts;
+      }
+    }
+    (void)list;
+    (void)out;
+  }
+
+  // The inverse, into the feature pairs of `list` as relisted from the
+  // imported poses: a feature pair not in the state starts at zero; a key of
+  // the state that is not listed is an error (the listings differ).
+  void import_history(const PairList& list, const EngineState& in) {
+    if constexpr (Physics::friction) {
+      const std::vector<std::int64_t>& keys = in.integer_block("contacts.feature_key");
+      const state_io::SortedKeys sorted(keys, 3, "contacts.feature_key");
+      const std::vector<std::int64_t>& flags = in.integer_block("contacts.feature_touching");
+      const std::vector<double>& xis = in.real_block("contacts.feature_xi");
+      const std::vector<double>& points = in.real_block("contacts.feature_last_point");
+      if (flags.size() != sorted.size())
+        throw std::runtime_error("engine state block 'contacts.feature_touching' does not match the keys");
+      state_io::check_size(xis, 3 * sorted.size(), "contacts.feature_xi");
+      state_io::check_size(points, 3 * sorted.size(), "contacts.feature_last_point");
+      const FeaturePairList& fp = lists_[current_];
+      const int np = list.pair_count;
+      auto first = state_io::host_prefix(list.first, np);
+      auto second = state_io::host_prefix(list.second, np);
+      auto offset = state_io::host_prefix(fp.offset, np + 1);
+      auto id = state_io::host_prefix(fp.id, fp.count);
+      auto xi = Kokkos::create_mirror_view(fp.xi);
+      auto touching = Kokkos::create_mirror_view(fp.touching);
+      auto point = Kokkos::create_mirror_view(fp.last_point);
+      for (int m = 0; m < static_cast<int>(xi.extent(0)); ++m) {
+        xi(m) = Vec3{0, 0, 0};
+        touching(m) = 0;
+        point(m) = Vec3{0, 0, 0};
+      }
+      std::size_t found = 0;
+      for (int k = 0; k < np; ++k)
+        for (int m = offset(k); m < offset(k + 1); ++m) {
+          const std::int64_t key[3] = {first(k), second(k), static_cast<std::int64_t>(id(m))};
+          const long at = sorted.find(key);
+          if (at < 0) continue;
+          const std::size_t a = static_cast<std::size_t>(at);
+          xi(m) = state_io::vec3_at(xis, a);
+          touching(m) = static_cast<int>(flags[a]);
+          point(m) = state_io::vec3_at(points, a);
+          ++found;
+        }
+      if (found != sorted.size())
+        throw std::runtime_error("engine state: " + std::to_string(sorted.size() - found) + " of " +
+                                 std::to_string(sorted.size()) +
+                                 " feature pair springs of the state are not listed at its poses");
+      Kokkos::deep_copy(fp.xi, xi);
+      Kokkos::deep_copy(fp.touching, touching);
+      Kokkos::deep_copy(fp.last_point, point);
+      if constexpr (Physics::walls) {
+        state_io::import_vec3_table(wall_history_, in.real_block("contacts.wall_history"), "contacts.wall_history");
+        const std::vector<std::int64_t>& counts = in.integer_block("contacts.wall_touching");
+        auto wt = Kokkos::create_mirror_view(wall_touching_);
+        if (counts.size() != wt.extent(0) * wt.extent(1))
+          throw std::runtime_error("engine state block 'contacts.wall_touching' does not match this scene");
+        std::size_t c = 0;
+        for (std::size_t a = 0; a < wt.extent(0); ++a)
+          for (std::size_t b = 0; b < wt.extent(1); ++b) wt(a, b) = static_cast<int>(counts[c++]);
+        Kokkos::deep_copy(wall_touching_, wt);
+      }
+    }
+    (void)list;
+    (void)in;
+  }
 };
 
 struct PolyhedronFamily {

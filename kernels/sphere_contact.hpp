@@ -105,6 +105,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
 }  // namespace talus
 
 #include <kernels/energy.hpp>
+#include <kernels/engine_state.hpp>
 #include <kernels/plane_wall.hpp>
 
 #include <utility>
@@ -285,6 +286,65 @@ class SphereContacts {
       r.wall_contacts += wall_contacts;
       if (wall_max > r.max_overlap) r.max_overlap = wall_max;
     }
+  }
+
+  // Checkpoints (engine_state.hpp): the tangential springs of the pairs of
+  // `list` that carry one (any bit set), keyed by (i, j) in list order, and
+  // the wall springs [grain][wall] whole.
+  void export_history(const PairList& list, EngineState& out) const {
+    if constexpr (Physics::friction) {
+      const int n = list.pair_count;
+      auto first = state_io::host_prefix(list.first, n);
+      auto second = state_io::host_prefix(list.second, n);
+      auto xi = state_io::host_prefix(history_[current_].tangential_displacement, n);
+      std::vector<std::int64_t> keys;
+      std::vector<double> values;
+      for (int k = 0; k < n; ++k) {
+        if (!state_io::any_bit(xi(k))) continue;
+        keys.insert(keys.end(), {first(k), second(k)});
+        state_io::put(values, xi(k));
+      }
+      out.integers["contacts.pair_key"] = keys;
+      out.reals["contacts.pair_xi"] = values;
+      if constexpr (Physics::walls) out.reals["contacts.wall_history"] = state_io::export_vec3_table(wall_history_);
+    }
+    (void)list;
+    (void)out;
+  }
+
+  // The inverse, into the history of `list` (rebuilt from the imported
+  // poses): a pair not in the state starts at zero; a key of the state that
+  // is not among the pairs of `list` is an error (the lists differ).
+  void import_history(const PairList& list, const EngineState& in) {
+    if constexpr (Physics::friction) {
+      const std::vector<std::int64_t>& keys = in.integer_block("contacts.pair_key");
+      const std::vector<double>& values = in.real_block("contacts.pair_xi");
+      const state_io::SortedKeys sorted(keys, 2, "contacts.pair_key");
+      state_io::check_size(values, 3 * sorted.size(), "contacts.pair_xi");
+      const int n = list.pair_count;
+      auto first = state_io::host_prefix(list.first, n);
+      auto second = state_io::host_prefix(list.second, n);
+      auto view = history_[current_].tangential_displacement;
+      auto xi = Kokkos::create_mirror_view(view);
+      std::size_t found = 0;
+      for (int k = 0; k < static_cast<int>(xi.extent(0)); ++k) xi(k) = Vec3{0, 0, 0};
+      for (int k = 0; k < n; ++k) {
+        const std::int64_t key[2] = {first(k), second(k)};
+        const long at = sorted.find(key);
+        if (at < 0) continue;
+        xi(k) = state_io::vec3_at(values, static_cast<std::size_t>(at));
+        ++found;
+      }
+      if (found != sorted.size())
+        throw std::runtime_error("engine state: " + std::to_string(sorted.size() - found) + " of " +
+                                 std::to_string(sorted.size()) +
+                                 " springs of the state belong to no candidate pair rebuilt from its positions");
+      Kokkos::deep_copy(view, xi);
+      if constexpr (Physics::walls)
+        state_io::import_vec3_table(wall_history_, in.real_block("contacts.wall_history"), "contacts.wall_history");
+    }
+    (void)list;
+    (void)in;
   }
 
  private:

@@ -17,6 +17,7 @@
 // thread count gives bitwise identical trajectories.
 #include <kernels/binning.hpp>
 #include <kernels/energy.hpp>
+#include <kernels/engine_state.hpp>
 #include <kernels/integrate.hpp>
 #include <kernels/pair_list.hpp>
 #include <kernels/sphere_contact.hpp>
@@ -71,6 +72,22 @@ class StepEngine {
   virtual long rebuild_count() const = 0;
   virtual int pair_count() const = 0;
   virtual std::string physics_name() const = 0;
+
+  // Checkpoints (kernels/engine_state.hpp). rebuild_now() rebuilds the
+  // candidate pairs and the contacts' lists at the current poses, as a grain
+  // moving beyond skin / 2 would; export_state() then holds everything the
+  // next step reads: grain state (angular velocity in the body frame, the
+  // last force and torque for the first half kick and the dashpot's
+  // prediction), dissipation totals, and the contact history by key.
+  // import_state() puts it into a step built for the same scene, rebuilds
+  // the lists from the imported poses and takes the history back by key:
+  // the next steps are those of the step that exported, bit for bit.
+  virtual void rebuild_now() = 0;
+  virtual EngineState export_state() const = 0;
+  virtual void import_state(const EngineState& state) = 0;
+  // Host copy of the touching grain pairs and their forces (read before any
+  // rebuild_now(): the records belong to the list they were evaluated on).
+  virtual std::vector<PairForceRecord> touching_pair_forces() const = 0;
 };
 
 // Per-grain gather over the pair records, plus walls, then (Kick) the second
@@ -225,6 +242,60 @@ class Step final : public StepEngine {
   long rebuild_count() const override { return rebuilds_; }
   int pair_count() const override { return lists_[current_].pair_count; }
   std::string physics_name() const override { return Physics::name(); }
+
+  void rebuild_now() override { rebuild(); }
+
+  EngineState export_state() const override {
+    EngineState out;
+    out.integers["grain_count"] = {s_.count};
+    out.reals["grain.position"] = state_io::export_vec3s(s_.position);
+    out.reals["grain.orientation"] = state_io::export_quats(s_.orientation);
+    out.reals["grain.velocity"] = state_io::export_vec3s(s_.velocity);
+    out.reals["grain.angular_velocity_body"] = state_io::export_vec3s(s_.angular_velocity);
+    out.reals["grain.force"] = state_io::export_vec3s(s_.force);
+    out.reals["grain.torque"] = state_io::export_vec3s(s_.torque);
+    if constexpr (Physics::track_energy) {
+      out.reals["energy.lost"] = state_io::export_dissipation(grain_lost_);
+      out.reals["energy.lost_last"] = state_io::export_dissipation(grain_lost_last_);
+    }
+    contacts_.export_history(lists_[current_], out);
+    return out;
+  }
+
+  void import_state(const EngineState& in) override {
+    if (in.integer_block("grain_count") != std::vector<std::int64_t>{s_.count})
+      throw std::runtime_error("engine state: grain count differs from this scene's " + std::to_string(s_.count));
+    state_io::import_vec3s(s_.position, in.real_block("grain.position"), "grain.position");
+    state_io::import_quats(s_.orientation, in.real_block("grain.orientation"), "grain.orientation");
+    state_io::import_vec3s(s_.velocity, in.real_block("grain.velocity"), "grain.velocity");
+    state_io::import_vec3s(s_.angular_velocity, in.real_block("grain.angular_velocity_body"),
+                           "grain.angular_velocity_body");
+    state_io::import_vec3s(s_.force, in.real_block("grain.force"), "grain.force");
+    state_io::import_vec3s(s_.torque, in.real_block("grain.torque"), "grain.torque");
+    if constexpr (Physics::track_energy) {
+      state_io::import_dissipation(grain_lost_, in.real_block("energy.lost"), "energy.lost");
+      state_io::import_dissipation(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
+    }
+    rebuild();
+    contacts_.import_history(lists_[current_], in);
+  }
+
+  std::vector<PairForceRecord> touching_pair_forces() const override {
+    const PairList& list = lists_[current_];
+    const int n = list.pair_count;
+    auto first = state_io::host_prefix(list.first, n);
+    auto second = state_io::host_prefix(list.second, n);
+    auto records = state_io::host_prefix(contacts_.forces, n);
+    std::vector<PairForceRecord> out;
+    for (int k = 0; k < n; ++k) {
+      const PairForce& r = records(k);
+      if (!state_io::any_bit(r.force_on_second) && !state_io::any_bit(r.torque_on_first) &&
+          !state_io::any_bit(r.torque_on_second))
+        continue;
+      out.push_back({first(k), second(k), {r.force_on_second.x, r.force_on_second.y, r.force_on_second.z}});
+    }
+    return out;
+  }
 
  private:
   // dt = 0 primes the forces at t = 0 (no kick, no history growth, full-step
