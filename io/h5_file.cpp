@@ -121,6 +121,48 @@ void ExtendibleDataset::append(const void* data, hsize_t rows) {
   rows_ += rows;
 }
 
+ExtendibleDataset ExtendibleDataset::open(hid_t parent, const std::string& name, hid_t type) {
+  ExtendibleDataset d;
+  d.name_ = name;
+  d.type_ = type;
+  d.dataset_ = Handle(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, "open dataset " + name);
+  Handle space(H5Dget_space(d.dataset_.id()), H5Sclose, "get the space of " + name);
+  const int rank = H5Sget_simple_extent_ndims(space.id());
+  if (rank < 1) throw H5Error("HDF5: dataset " + name + " is not extendible");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
+  d.rows_ = dims[0];
+  d.row_dims_.assign(dims.begin() + 1, dims.end());
+  return d;
+}
+
+void ExtendibleDataset::truncate(hsize_t rows) {
+  if (rows >= rows_) return;
+  std::vector<hsize_t> new_dims{rows};
+  new_dims.insert(new_dims.end(), row_dims_.begin(), row_dims_.end());
+  check_status(H5Dset_extent(dataset_.id(), new_dims.data()), "truncate " + name_);
+  rows_ = rows;
+}
+
+std::vector<std::string> member_names(hid_t group) {
+  H5G_info_t info;
+  check_status(H5Gget_info(group, &info), "list a group");
+  std::vector<std::string> names;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t size = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (size < 0) throw H5Error("HDF5: cannot name a group member");
+    std::string name(static_cast<std::size_t>(size) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(size));
+    names.push_back(name);
+  }
+  return names;
+}
+
+void remove_link(hid_t parent, const std::string& name) {
+  check_status(H5Ldelete(parent, name.c_str(), H5P_DEFAULT), "remove " + name);
+}
+
 namespace {
 
 void replace_attribute(hid_t object, const std::string& name) {

@@ -65,8 +65,12 @@ class ExtendibleDataset {
   ExtendibleDataset() = default;
   ExtendibleDataset(hid_t parent, const std::string& name, hid_t type, std::vector<hsize_t> row_dims,
                     hsize_t rows_per_chunk);
+  // An existing extendible dataset (a resumed run.h5), its rows kept.
+  static ExtendibleDataset open(hid_t parent, const std::string& name, hid_t type);
   // Appends `rows` rows from `data` (rows * product(row_dims) elements).
   void append(const void* data, hsize_t rows);
+  // Drops every row from `rows` on.
+  void truncate(hsize_t rows);
   hsize_t rows() const { return rows_; }
 
  private:
@@ -80,6 +84,10 @@ class ExtendibleDataset {
 void write_attribute(hid_t object, const std::string& name, const std::string& value);
 void write_attribute(hid_t object, const std::string& name, double value);
 void write_attribute(hid_t object, const std::string& name, std::int64_t value);
+
+// Names of the links in a group (its members), in name order.
+std::vector<std::string> member_names(hid_t group);
+void remove_link(hid_t parent, const std::string& name);
 
 std::string read_string_attribute(hid_t object, const std::string& name);
 double read_double_attribute(hid_t object, const std::string& name);

@@ -1,5 +1,6 @@
 #include "io/h5_writer.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -137,6 +138,86 @@ RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const
   surfaces_group_ = h5::create_group(root, "surfaces");
 }
 
+namespace {
+
+// Rows of a prefix of `steps` that are at most `last` and on the grid of `every`.
+std::size_t kept_rows(const std::vector<std::int64_t>& steps, std::int64_t last, std::int64_t every) {
+  std::size_t k = 0;
+  while (k < steps.size() && steps[k] <= last && steps[k] % every == 0) ++k;
+  return k;
+}
+
+}  // namespace
+
+RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const std::vector<std::string>& fields,
+                             const Continuation& from)
+    : path_(path), part_path_(path + ".part"), fields_(fields) {
+  if (from.existing != part_path_ && std::rename(from.existing.c_str(), part_path_.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + from.existing + " to " + part_path_ + " to continue it");
+  file_ = h5::open_file(part_path_, true);
+  const hid_t root = file_.id();
+  if (h5::read_string_attribute(root, "format") != "talus-run")
+    throw std::runtime_error(part_path_ + " is not a talus run file; resume into a new --out directory");
+  // The caller checked the checkpoint against the scene; the file is that run's.
+  h5::write_attribute(root, "scene", info.scene_toml);
+  grain_count_ = static_cast<std::size_t>(h5::read_int_attribute(root, "grain_count"));
+
+  frames_group_ = h5::open_group(root, "frames");
+  const std::vector<std::int64_t> steps = h5::read_dataset<std::int64_t>(frames_group_.id(), "step");
+  std::vector<double> times = h5::read_dataset<double>(frames_group_.id(), "time");
+  const std::size_t kept = kept_rows(steps, from.resume_step, from.frame_steps);
+  frame_time_ = h5::ExtendibleDataset::open(frames_group_.id(), "time", H5T_NATIVE_DOUBLE);
+  frame_step_ = h5::ExtendibleDataset::open(frames_group_.id(), "step", H5T_NATIVE_INT64);
+  frame_time_.truncate(kept);
+  frame_step_.truncate(kept);
+  for (const std::string& field : fields_) {
+    frame_fields_.emplace_back(field, h5::ExtendibleDataset::open(frames_group_.id(), field, H5T_NATIVE_DOUBLE));
+    frame_fields_.back().second.truncate(kept);
+  }
+  frames_ = static_cast<std::int64_t>(kept);
+  frame_times_.assign(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(kept));
+  last_frame_step_ = kept > 0 ? steps[kept - 1] : -1;
+
+  series_group_ = h5::open_group(root, "series");
+  const std::vector<std::int64_t> series_steps = h5::read_dataset<std::int64_t>(series_group_.id(), "step");
+  const std::size_t kept_series = kept_rows(series_steps, from.resume_step, from.series_steps);
+  std::vector<std::pair<std::string, hid_t>> columns{{"time", H5T_NATIVE_DOUBLE}, {"step", H5T_NATIVE_INT64}};
+  for (const std::string& name : series_names()) columns.emplace_back(name, H5T_NATIVE_DOUBLE);
+  columns.emplace_back("pair_contacts", H5T_NATIVE_INT64);
+  columns.emplace_back("wall_contacts", H5T_NATIVE_INT64);
+  for (const auto& [name, type] : columns) {
+    series_.push_back(h5::ExtendibleDataset::open(series_group_.id(), name, type));
+    series_.back().truncate(kept_series);
+  }
+
+  surfaces_group_ = h5::open_group(root, "surfaces");
+  for (const std::string& name : h5::member_names(surfaces_group_.id())) {
+    h5::Handle group = h5::open_group(surfaces_group_.id(), name);
+    SurfaceFrameRecord record;
+    record.frame = h5::read_int_attribute(group.id(), "frame");
+    if (record.frame >= frames_) {
+      group.close();
+      h5::remove_link(surfaces_group_.id(), name);
+      continue;
+    }
+    record.time = h5::read_double_attribute(group.id(), "time");
+    std::vector<hsize_t> dims;
+    h5::read_dataset<std::int64_t>(group.id(), "grain", &dims);
+    record.triangle_count = static_cast<std::int64_t>(dims.empty() ? 0 : dims[0]);
+    h5::read_dataset<double>(group.id(), "points", &dims);
+    record.point_count = static_cast<std::int64_t>(dims.empty() ? 0 : dims[0]);
+    surfaces_.push_back(record);
+  }
+  std::sort(surfaces_.begin(), surfaces_.end(),
+            [](const SurfaceFrameRecord& a, const SurfaceFrameRecord& b) { return a.frame < b.frame; });
+
+  h5::write_attribute(root, "complete", std::int64_t{0});
+  h5::write_attribute(root, "end_reason", std::string("running"));
+  h5::write_attribute(root, "resumed_at_step", from.resume_step);
+  const std::int64_t resumes = H5Aexists(root, "resume_count") > 0 ? h5::read_int_attribute(root, "resume_count") : 0;
+  h5::write_attribute(root, "resume_count", resumes + 1);
+}
+
 RunFileWriter::~RunFileWriter() {
   if (finished_) return;
   try {
@@ -159,6 +240,7 @@ void RunFileWriter::append_frame(const GrainFrame& frame) {
     dataset.append(data.data(), 1);
   }
   frame_times_.push_back(frame.time);
+  last_frame_step_ = frame.step;
   ++frames_;
 }
 

@@ -62,6 +62,21 @@ class RunFileWriter {
  public:
   RunFileWriter(const std::string& path, const RunInfo& info, const BuiltScene& built,
                 const std::vector<std::string>& fields);
+  // Continues the run.h5 of an interrupted run (at `existing`: PATH or
+  // PATH.part) from a checkpoint at step `resume_step`: the file becomes
+  // PATH.part again, marked running; frames and series samples after
+  // `resume_step`, and those off their grid (every `frame_steps` and
+  // `series_steps`: the extra last frame of an interrupted run), are
+  // dropped, with their surfaces. The caller has checked the checkpoint
+  // against the scene; the file must be a talus run file.
+  struct Continuation {
+    std::string existing;
+    std::int64_t resume_step = 0;
+    std::int64_t frame_steps = 1;
+    std::int64_t series_steps = 1;
+  };
+  RunFileWriter(const std::string& path, const RunInfo& info, const std::vector<std::string>& fields,
+                const Continuation& from);
   RunFileWriter(const RunFileWriter&) = delete;
   RunFileWriter& operator=(const RunFileWriter&) = delete;
   ~RunFileWriter();  // an unfinished file is finished with complete = 0
@@ -75,9 +90,11 @@ class RunFileWriter {
   void finish(bool complete, const std::string& end_reason);
 
   std::int64_t frame_count() const { return frames_; }
+  std::int64_t last_frame_step() const { return last_frame_step_; }
   const std::vector<SurfaceFrameRecord>& surface_frames() const { return surfaces_; }
   const std::vector<double>& frame_times() const { return frame_times_; }
   const std::string& path() const { return path_; }
+  hid_t file_id() const { return file_.id(); }
 
  private:
   std::string path_, part_path_;
@@ -89,6 +106,7 @@ class RunFileWriter {
   std::vector<std::pair<std::string, h5::ExtendibleDataset>> frame_fields_;
   std::vector<h5::ExtendibleDataset> series_;
   std::int64_t frames_ = 0;
+  std::int64_t last_frame_step_ = -1;
   std::vector<double> frame_times_;
   std::vector<SurfaceFrameRecord> surfaces_;
   bool finished_ = false;
