@@ -1,4 +1,4 @@
-// talus run SCENE.toml [--set k=v ...] [--out DIR] [--threads N] [--resume CHECKPOINT] [--force]
+// talus run SCENE.toml [--set k=v ...] [--out DIR] [--threads N] [--resume CHECKPOINT] [--stop-after S] [--force]
 #include <Kokkos_Core.hpp>
 #include <unistd.h>
 
@@ -44,7 +44,15 @@ CLI::App* add_run_command(CLI::App& app, RunArguments& args) {
                   "Output directory (default runs/<scene name>; with --resume, the checkpoint's directory)");
   cmd->add_option("--threads", args.threads, "Host threads for the OpenMP backend (default: all)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--resume", args.resume, "Continue an interrupted run from its checkpoint.bin");
+  cmd->add_option("--resume", args.resume,
+                  "Continue a run from its checkpoint.bin (in its own directory unless --out names another)");
+  cmd->add_option("--stop-after", args.stop_after,
+                  "Wall-clock seconds after which the run writes a checkpoint, closes run.h5 marked incomplete "
+                  "and exits with 75 (resume it with --resume)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--stop-at", args.stop_at,
+                  "Simulated time (s, rounded to whole steps) at which the run stops as with --stop-after")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--force", args.force, "Replace the run files of an existing output directory");
   return cmd;
 }
@@ -54,8 +62,15 @@ int run_command(const RunArguments& args) {
   io::BuiltScene built;
   io::Checkpoint checkpoint;
   const std::string out_dir = default_out_dir(args);
-  // Resuming continues the run in its own directory unless told otherwise.
-  const bool force = args.force || (!args.resume.empty() && args.out.empty());
+  // Resuming continues the run in its own directory (its run.h5 goes on)
+  // unless --out names another one (a new run.h5 from the checkpoint on).
+  bool in_place = false;
+  if (!args.resume.empty()) {
+    std::error_code ec;
+    const std::filesystem::path own = std::filesystem::path(args.resume).parent_path();
+    in_place = args.out.empty() || std::filesystem::equivalent(own.empty() ? "." : own, out_dir, ec);
+  }
+  const bool force = args.force || in_place;
   try {
     scene = io::parse_scene_file(args.scene, args.overrides);
     if (!args.resume.empty()) checkpoint = io::read_checkpoint(args.resume);
@@ -87,6 +102,10 @@ int run_command(const RunArguments& args) {
   options.terminal = isatty(STDERR_FILENO) != 0;
   options.stop = &stop_requested;
   options.resume = args.resume.empty() ? nullptr : &checkpoint;
+  options.resume_path = args.resume;
+  options.resume_in_place = in_place;
+  options.stop_after_seconds = args.stop_after;
+  options.stop_at_time = args.stop_at;
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   try {
@@ -94,11 +113,17 @@ int run_command(const RunArguments& args) {
     std::cout << "wrote      " << out_dir << "/run.h5 (" << outcome.frames << " frames"
               << (outcome.complete ? "" : ", marked incomplete") << "), " << out_dir << "/run.xdmf, "
               << outcome.checkpoint_path << "\n";
-    if (outcome.interrupted) return kExitInterrupted;
+    if (outcome.interrupted) {
+      std::cout << "resume     talus run " << args.scene << " --resume " << outcome.checkpoint_path;
+      for (const std::string& o : args.overrides) std::cout << " --set '" << o << "'";
+      std::cout << "\n";
+      return outcome.stopped_on_time ? kExitStoppedOnTime : kExitInterrupted;
+    }
     return kExitOk;
   } catch (const io::CheckpointError& error) {
+    // A checkpoint that cannot continue this run: refused before anything is written.
     std::cerr << "talus run: " << error.what() << "\n";
-    return kExitFailure;
+    return kExitBadScene;
   } catch (const std::exception& error) {
     std::cerr << "talus run: the run failed: " << error.what() << "\n";
     const std::string what = error.what();

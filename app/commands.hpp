@@ -16,6 +16,7 @@ enum ExitCode : int {
   kExitFailure = 1,      // the run failed (engine error, I/O error)
   kExitBadScene = 2,     // the scene or an override is wrong: nothing was written
   kExitOutputExists = 3, // the output directory exists and --force was not given
+  kExitStoppedOnTime = 75, // --stop-after or --stop-at reached: checkpoint written, run.h5 marked incomplete; resume it
   kExitInterrupted = 130 // Ctrl-C or SIGTERM: checkpoint written, run.h5 marked incomplete
 };
 
@@ -25,6 +26,8 @@ struct RunArguments {
   std::string out;
   int threads = 0;
   std::string resume;
+  double stop_after = 0;  // s of wall time; 0: no limit
+  double stop_at = -1;    // s of simulated time; < 0: none
   bool force = false;
 };
 CLI::App* add_run_command(CLI::App& app, RunArguments& args);

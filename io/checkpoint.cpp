@@ -11,7 +11,9 @@ namespace talus::io {
 namespace {
 
 constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'C', 'K', 'P'};
-constexpr std::uint32_t kVersion = 1;
+// 2: the engine's carried state (contact history, body-frame spins, last
+// forces, dissipation totals) under "engine.*"; 1 held the grain state only.
+constexpr std::uint32_t kVersion = 2;
 
 std::uint64_t fnv1a(const char* data, std::size_t size) {
   std::uint64_t hash = 1469598103934665603ull;
@@ -82,6 +84,11 @@ std::vector<std::int64_t> Checkpoint::integers(const std::string& name) const {
   if (b.count) std::memcpy(values.data(), b.data.data(), b.data.size());
   return values;
 }
+std::vector<std::string> Checkpoint::names() const {
+  std::vector<std::string> out;
+  for (const auto& entry : blocks_) out.push_back(entry.first);
+  return out;
+}
 std::string Checkpoint::text(const std::string& name) const { return block(name, Text).data; }
 double Checkpoint::real(const std::string& name) const {
   const auto v = doubles(name);
@@ -122,7 +129,9 @@ Checkpoint Checkpoint::parse(const std::string& bytes, const std::string& origin
   const auto version = cursor.read<std::uint32_t>();
   if (version != kVersion)
     throw CheckpointError(origin + ": checkpoint version " + std::to_string(version) + ", this talus reads " +
-                          std::to_string(kVersion));
+                          std::to_string(kVersion) +
+                          (version < kVersion ? " (an older checkpoint holds no contact history: run the scene again)"
+                                              : " (written by a newer talus)"));
   const auto count = cursor.read<std::uint32_t>();
   Checkpoint checkpoint;
   for (std::uint32_t k = 0; k < count; ++k) {

@@ -35,6 +35,8 @@ class Checkpoint {
   double real(const std::string& name) const;
   std::int64_t integer(const std::string& name) const;
   bool has(const std::string& name) const { return blocks_.count(name) > 0; }
+  bool is_doubles(const std::string& name) const { return has(name) && blocks_.at(name).type == Doubles; }
+  std::vector<std::string> names() const;
 
   // Serialised form; parse() checks magic, version and checksum.
   std::string bytes() const;

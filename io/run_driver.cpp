@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "io/run_engine.hpp"
 #include "io/scene_summary.hpp"
@@ -17,6 +18,13 @@
 namespace talus::io {
 
 namespace {
+
+std::string schema_number(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
 
 std::int64_t steps_for(double interval, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
@@ -41,44 +49,58 @@ SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e) {
   return s;
 }
 
-template <class Array>
-std::vector<double> flat(const std::vector<Array>& rows) {
-  std::vector<double> out;
-  for (const auto& r : rows) out.insert(out.end(), r.begin(), r.end());
-  return out;
-}
-
-Checkpoint checkpoint_of(const std::string& scene_toml, const GrainFrame& f, const RunOptions& options,
-                         double dt, double peak_kinetic) {
+// Engine blocks are stored under "engine.<name>".
+Checkpoint checkpoint_of(const std::string& scene_toml, const RunEngine& sim, const RunOptions& options,
+                         const std::string& physics, double peak_kinetic) {
   Checkpoint c;
   c.put("scene", scene_toml);
-  c.put("step", f.step);
-  c.put("time", f.time);
-  c.put("dt", dt);
+  c.put("step", sim.step_count());
+  c.put("time", sim.time());
+  c.put("dt", sim.time_step());
   c.put("backend", options.backend);
   c.put("threads", options.threads);
-  c.put("resume_method", std::string("deterministic replay, verified against this state"));
-  c.put("position", flat(f.position));
-  c.put("orientation", flat(f.orientation));
-  c.put("velocity", flat(f.velocity));
-  c.put("angular_velocity", flat(f.angular_velocity));
+  c.put("talus_version", options.talus_version);
+  c.put("physics", physics);
+  c.put("resume_method", std::string("direct: lists rebuilt at this step before the state was taken"));
   c.put("peak_kinetic_energy", peak_kinetic);
+  const EngineState state = sim.export_state();
+  for (const auto& [name, values] : state.reals) c.put("engine." + name, values);
+  for (const auto& [name, values] : state.integers) c.put("engine." + name, values);
   return c;
 }
 
-// Bitwise comparison of the replayed state with the checkpoint's.
-void verify_replay(const Checkpoint& c, const GrainFrame& f) {
-  for (const char* name : {"position", "orientation", "velocity", "angular_velocity"}) {
-    const std::vector<double> stored = c.doubles(name);
-    std::vector<double> now;
-    if (!std::strcmp(name, "position")) now = flat(f.position);
-    if (!std::strcmp(name, "orientation")) now = flat(f.orientation);
-    if (!std::strcmp(name, "velocity")) now = flat(f.velocity);
-    if (!std::strcmp(name, "angular_velocity")) now = flat(f.angular_velocity);
-    if (stored.size() != now.size() || std::memcmp(stored.data(), now.data(), now.size() * sizeof(double)) != 0)
-      throw CheckpointError("resume: the replayed " + std::string(name) + " at step " + std::to_string(f.step) +
-                            " differs from the checkpoint's; resume on the backend and thread count that wrote it (" +
-                            c.text("backend") + ", " + std::to_string(c.integer("threads")) + " threads)");
+EngineState engine_state_of(const Checkpoint& c) {
+  EngineState state;
+  for (const std::string& name : c.names()) {
+    if (name.rfind("engine.", 0) != 0) continue;
+    if (c.is_doubles(name))
+      state.reals[name.substr(7)] = c.doubles(name);
+    else
+      state.integers[name.substr(7)] = c.integers(name);
+  }
+  return state;
+}
+
+// A resolved scene without its comment lines (the header names the source
+// file, which may move between the runs).
+std::string scene_body(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, out;
+  while (std::getline(in, line))
+    if (line.rfind("#", 0) != 0) out += line + "\n";
+  return out;
+}
+
+// The first line where two texts differ, for the message.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream ia(a), ib(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ga = static_cast<bool>(std::getline(ia, la)), gb = static_cast<bool>(std::getline(ib, lb));
+    if (!ga && !gb) return "";
+    if (!ga || !gb || la != lb)
+      return "resolved scene line " + std::to_string(line) + ": checkpoint has '" + (ga ? la : "(end)") +
+             "', this run has '" + (gb ? lb : "(end)") + "'";
   }
 }
 
@@ -99,21 +121,55 @@ void check_output_directory(const std::string& dir, bool force) {
 }
 
 
+void check_resumable(const Checkpoint& c, const std::string& path, const std::string& scene_toml, double dt,
+                     const std::string& physics, const RunOptions& options) {
+  const std::string head = path + ": cannot resume: ";
+  const std::string stored = scene_body(c.text("scene")), here = scene_body(scene_toml);
+  if (stored != here)
+    throw CheckpointError(head + "the checkpoint was written for another scene (" + first_difference(stored, here) +
+                          "); give the scene and --set overrides of the interrupted run");
+  if (c.real("dt") != dt)
+    throw CheckpointError(head + "its dt " + schema_number(c.real("dt")) + " s differs from this run's " +
+                          schema_number(dt) + " s");
+  if (c.text("physics") != physics)
+    throw CheckpointError(head + "its step variant " + c.text("physics") + " differs from this run's " + physics);
+  if (c.text("backend") != options.backend || c.integer("threads") != options.threads)
+    throw CheckpointError(head + "it was written on " + c.text("backend") + " with " +
+                          std::to_string(c.integer("threads")) + " threads, this run is on " + options.backend +
+                          " with " + std::to_string(options.threads) +
+                          " (a resume is bitwise only on the same backend and thread count: use --threads " +
+                          std::to_string(c.integer("threads")) + " on that backend)");
+  if (c.text("talus_version") != options.talus_version)
+    throw CheckpointError(head + "it was written by talus " + c.text("talus_version") + ", this is talus " +
+                          options.talus_version + " (another build may step differently)");
+}
+
 RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptions& options) {
   const std::unique_ptr<RunEngine> engine = make_run_engine(scene, built);
   RunEngine& sim = *engine;
   const double dt = sim.time_step();
   const std::string scene_toml = resolved_scene_toml(scene);
-  if (options.resume) {
-    if (options.resume->text("scene") != scene_toml)
-      throw CheckpointError("resume: the checkpoint was written for another scene (its resolved scene differs from "
-                            "this one's); give the scene and --set overrides of the interrupted run");
-    if (options.resume->real("dt") != dt) throw CheckpointError("resume: the checkpoint's dt differs from this run's");
+  const std::string physics = sim.physics_name();
+  const Checkpoint* resume = options.resume;
+  double peak_kinetic = 0;
+  std::int64_t step = 0;
+  if (resume) {
+    check_resumable(*resume, options.resume_path, scene_toml, dt, physics, options);
+    step = resume->integer("step");
+    try {
+      sim.import_state(engine_state_of(*resume), step);
+    } catch (const std::runtime_error& error) {
+      throw CheckpointError(options.resume_path + ": cannot resume: " + error.what());
+    }
+    peak_kinetic = resume->real("peak_kinetic_energy");
   }
   const std::string dir = options.out_dir.empty() ? std::string(".") : options.out_dir;
-  check_output_directory(dir, options.force);
-  std::filesystem::create_directories(dir);
-  for (const std::string& name : run_output_files()) std::filesystem::remove(dir + "/" + name);
+  const bool in_place = resume && options.resume_in_place;
+  if (!in_place) {
+    check_output_directory(dir, options.force);
+    std::filesystem::create_directories(dir);
+    for (const std::string& name : run_output_files()) std::filesystem::remove(dir + "/" + name);
+  }
   write_text_atomically(dir + "/scene.resolved.toml", scene_toml);
   const std::int64_t end_steps = planned_steps(scene, dt);
   const std::int64_t frame_steps = steps_for(scene.output.frame_interval, dt);
@@ -122,43 +178,75 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       scene.output.checkpoint_interval > 0 ? steps_for(scene.output.checkpoint_interval, dt) : 0;
   const bool until_rest = scene.simulation.end == EndCondition::Rest;
 
-  const std::int64_t resume_step = options.resume ? options.resume->integer("step") : -1;
-
   RunInfo info;
   info.scene_toml = scene_toml;
   info.talus_version = options.talus_version;
   info.backend = options.backend;
   info.threads = options.threads;
-  info.physics = sim.physics_name();
+  info.physics = physics;
   info.dt = dt;
   info.dt_reason = built.time_step.reason;
-  RunFileWriter writer(dir + "/run.h5", info, built, scene.output.fields);
+  std::unique_ptr<RunFileWriter> writer_owner;
+  const std::string h5_path = dir + "/run.h5";
+  if (in_place) {
+    RunFileWriter::Continuation from;
+    from.existing = std::filesystem::exists(h5_path) ? h5_path : h5_path + ".part";
+    if (!std::filesystem::exists(from.existing))
+      throw CheckpointError(options.resume_path + ": cannot resume in place: " + h5_path +
+                            " is missing; resume into a new directory with --out");
+    from.resume_step = step;
+    from.frame_steps = frame_steps;
+    from.series_steps = series_steps;
+    writer_owner = std::make_unique<RunFileWriter>(h5_path, info, scene.output.fields, from);
+  } else {
+    writer_owner = std::make_unique<RunFileWriter>(h5_path, info, built, scene.output.fields);
+    if (resume) {
+      h5::write_attribute(writer_owner->file_id(), "resumed_at_step", step);
+      h5::write_attribute(writer_owner->file_id(), "resumed_from", options.resume_path);
+    }
+  }
+  RunFileWriter& writer = *writer_owner;
 
   std::ostream& progress_out = options.progress ? *options.progress : std::cerr;
   ProgressReporter progress(progress_out, options.terminal, static_cast<double>(end_steps) * dt, until_rest,
                             options.plain_progress_interval);
 
   RunOutcome outcome;
-  const EnergyReport initial = sim.energy();
-  double peak_kinetic = initial.kinetic();
-  GrainFrame frame = frame_of(sim);
-  writer.append_frame(frame);
-  writer.append_series(sample_of(sim, initial));
-  if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, frame);
-  std::int64_t last_frame_step = 0;
+  outcome.resumed_at_step = resume ? step : -1;
+  if (resume) {
+    progress_out << "resumed at step " << step << " (t = " << sim.time() << " s) from " << options.resume_path
+                 << (in_place ? ", continuing " + h5_path : "") << "\n";
+  } else {
+    const EnergyReport initial = sim.energy();
+    peak_kinetic = initial.kinetic();
+    const GrainFrame first = frame_of(sim);
+    writer.append_frame(first);
+    writer.append_series(sample_of(sim, initial));
+    if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, first);
+  }
+  // A resumed run's frame at its checkpoint step is the interrupted run's
+  // (in place) or not written (in a new directory).
+  std::int64_t last_frame_step = resume ? std::max(step, writer.last_frame_step()) : 0;
+  std::int64_t last_checkpoint_step = resume ? step : -1;
 
-  auto write_checkpoint_now = [&](const GrainFrame& f) {
+  // Every checkpoint follows a forced rebuild of the lists: the state it
+  // holds is what a resumed engine rebuilds from, so both go on alike.
+  auto write_checkpoint_now = [&] {
     const std::string path = dir + "/checkpoint.bin";
-    write_checkpoint(path, checkpoint_of(scene_toml, f, options, dt, peak_kinetic));
+    sim.rebuild_now();
+    write_checkpoint(path, checkpoint_of(scene_toml, sim, options, physics, peak_kinetic));
     outcome.checkpoint_path = path;
+    last_checkpoint_step = sim.step_count();
   };
-  auto next_multiple = [](std::int64_t step, std::int64_t every) { return (step / every + 1) * every; };
+  auto next_multiple = [](std::int64_t s, std::int64_t every) { return (s / every + 1) * every; };
 
   // Steps per chunk: grows or shrinks so that a chunk takes about 0.2 s of
   // wall time, so a stop request is honoured promptly. Chunk boundaries do
   // not change the trajectory (the engine's state carries over whole).
   std::int64_t chunk = 16;
-  std::int64_t step = 0;
+  const std::int64_t stop_at_step =
+      options.stop_at_time >= 0 ? static_cast<std::int64_t>(std::llround(options.stop_at_time / dt)) : -1;
+  const auto wall_start = std::chrono::steady_clock::now();
   auto xdmf_input = [&] {
     XdmfInput xdmf;
     xdmf.grain_count = static_cast<std::int64_t>(built.grains.size());
@@ -172,7 +260,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       std::int64_t next = std::min({end_steps, next_multiple(step, frame_steps), next_multiple(step, series_steps),
                                     step + chunk});
       if (checkpoint_steps > 0) next = std::min(next, next_multiple(step, checkpoint_steps));
-      if (resume_step > step) next = std::min(next, resume_step);
+      if (stop_at_step > step) next = std::min(next, stop_at_step);
       const auto t0 = std::chrono::steady_clock::now();
       sim.run_steps(next - step);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -187,18 +275,20 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
         at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
       }
       const bool frame_due = step % frame_steps == 0;
-      const bool checkpoint_due = checkpoint_steps > 0 && step % checkpoint_steps == 0;
-      const bool stop = options.stop && options.stop->load();
-      if (frame_due || checkpoint_due || stop || at_rest || step == end_steps || step == resume_step) {
-        frame = frame_of(sim);
-        if (step == resume_step) verify_replay(*options.resume, frame);
-        if (frame_due) {
-          writer.append_frame(frame);
-          last_frame_step = step;
-          if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
-        }
-        if (checkpoint_due) write_checkpoint_now(frame);
+      const bool checkpoint_due = checkpoint_steps > 0 && step % checkpoint_steps == 0 && step != end_steps;
+      const bool out_of_time =
+          options.stop_after_seconds > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >=
+              options.stop_after_seconds;
+      const bool signalled = options.stop && options.stop->load();
+      const bool stop = signalled || out_of_time || step == stop_at_step;
+      if (frame_due) {
+        const GrainFrame frame = frame_of(sim);
+        writer.append_frame(frame);
+        last_frame_step = step;
+        if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
       }
+      if (checkpoint_due && !at_rest && !stop) write_checkpoint_now();
       progress.update(sim.time(), step);
       if (at_rest) {
         outcome.at_rest = true;
@@ -208,8 +298,11 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       }
       if (stop) {
         outcome.interrupted = true;
-        outcome.end_reason = "interrupted at t = " + std::to_string(sim.time()) + " s (step " + std::to_string(step) +
-                             "); resume with --resume " + dir + "/checkpoint.bin";
+        outcome.stopped_on_time = !signalled;
+        outcome.end_reason = std::string(signalled ? "interrupted" : out_of_time ? "stopped by --stop-after"
+                                                                                 : "stopped by --stop-at") +
+                             " at t = " + std::to_string(sim.time()) + " s (step " + std::to_string(step) +
+                             "); resume with: talus run " + scene.source + " --resume " + dir + "/checkpoint.bin";
         break;
       }
     }
@@ -226,10 +319,15 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   outcome.complete = !outcome.interrupted;
 
   // The last state is always a frame (with surfaces) and a checkpoint.
-  frame = frame_of(sim);
-  if (last_frame_step != step) writer.append_frame(frame);
-  if (scene.output.surfaces == SurfaceFrames::FirstAndLast && writer.frame_count() > 1) writer.write_surfaces(built, frame);
-  write_checkpoint_now(frame);
+  if (last_frame_step != step) {
+    const GrainFrame frame = frame_of(sim);
+    writer.append_frame(frame);
+    last_frame_step = step;
+  }
+  if (scene.output.surfaces == SurfaceFrames::FirstAndLast && writer.frame_count() > 1 &&
+      (writer.surface_frames().empty() || writer.surface_frames().back().frame != writer.frame_count() - 1))
+    writer.write_surfaces(built, frame_of(sim));
+  if (last_checkpoint_step != step || outcome.checkpoint_path.empty()) write_checkpoint_now();
   outcome.steps = step;
   outcome.time = sim.time();
   outcome.frames = writer.frame_count();

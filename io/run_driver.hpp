@@ -5,11 +5,13 @@
 // a stop request (Ctrl-C, SIGTERM) ends with a checkpoint and a closed
 // run.h5 marked complete = 0.
 //
-// Resume: the engine does not export its internal state (contact history,
-// body-frame spins, pair list) yet, so a resumed run replays the run
-// deterministically from step 0 to the checkpoint's step and checks that
-// the state there equals the checkpoint's bit for bit (same backend and
-// thread count), then goes on. The result equals the uninterrupted run.
+// Checkpoints and resume (io/README.md, "Checkpoints"): every checkpoint
+// is written right after a forced rebuild of the engine's lists, and holds
+// the engine's whole carried state (grain state, contact history by key,
+// dissipation totals). A resume builds the engine, imports that state (the
+// same rebuild, then the history by key) and goes on from the checkpoint's
+// step: nothing is simulated again, and the run continues bit for bit as
+// the run that wrote the checkpoint would have.
 #include <atomic>
 #include <cstdint>
 #include <ostream>
@@ -34,13 +36,19 @@ struct RunOptions {
   bool terminal = false;                        // progress as one rewritten line
   const std::atomic<bool>* stop = nullptr;      // set asynchronously to end the run early
   const Checkpoint* resume = nullptr;
+  std::string resume_path;                      // the checkpoint's file (messages)
+  bool resume_in_place = false;                 // continue out_dir/run.h5 (the checkpoint's own run)
+  double stop_after_seconds = 0.0;              // > 0: stop with a checkpoint after this much wall time
+  double stop_at_time = -1.0;                   // >= 0: stop with a checkpoint at this simulated time (whole steps)
   std::ostream* progress = nullptr;             // where progress goes (stderr by default)
   double plain_progress_interval = 10.0;        // s of wall time between plain progress lines
 };
 
 struct RunOutcome {
   bool complete = false;  // reached its end condition
-  bool interrupted = false;
+  bool interrupted = false;       // stopped by a signal or --stop-after, with a checkpoint
+  bool stopped_on_time = false;   // --stop-after or --stop-at reached
+  std::int64_t resumed_at_step = -1;  // the checkpoint's step, -1 for a fresh run
   bool at_rest = false;   // end = rest and rest was reached
   std::string end_reason;
   std::int64_t steps = 0;
@@ -49,6 +57,12 @@ struct RunOutcome {
   std::int64_t frames = 0;
   std::string checkpoint_path;  // the last checkpoint written ("" if none)
 };
+
+// Throws CheckpointError naming the checkpoint file and what differs when
+// the checkpoint cannot continue this run bit for bit (another scene, dt,
+// physics variant, backend, thread count or talus version).
+void check_resumable(const Checkpoint& checkpoint, const std::string& path, const std::string& scene_toml, double dt,
+                     const std::string& physics, const RunOptions& options);
 
 RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptions& options);
 

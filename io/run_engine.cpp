@@ -17,6 +17,15 @@ class SphereEngine final : public RunEngine {
   void run_steps(std::int64_t steps) override { sim_.run_steps(steps); }
   EnergyReport energy() const override { return sim_.energy(); }
   std::string physics_name() const override { return sim_.physics_name(); }
+  void rebuild_now() override { sim_.step_engine().rebuild_now(); }
+  EngineState export_state() const override { return sim_.step_engine().export_state(); }
+  void import_state(const EngineState& state, std::int64_t step) override {
+    sim_.step_engine().import_state(state);
+    sim_.set_step_count(static_cast<long>(step));
+  }
+  std::vector<PairForceRecord> touching_pair_forces() const override {
+    return sim_.step_engine().touching_pair_forces();
+  }
   GrainFrame frame() const override {
     GrainFrame f;
     f.time = sim_.time();
@@ -74,6 +83,13 @@ class PolyhedralEngine final : public RunEngine {
   }
   EnergyReport energy() const override { return engine_->energy(); }
   std::string physics_name() const override { return engine_->physics_name(); }
+  void rebuild_now() override { engine_->rebuild_now(); }
+  EngineState export_state() const override { return engine_->export_state(); }
+  void import_state(const EngineState& state, std::int64_t step) override {
+    engine_->import_state(state);
+    steps_ = step;
+  }
+  std::vector<PairForceRecord> touching_pair_forces() const override { return engine_->touching_pair_forces(); }
   GrainFrame frame() const override {
     const GrainState& s = engine_->state();
     auto position = Kokkos::create_mirror_view(s.position);

@@ -11,6 +11,7 @@
 #include "io/scene.hpp"
 #include "io/scene_builder.hpp"
 #include <kernels/energy.hpp>
+#include <kernels/engine_state.hpp>
 
 namespace talus::io {
 
@@ -24,6 +25,14 @@ class RunEngine {
   virtual EnergyReport energy() const = 0;
   virtual GrainFrame frame() const = 0;  // host copy, angular velocity in the world frame
   virtual std::string physics_name() const = 0;
+
+  // Checkpoints (kernels/step.hpp's StepEngine): a forced rebuild of the
+  // lists, the state the next step reads, and its import at a step count.
+  virtual void rebuild_now() = 0;
+  virtual EngineState export_state() const = 0;
+  virtual void import_state(const EngineState& state, std::int64_t step) = 0;
+  // Touching grain pairs and the force on j from i (before any rebuild_now).
+  virtual std::vector<PairForceRecord> touching_pair_forces() const = 0;
 };
 
 // True if the scene needs the polyhedral step.

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "core/voronoi_packing.hpp"
+#include "io/checkpoint.hpp"
 #include "io/h5_file.hpp"
 
 #ifndef TALUS_BINARY
@@ -251,6 +252,11 @@ TEST(Cli, TinyRunWritesFramesEnergiesAndTheResolvedScene) {
   EXPECT_NE(xdmf.find("run.h5:/grains/bounding_radius"), std::string::npos);
 }
 
+std::vector<std::int64_t> h5_integers(const fs::path& file, const std::string& path) {
+  auto f = h5::open_file(file.string(), false);
+  return h5::read_dataset<std::int64_t>(f.id(), path);
+}
+
 // Final state of every frame of a run, flattened.
 std::vector<double> all_frames(const fs::path& h5_path) {
   std::vector<double> out;
@@ -306,16 +312,30 @@ TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
   EXPECT_FALSE(fs::exists(parted / "run.h5.part"));
   ASSERT_TRUE(fs::exists(parted / "checkpoint.bin"));
 
+  const std::int64_t stopped_at = talus::io::read_checkpoint((parted / "checkpoint.bin").string()).integer("step");
   const Result resumed = talus("run '" + scene.string() + "' --resume '" + (parted / "checkpoint.bin").string() + "'");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed at step " + std::to_string(stopped_at)), std::string::npos)
+      << resumed.output;
   {
     auto file = h5::open_file((parted / "run.h5").string(), false);
     EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
   }
+  // The run goes on in the same run.h5 with the whole run's frame grid.
+  // Frames up to the interruption are the whole run's bit for bit; after
+  // it the run had one more list rebuild (at the SIGTERM step), which the
+  // bitwise guarantee does not cover (io/README.md): compare to round-off.
+  const auto steps_a = h5_integers(whole / "run.h5", "frames/step"), steps_b = h5_integers(parted / "run.h5", "frames/step");
+  ASSERT_EQ(steps_a, steps_b);
   const auto a = all_frames(whole / "run.h5"), b = all_frames(parted / "run.h5");
   ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << "resumed run differs from the whole run";
-  EXPECT_EQ(read_file(whole / "checkpoint.bin").size(), read_file(parted / "checkpoint.bin").size());
+  std::size_t before = 0;
+  while (before < steps_a.size() && steps_a[before] <= stopped_at) ++before;
+  std::vector<hsize_t> dims;
+  const auto pa = dataset(whole / "run.h5", "frames/position", &dims);
+  const auto pb = dataset(parted / "run.h5", "frames/position");
+  EXPECT_EQ(std::memcmp(pa.data(), pb.data(), before * 3 * dims[1] * sizeof(double)), 0);
+  for (std::size_t k = 0; k < pa.size(); ++k) EXPECT_NEAR(pa[k], pb[k], 1e-9) << k;
 
   // A checkpoint is refused for another scene.
   const fs::path other = write_file("other.toml", replaced(text, "friction = 0.3", "friction = 0.35"));
@@ -323,6 +343,268 @@ TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
                              "' --out '" + (work_dir() / "wrong_out").string() + "'");
   EXPECT_NE(wrong.code, 0);
   EXPECT_NE(wrong.output.find("another scene"), std::string::npos) << wrong.output;
+}
+
+// Two cubes and a tetrahedron on a frictional base: the upper cube lands
+// spinning on the lower one, the tetrahedron slides into it (grain-grain
+// and wall friction, history carried across the checkpoint).
+const std::string kPolyhedra = R"(
+[simulation]
+duration = 0.04
+[[materials]]
+name = "m"
+density = 2650
+normal_stiffness = 1e3
+restitution = 0.3
+friction = 0.4
+[[walls]]
+material = "m"
+[[grains]]
+shape = "box"
+size = [0.004, 0.004, 0.004]
+sphero_radius = 0.0004
+position = [0, 0, 0.0023]
+velocity = [0.02, 0, 0]
+material = "m"
+[[grains]]
+shape = "box"
+size = [0.003, 0.003, 0.003]
+sphero_radius = 0.0003
+position = [0.001, 0.0005, 0.0062]
+velocity = [-0.03, 0.01, 0]
+angular_velocity = [0, 0, 3]
+material = "m"
+[[grains]]
+shape = "polyhedron"
+vertices = [[0, 0, 0], [0.003, 0, 0], [0, 0.003, 0], [0, 0, 0.003]]
+sphero_radius = 0.0003
+position = [0.0045, 0, 0.001]
+velocity = [-0.05, 0, 0]
+material = "m"
+[output]
+frame_interval = 0.004
+checkpoint_interval = 0.02
+)";
+
+struct ResumeCase {
+  std::string name;
+  std::string scene;
+  double half;  // s: the checkpoint interval, half the duration
+  std::string history_block;  // a contact history block the checkpoint must hold (non-empty)
+};
+
+// A run of N steps with checkpoints every N/2, against the same run stopped
+// at N/2 (--stop-at) and resumed from that checkpoint: in place (run.h5
+// goes on) and into a new directory. Bit for bit: every frame (positions,
+// quaternions, velocities, angular velocities), every series sample (the
+// energies), and the final checkpoint (the whole engine state).
+void check_periodic_resume(const ResumeCase& c) {
+  const fs::path scene = write_file(c.name + ".toml", c.scene);
+  const fs::path whole = work_dir() / (c.name + "_whole"), parted = work_dir() / (c.name + "_parted"),
+                 other = work_dir() / (c.name + "_other");
+  const Result full = talus("run '" + scene.string() + "' --out '" + whole.string() + "'");
+  ASSERT_EQ(full.code, 0) << full.output;
+
+  const Result stop = talus("run '" + scene.string() + "' --out '" + parted.string() + "' --stop-at " +
+                            std::to_string(c.half));
+  ASSERT_EQ(stop.code, 75) << stop.output;
+  EXPECT_NE(stop.output.find("resume     talus run"), std::string::npos) << stop.output;
+  {
+    auto file = h5::open_file((parted / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
+    EXPECT_NE(h5::read_string_attribute(file.id(), "end_reason").find("--stop-at"), std::string::npos);
+  }
+  const fs::path half_checkpoint = work_dir() / (c.name + "_half.bin");
+  fs::copy_file(parted / "checkpoint.bin", half_checkpoint, fs::copy_options::overwrite_existing);
+  const talus::io::Checkpoint ckp = talus::io::read_checkpoint(half_checkpoint.string());
+  const std::int64_t half_step = ckp.integer("step");
+  const double dt = ckp.real("dt");
+  EXPECT_EQ(half_step, std::llround(c.half / dt));
+  EXPECT_FALSE(ckp.integers("engine." + c.history_block).empty()) << "no contact history at the checkpoint";
+
+  const Result resumed = talus("run '" + scene.string() + "' --resume '" + (parted / "checkpoint.bin").string() + "'");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  // Started at the checkpoint's step: nothing before it is simulated again.
+  EXPECT_NE(resumed.output.find("resumed at step " + std::to_string(half_step) + " "), std::string::npos)
+      << resumed.output;
+  {
+    auto file = h5::open_file((parted / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "resume_count"), 1);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "resumed_at_step"), half_step);
+  }
+  EXPECT_FALSE(fs::exists(parted / "run.h5.part"));
+  const auto a = all_frames(whole / "run.h5"), b = all_frames(parted / "run.h5");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << "frames differ after the resume";
+  EXPECT_EQ(h5_integers(whole / "run.h5", "frames/step"), h5_integers(parted / "run.h5", "frames/step"));
+  for (const char* series : {"series/kinetic_translational", "series/kinetic_rotational",
+                             "series/potential_gravitational", "series/elastic", "series/dissipated_damping",
+                             "series/dissipated_friction"}) {
+    const auto sa = dataset(whole / "run.h5", series), sb = dataset(parted / "run.h5", series);
+    ASSERT_EQ(sa.size(), sb.size()) << series;
+    EXPECT_EQ(std::memcmp(sa.data(), sb.data(), sa.size() * sizeof(double)), 0) << series;
+  }
+  EXPECT_EQ(read_file(whole / "checkpoint.bin"), read_file(parted / "checkpoint.bin"))
+      << "the final engine state differs";
+
+  // Into a new directory: a run.h5 of the frames after the checkpoint, the
+  // last one the whole run's.
+  const Result elsewhere = talus("run '" + scene.string() + "' --resume '" + half_checkpoint.string() + "' --out '" +
+                                 other.string() + "'");
+  ASSERT_EQ(elsewhere.code, 0) << elsewhere.output;
+  const auto steps = h5_integers(other / "run.h5", "frames/step");
+  const auto series_steps = h5_integers(other / "run.h5", "series/step");
+  ASSERT_FALSE(steps.empty());
+  EXPECT_GT(steps.front(), half_step);
+  EXPECT_GT(series_steps.front(), half_step);
+  EXPECT_EQ(steps.back(), h5_integers(whole / "run.h5", "frames/step").back());
+  EXPECT_EQ(read_file(whole / "checkpoint.bin"), read_file(other / "checkpoint.bin"));
+  for (const char* field : {"frames/position", "frames/quaternion", "frames/velocity", "frames/angular_velocity"}) {
+    std::vector<hsize_t> dims;
+    const auto wa = dataset(whole / "run.h5", field, &dims), oa = dataset(other / "run.h5", field);
+    const std::size_t row = wa.size() / dims[0];
+    ASSERT_GE(oa.size(), row);
+    EXPECT_EQ(std::memcmp(wa.data() + wa.size() - row, oa.data() + oa.size() - row, row * sizeof(double)), 0) << field;
+  }
+  {
+    auto file = h5::open_file((other / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "resumed_at_step"), half_step);
+  }
+
+  // Refused, naming the file and what differs: another thread count, another scene.
+  const Result threads = talus("run '" + scene.string() + "' --threads 2 --resume '" + half_checkpoint.string() +
+                               "' --out '" + (work_dir() / (c.name + "_threads")).string() + "'");
+  EXPECT_NE(threads.code, 0);
+  EXPECT_NE(threads.output.find(half_checkpoint.string() + ": cannot resume"), std::string::npos) << threads.output;
+  EXPECT_NE(threads.output.find("1 threads"), std::string::npos) << threads.output;
+  const fs::path changed = write_file(c.name + "_changed.toml", replaced(c.scene, "restitution = ", "restitution = 0.9 #"));
+  const Result scene_differs = talus("run '" + changed.string() + "' --resume '" + half_checkpoint.string() +
+                                     "' --out '" + (work_dir() / (c.name + "_changed")).string() + "'");
+  EXPECT_NE(scene_differs.code, 0);
+  EXPECT_NE(scene_differs.output.find("another scene (resolved scene line"), std::string::npos)
+      << scene_differs.output;
+  EXPECT_NE(scene_differs.output.find("restitution"), std::string::npos) << scene_differs.output;
+}
+
+TEST(Cli, PolyhedralRunResumesFromAPeriodicCheckpointBitForBit) {
+  check_periodic_resume({"resume_poly", kPolyhedra, 0.02, "contacts.feature_key"});
+}
+
+// Four spheres on the base held by side walls, a fifth in their pocket,
+// landing with a spin: four pair springs and the wall springs are loaded at
+// the checkpoint.
+const std::string kSpherePyramid = R"([simulation]
+end = "duration"
+duration = 0.2
+safety_factor = 0.05
+[domain]
+lo = [-0.01, -0.01, -0.001]
+hi = [0.01, 0.01, 0.02]
+[[materials]]
+name = "glass"
+density = 2500
+normal_stiffness = 20
+restitution = 0.5
+friction = 0.3
+[[walls]]
+name = "base"
+material = "glass"
+[[walls]]
+material = "glass"
+point = [0.002, 0, 0]
+normal = [-1, 0, 0]
+[[walls]]
+material = "glass"
+point = [-0.002, 0, 0]
+normal = [1, 0, 0]
+[[walls]]
+material = "glass"
+point = [0, 0.002, 0]
+normal = [0, -1, 0]
+[[walls]]
+material = "glass"
+point = [0, -0.002, 0]
+normal = [0, 1, 0]
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.001, 0.001, 0.001]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [-0.001, 0.001, 0.001]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.001, -0.001, 0.001]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [-0.001, -0.001, 0.001]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.0001, 0.00005, 0.0025]
+velocity = [0.01, 0, 0]
+angular_velocity = [0, 0, 20]
+material = "glass"
+[output]
+frame_interval = 0.05
+checkpoint_interval = 0.1
+)";
+
+TEST(Cli, SphereRunResumesFromAPeriodicCheckpointBitForBit) {
+  check_periodic_resume({"resume_spheres", kSpherePyramid, 0.1, "contacts.pair_key"});
+}
+
+// --stop-after: a checkpoint after the wall time given, run.h5 closed and
+// marked incomplete, how to resume printed, exit 75; the resumed run ends
+// complete, with the whole run's frame grid.
+TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
+  std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
+  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
+                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
+    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  const fs::path scene = write_file("stop_after.toml", text);
+  const fs::path out = work_dir() / "stop_after_out";
+  const auto start = std::chrono::steady_clock::now();
+  const Result stop = talus("run '" + scene.string() + "' --out '" + out.string() + "' --stop-after 0.5");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(stop.code, 75) << "the run ended before --stop-after; " << stop.output;
+  EXPECT_LT(seconds, 30.0);
+  EXPECT_NE(stop.output.find("resume     talus run " + scene.string() + " --resume " + out.string() +
+                             "/checkpoint.bin"),
+            std::string::npos)
+      << stop.output;
+  std::int64_t frames_before = 0;
+  {
+    auto file = h5::open_file((out / "run.h5").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
+    EXPECT_NE(h5::read_string_attribute(file.id(), "end_reason").find("--stop-after"), std::string::npos);
+    frames_before = h5::read_int_attribute(file.id(), "frame_count");
+  }
+  EXPECT_FALSE(fs::exists(out / "run.h5.part"));
+  const std::int64_t stopped = talus::io::read_checkpoint((out / "checkpoint.bin").string()).integer("step");
+  EXPECT_GT(stopped, 0);
+  const Result resumed = talus("run '" + scene.string() + "' --out '" + out.string() + "' --resume '" +
+                               (out / "checkpoint.bin").string() + "'");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed at step " + std::to_string(stopped) + " "), std::string::npos)
+      << resumed.output;
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 1);
+  const auto steps = h5::read_dataset<std::int64_t>(file.id(), "frames/step");
+  // Frames every 0.05 s from 0 to the end, the stop's extra frame gone.
+  ASSERT_GE(steps.size(), 161u);
+  EXPECT_LE(steps.size(), 162u);
+  for (std::size_t k = 0; k + 1 < steps.size(); ++k) EXPECT_EQ(steps[k], static_cast<std::int64_t>(k) * steps[1]);
+  EXPECT_EQ(steps.back(), talus::io::read_checkpoint((out / "checkpoint.bin").string()).integer("step"));
+  EXPECT_GE(static_cast<std::int64_t>(steps.size()), frames_before);
 }
 
 TEST(Cli, InspectNumbersAreThePackings) {
