@@ -20,10 +20,12 @@
 //    [0, 1]. Edges whose sine of angle is below kParallelSine are treated as
 //    parallel (a tolerance relative to the edge lengths, not an absolute one):
 //    the closest point on the first edge is the MIDPOINT of the overlap of the
-//    two edges' projections, so the contact point does not run to one end, and
+//    two edges' projections, so the closest points do not run to one end, and
 //    exactly parallel and nearly parallel (1e-9 rad) edges give the same answer.
 //    Disjoint parallel edges give their nearest endpoints. An edge shorter than
 //    kDegenerateLength times the other is treated as the point at its middle.
+//    (This is the distance used for listing; the contacts of parallel edges
+//    are the two ends of the overlap, feature_pairs.hpp.)
 #include <kernels/compat.hpp>
 #include <kernels/config.hpp>
 #include <kernels/vec3.hpp>
@@ -102,10 +104,12 @@ KOKKOS_INLINE_FUNCTION int polygon_side(const Vec3& q0, const Vec3& q1, const Ve
 }
 
 // Edges of directions u and w are parallel (sign-independent, bitwise
-// symmetric in u -> -u, w -> -w).
+// symmetric in u -> -u, w -> -w and in u <-> w: the feature-pair rules ask it
+// for (edge of i, edge of j) and for (edge of j, edge of i) and must agree).
 KOKKOS_INLINE_FUNCTION bool edges_parallel(const Vec3& u, const Vec3& w) {
   const Real A = dot(u, u), E = dot(w, w), B = dot(u, w);
-  return A * E - B * B <= kParallelSine * kParallelSine * A * E;
+  const Real AE = A * E;
+  return AE - B * B <= kParallelSine * kParallelSine * AE;
 }
 
 // Vertex–vertex: sphere–sphere between two points.
