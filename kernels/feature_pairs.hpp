@@ -27,34 +27,44 @@
 //  V–E (vertex v of i, edge e of j): v projects strictly inside e
 //      (projects_past false at both ends), v is strictly outside the prism of
 //      each face adjacent to e (polygon_side < 0 for that side: the complement
-//      of V–F), and no edge of i at v approaches e (approaches() false; its
-//      complement is the E–E rule, so a vertex hands over to its edge, or back,
-//      with the same contact point).
+//      of V–F), and no edge of i at v owns a crossing with e (crossing_owns()
+//      false for each edge at v: the complement of the E–E rule, the same
+//      call, so a vertex hands over to its edge, or back, with the same
+//      contact point). An edge at v that approaches e but whose crossing with
+//      e lies beyond either edge does not take the contact: both ends of an
+//      edge tilted over another keep theirs, as both ends of an edge tilted
+//      over a face do.
 //  V–V (vertex v of i, vertex w of j): v lies in w's cone (projects_past true
-//      along every edge at w: the complement of V–E), w lies in v's cone,
+//      along every edge at w: the complement of V–E), w lies in v's cone, and
 //      neither vertex lies in the closed corner of a face at the other vertex
 //      (both polygon_side of the face's sides at that vertex >= 0 gives it to
-//      V–F), and no edge at v runs parallel to an edge at w with an overlap
-//      (then v and w are the ends of a parallel E–E, which owns them).
-//      Spheres (point cores) fall here with no condition.
-//  E–E, non-parallel edges: the closest points of the two lines are strictly
-//      inside both edges, written as approaches() true at all four endpoints.
-//  E–E, parallel edges (edges_parallel, relative tolerance kParallelSine):
-//      projections overlap with positive length; the contact sits at the
-//      midpoint of the overlap; p_j is strictly outside the prism of each face
-//      adjacent to e_i and p_i strictly outside each face prism at e_j.
-//      Otherwise the edge lies over a face, whose region V–F/F–V and the
-//      crossing E–E pairs already carry. approaches() is true for parallel
-//      edges, so the endpoints of a parallel pair are not also V–E contacts.
+//      V–F). Spheres (point cores) fall here with no condition, and so do two
+//      coincident ends of parallel edges.
+//  E–E: the crossing rule crossing_owns(): the edges are not parallel
+//      (edges_parallel, relative tolerance kParallelSine) and the closest
+//      points of their lines are strictly inside both edges (approaches() true
+//      at all four endpoints, beyond the tie tolerance).
+//  Parallel and nearly parallel edges: a parallel pair never owns a contact
+//      as E–E; the ends of the overlap of the two edges carry it, as the two
+//      ends of an edge lying on a face do. Each end of the overlap is a vertex
+//      of one edge inside the other's span: V–E or E–V in the other edge's
+//      wedge, V–F or F–V over one of its faces; where an end of each edge
+//      coincide (within the tie tolerance), V–V. Nearly parallel edges
+//      (beyond kParallelSine) whose crossing rule does not hold give the same
+//      two ends: count, overlaps and points are continuous across the
+//      tolerance (tested: twists, tilts and general turns of 0 .. 1e-5 rad
+//      either side of the tolerance, tilts and general turns to 1e-2 rad).
 //  F–V, E–V: the mirror images of V–F and V–E.
 //  Tie: where a vertex of each grain projects exactly onto the other's
 //      corner (two aligned cubes stacked without offset), V–F and F–V would
 //      both hold at one point; the V–F (vertex on grain i) keeps it.
 // Consequence on a flat face-to-face contact: the contacts are the corners of
 // the overlap polygon of the two faces (vertices of either face inside the
-// other, and crossings of their edges), each once.
+// other, and crossings of their edges), each once; for an edge on an edge,
+// the two ends of their overlap.
 // Normals (from i to j): V–F uses -n_f and F–V +n_f (signed, outward); E–E uses
-// the common perpendicular u x w; V–E, V–V and parallel E–E use p_j - p_i.
+// the common perpendicular u x w (p_j - p_i for parallel edges, whose E–E
+// pair is listed but never a contact); V–E and V–V use p_j - p_i.
 // Where the latter two are oriented, the sign is chosen so that n points out of
 // grain i at p_i and into grain j at p_j (dot with (p_i - c_i) - (p_j - c_j)
 // positive), and distance = dot(p_j - p_i, n) is signed: a deep contact that
@@ -64,6 +74,17 @@
 // face prisms, open edge wedges, V–F over F–V at coincident corners) decide;
 // so an exact tie stays exclusive after any rigid rotation of the pair
 // (tested on 600 rotated aligned-cube contacts).
+// Known limit, the line-to-point hand-over of edges twisted about their
+// common normal: they cross at a fixed distance whatever the angle, so the
+// crossing E–E has the full overlap at every angle, and the crossing point is
+// undefined for parallel edges: no exclusive rule with one full-overlap
+// contact per feature pair brings it in continuously. It takes over from the
+// two ends where its four approaches() tests clear the tie tolerance,
+// theta^2 d > kTieTolerance L (d the distance of an endpoint from the
+// crossing, L the other edge's length): about 2e-5 rad for unit edges. There
+// the count goes from 2 to 1 and the total normal force halves (tested). A
+// tilt that lifts one end, or a general turn, moves the crossing off the
+// edges and keeps the two ends, whose overlaps then change continuously.
 // Known limit, inherent in vertex–face / edge–edge decompositions (MechSys
 // has it too): F–V at a vertex b of j near a side e of face f of i decides
 // with the projection along f's normal, the E–E crossing of e with an edge at
@@ -157,14 +178,25 @@ KOKKOS_INLINE_FUNCTION bool projects_past(const Vec3& p, const Vec3& a, const Ve
 }
 
 // Does moving from v towards v_other bring the point closer to the line
-// b0 -> b1? True for edges parallel to the line: a parallel edge, not its end
-// vertex, owns such a contact.
+// b0 -> b1 (beyond the tie tolerance)? Only called for edges that are not
+// parallel (crossing_owns tests that first).
 KOKKOS_INLINE_FUNCTION bool approaches(const Vec3& v, const Vec3& v_other, const Vec3& b0, const Vec3& b1) {
   const Vec3 u = v_other - v, w = b1 - b0;
-  if (edges_parallel(u, w)) return true;
   const Real E = dot(w, w);
   const Vec3 q = b0 + (dot(v - b0, w) / E) * w;
   return dot(u, q - v) > kTieTolerance * compat::sqrt(dot(u, u) * E);
+}
+
+// The crossing rule of two edges a0 -> a1 and b0 -> b1: not parallel, and the
+// closest points of their lines strictly inside both (approaches() true at
+// all four endpoints). The E–E pair owns the contact exactly where this
+// holds; a vertex of either edge defers to its edge only where it holds. The
+// same four calls in either argument order (a conjunction, and
+// edges_parallel is symmetric), so E–E, V–E and E–V decide bitwise alike.
+KOKKOS_INLINE_FUNCTION bool crossing_owns(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+  if (edges_parallel(a1 - a0, b1 - b0)) return false;
+  return approaches(a0, a1, b0, b1) && approaches(a1, a0, b0, b1) && approaches(b0, b1, a0, a1) &&
+         approaches(b1, b0, a0, a1);
 }
 
 // Orientation reference for n at p_i (on grain a) and p_j (on grain b).
@@ -261,8 +293,14 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_edge(const ShapeTable& t, cons
     const int f = t.edge_face(e, k);
     if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < 0)) rule = false;
   }
-  for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1) && rule; ++k)
-    if (approaches(p, world_vertex(t, a, other_vertex(t, t.vertex_edges(k), v)), b0, b1)) rule = false;
+  // Defer to an edge at v only where that edge's crossing with e holds (the
+  // E–E rule, same call): a vertex at the end of an overlap of parallel or
+  // nearly parallel edges keeps its contact.
+  for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1) && rule; ++k) {
+    const int ea = t.vertex_edges(k);
+    if (crossing_owns(world_vertex(t, a, t.edge_vertex(ea, 0)), world_vertex(t, a, t.edge_vertex(ea, 1)), b0, b1))
+      rule = false;
+  }
   g.contact.valid = g.contact.valid && rule;
   return g;
 }
@@ -286,24 +324,6 @@ KOKKOS_INLINE_FUNCTION bool in_vertex_cone(const ShapeTable& t, const GrainPose&
   return true;
 }
 
-// Do an edge at v (grain a) and an edge at w (grain b) run parallel with an
-// overlap of positive length? Then v and w are the ends of a parallel
-// edge–edge contact, which owns them. Same call as the E–E evaluation.
-KOKKOS_INLINE_FUNCTION bool ends_parallel_overlap(const ShapeTable& t, const GrainPose& a, const GrainPose& b, int v,
-                                                  int w) {
-  for (int k = t.vertex_edge_begin(v); k < t.vertex_edge_begin(v + 1); ++k) {
-    const int ea = t.vertex_edges(k);
-    const Vec3 a0 = world_vertex(t, a, t.edge_vertex(ea, 0)), a1 = world_vertex(t, a, t.edge_vertex(ea, 1));
-    for (int m = t.vertex_edge_begin(w); m < t.vertex_edge_begin(w + 1); ++m) {
-      const int eb = t.vertex_edges(m);
-      const Vec3 b0 = world_vertex(t, b, t.edge_vertex(eb, 0)), b1 = world_vertex(t, b, t.edge_vertex(eb, 1));
-      if (edges_parallel(a1 - a0, b1 - b0) && segment_segment_distance(a0, a1, b0, b1, Vec3{0, 0, 0}).overlap)
-        return true;
-    }
-  }
-  return false;
-}
-
 KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_vertex(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
                                                          int v, int w) {
   const Vec3 p = world_vertex(t, a, v), q = world_vertex(t, b, w);
@@ -313,18 +333,9 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry vertex_vertex(const ShapeTable& t, co
   g.separation = g.contact.distance;
   orient(g.contact, ref);
   const bool rule = in_vertex_cone(t, b, w, q, p) && in_vertex_cone(t, a, v, p, q) && !in_face_corner(t, b, w, p) &&
-                    !in_face_corner(t, a, v, q) && !ends_parallel_overlap(t, a, b, v, w);
+                    !in_face_corner(t, a, v, q);
   g.contact.valid = g.contact.valid && rule;
   return g;
-}
-
-// Strictly outside the prisms of the faces adjacent to edge e of grain b?
-KOKKOS_INLINE_FUNCTION bool outside_edge_faces(const ShapeTable& t, const GrainPose& b, int e, const Vec3& p) {
-  for (int k = 0; k < 2; ++k) {
-    const int f = t.edge_face(e, k);
-    if (f >= 0 && !(face_side(t, b, f, t.edge_face_slot(e, k), p) < 0)) return false;
-  }
-  return true;
 }
 
 KOKKOS_INLINE_FUNCTION FeaturePairGeometry edge_edge(const ShapeTable& t, const GrainPose& a, const GrainPose& b,
@@ -346,15 +357,11 @@ KOKKOS_INLINE_FUNCTION FeaturePairGeometry edge_edge(const ShapeTable& t, const 
   g.contact.p_j = ss.p_j;
   g.contact.valid = ss.valid;
   ref = orientation_reference(ss.p_i, a.position, ss.p_j, b.position);
-  bool rule;
-  if (parallel) {
-    g.contact.normal = ss.normal;
-    rule = ss.overlap && outside_edge_faces(t, a, ea, ss.p_j) && outside_edge_faces(t, b, eb, ss.p_i);
-  } else {
-    g.contact.normal = perp / norm(perp);
-    rule = approaches(a0, a1, b0, b1) && approaches(a1, a0, b0, b1) && approaches(b0, b1, a0, a1) &&
-           approaches(b1, b0, a0, a1);
-  }
+  // Parallel edges never own a contact: the ends of their overlap do (V–E,
+  // E–V, or V–V where two ends coincide), as they do for nearly parallel
+  // edges whose crossing rule does not hold.
+  g.contact.normal = parallel ? ss.normal : perp / norm(perp);
+  const bool rule = !parallel && crossing_owns(a0, a1, b0, b1);
   orient(g.contact, ref);
   g.contact.valid = g.contact.valid && rule;
   return g;

@@ -281,25 +281,178 @@ TEST_F(FeaturePairs, CornerPressedOntoARidgeGivesOneEdgeVertexContact) {
                   {0, 0, 1}, 2 * kR - kGap, 1e-12);
 }
 
-TEST_F(FeaturePairs, ParallelEdgesGiveOneContactAtTheMiddleOfTheOverlap) {
+TEST_F(FeaturePairs, ParallelEdgesGiveAContactAtEachEndOfTheOverlap) {
   // Both cubes turned 45 deg about z: a vertical edge of each faces the other
-  // along x (A's at x = h, B's at x = h + gap). B shifted up by dz overlaps
-  // the edges over [dz - 1/2, 1/2]: one E-E contact at z = dz / 2, normal +x,
-  // also when B is tilted by 1e-9 rad (nearly parallel).
+  // along x (A's {1,5} at x = h, B's {2,6} at x = h + gap). B shifted up by
+  // dz overlaps the edges over [dz - 1/2, 1/2]: one contact at each end of the
+  // overlap, normal +x, as an edge lying on a face gives its two ends. At
+  // dz = 0.3 the ends are B's vertex 2 inside A's edge (E-V) and A's vertex 5
+  // inside B's edge (V-E); at dz = 0 they coincide in pairs (V-V). The same
+  // when B is tilted by 1e-9 rad (nearly parallel), up to the tilt's turn of
+  // the normals (1e-9 * 0.5 / gap).
   const Real h = std::sqrt(2.0) / 2;
   const Quat q = axis_angle({0, 0, 1}, kPi / 4);
-  for (const Real dz : {0.0, 0.3}) {
-    for (const Real tilt : {0.0, 1e-9}) {
-      const GrainPose a{{0, 0, 0}, q, 0};
-      const GrainPose b{{2 * h + kGap, 0, dz}, axis_angle({1, 0, 0}, tilt) * q, 1};
+  const Real x = h + kGap / 2, overlap = 2 * kR - kGap;
+  for (const Real tilt : {0.0, 1e-9}) {
+    const Real tol = tilt == 0 ? 1e-12 : 1e-7;
+    const GrainPose a{{0, 0, 0}, q, 0};
+    const GrainPose shifted{{2 * h + kGap, 0, 0.3}, axis_angle({1, 0, 0}, tilt) * q, 1};
+    expect_contacts(contacts_between(a, shifted),
+                    {{FeatureKind::EdgeVertex, cube_edge(1, 5), 2, {x, 0, -0.2}},
+                     {FeatureKind::VertexEdge, 5, cube_edge(2, 6), {x, 0, 0.5}}},
+                    {1, 0, 0}, overlap, tol);
+    const GrainPose level{{2 * h + kGap, 0, 0}, axis_angle({1, 0, 0}, tilt) * q, 1};
+    expect_contacts(contacts_between(a, level),
+                    {{FeatureKind::VertexVertex, 1, 2, {x, 0, -0.5}}, {FeatureKind::VertexVertex, 5, 6, {x, 0, 0.5}}},
+                    {1, 0, 0}, overlap, tol);
+  }
+}
+
+// Ridge on ridge: both cubes turned 45 deg about x, A's top ridge {6,7}
+// (along x over [-1/2, 1/2], y = 0, z = h) under B's bottom ridge {0,1}
+// (z = h + gap, shifted by 0.3 along x: the edges overlap over [-0.2, 0.5]),
+// then B turned by `angle` about `axis` through the point of its ridge above
+// x = 0.3. The overlap ends are A's vertex 7 inside B's edge (V-E) and B's
+// vertex 0 inside A's edge (E-V).
+struct RidgeSweep {
+  std::vector<std::vector<Contact>> contacts;  // per angle
+};
+
+RidgeSweep sweep_ridge_on_ridge(const talus::ShapeTable& table, Vec3 axis, const std::vector<Real>& angles) {
+  const Real h = std::sqrt(2.0) / 2;
+  const Quat ridge = axis_angle({1, 0, 0}, kPi / 4);
+  const GrainPose a{{0, 0, 0}, ridge, 0};
+  const Vec3 centre{0.3, 0, 2 * h + kGap}, pivot{0.3, 0, h + kGap};
+  RidgeSweep out;
+  for (const Real angle : angles) {
+    const Quat q = axis_angle(axis, angle);
+    const GrainPose b{pivot + talus::rotate(q, centre - pivot), q * ridge, 1};
+    out.contacts.push_back(active_contacts(list_on_device(table, a, b, kMargin)));
+  }
+  return out;
+}
+
+bool finite(const Contact& c) {
+  const talus::PolyhedralContactGeometry& g = c.geometry;
+  return std::isfinite(g.overlap) && std::isfinite(g.point.x) && std::isfinite(g.point.y) && std::isfinite(g.point.z) &&
+         std::isfinite(g.normal.x) && std::isfinite(g.normal.y) && std::isfinite(g.normal.z);
+}
+
+TEST_F(FeaturePairs, NearlyParallelEdgesKeepTheEndContactsAcrossTheParallelTolerance) {
+  // The angle between the edges is the turn angle for the axes z and y, and
+  // sqrt(2/3) or sqrt(5/7) of it for the general axes: every sweep crosses
+  // kParallelSine = 1e-6 (parallel below, not parallel above), approached
+  // from both sides. A rigid turn by dtheta about the pivot moves every point
+  // of B's ridge by at most dtheta (its points are within 1 of the pivot), so
+  // each end's core distance changes by at most dtheta and the sum of the
+  // overlaps (the total normal force over Kn) by at most 2 dtheta; the
+  // contact points (between the closest points, which move by at most dtheta
+  // each, with the normal turned by at most dtheta / gap times half the gap)
+  // by at most 2 dtheta. The old
+  // rule (one parallel E-E at the middle of the overlap, two V-E/E-V ends once
+  // not parallel) jumped by 2 r - gap = 0.04 in the sum and 0.35 in the points
+  // at the tolerance.
+  const std::vector<Real> small{0, 1e-9, 1e-7, 5e-7, 9.9e-7, 1.01e-6, 2e-6, 5e-6, 1e-5};
+  std::vector<Real> wide = small;
+  for (const Real a : {1e-4, 1e-3, 1e-2}) wide.push_back(a);
+  struct Case {
+    Vec3 axis;
+    const std::vector<Real>* angles;
+  };
+  // Twist about the common normal (z), tilt that lifts an end (y), and
+  // general axes, both senses. The pure twist keeps the two ends up to 1e-5;
+  // beyond it the crossing takes over (next test).
+  const std::vector<Case> cases{{{0, 0, 1}, &small}, {{0, 0, -1}, &small}, {{0, 1, 0}, &wide},
+                                {{0, -1, 0}, &wide}, {{1, 1, 1}, &wide},   {{-2, 1, 3}, &wide}};
+  const std::set<talus::FeaturePairId> ends{
+      talus::make_feature_pair_id(FeatureKind::VertexEdge, 7, cube_edge(0, 1)),
+      talus::make_feature_pair_id(FeatureKind::EdgeVertex, cube_edge(6, 7), 0)};
+  for (const Case& k : cases) {
+    const std::vector<Real>& angles = *k.angles;
+    const RidgeSweep sweep = sweep_ridge_on_ridge(table, k.axis, angles);
+    std::vector<Real> sum(angles.size(), 0);
+    for (std::size_t n = 0; n < angles.size(); ++n) {
+      const std::vector<Contact>& got = sweep.contacts[n];
+      SCOPED_TRACE(::testing::Message() << "axis " << k.axis.x << " " << k.axis.y << " " << k.axis.z << " angle "
+                                        << angles[n] << describe(got));
+      ASSERT_EQ(got.size(), 2u);
+      for (const Contact& c : got) {
+        EXPECT_TRUE(finite(c));
+        EXPECT_EQ(ends.count(c.id), 1u);
+        sum[n] += c.geometry.overlap;
+      }
+      if (n == 0) {
+        EXPECT_NEAR(sum[0], 2 * (2 * kR - kGap), 1e-12);
+        continue;
+      }
+      const Real dtheta = angles[n] - angles[n - 1];
+      EXPECT_LE(std::fabs(sum[n] - sum[n - 1]), 2 * dtheta + 1e-12);
+      for (const Contact& c : got) {
+        for (const Contact& before : sweep.contacts[n - 1]) {
+          if (before.id != c.id) continue;
+          EXPECT_LE(talus::norm(c.geometry.point - before.geometry.point), 2 * dtheta + 1e-12);
+        }
+      }
+    }
+  }
+}
+
+TEST_F(FeaturePairs, EdgesTwistedAboutTheirCommonNormalHandOverFromTheEndsToTheCrossing) {
+  // The remaining line-to-point hand-over. Twisted about the common normal,
+  // the edges cross at the pivot at distance gap for every angle, so the E-E
+  // crossing has the full overlap 2 r - gap whatever the angle: no exclusive
+  // rule can bring it in continuously. It owns the contact where its four
+  // approaches() tests clear the tie tolerance, theta^2 d > kTieTolerance L
+  // (d the distance of an endpoint from the crossing, at least 0.2 here, L =
+  // 1): theta > 2.2e-5. Below, the two ends (sum 0.08); above, the crossing
+  // alone (0.04), no NaN on either side. The crossing of nearly parallel
+  // lines is ill-conditioned: its point moves by roundoff / theta^2 along x.
+  const std::vector<Real> angles{1e-5, 2e-5, 2.5e-5, 1e-4, 1e-3, 1e-2, 0.1};
+  const RidgeSweep sweep = sweep_ridge_on_ridge(table, {0, 0, 1}, angles);
+  const Real h = std::sqrt(2.0) / 2;
+  for (std::size_t n = 0; n < angles.size(); ++n) {
+    const std::vector<Contact>& got = sweep.contacts[n];
+    SCOPED_TRACE(::testing::Message() << "angle " << angles[n] << describe(got));
+    for (const Contact& c : got) EXPECT_TRUE(finite(c));
+    if (angles[n] < 2.2e-5) {
+      ASSERT_EQ(got.size(), 2u);
+      continue;
+    }
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].id, talus::make_feature_pair_id(FeatureKind::EdgeEdge, cube_edge(6, 7), cube_edge(0, 1)));
+    EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-12);
+    EXPECT_NEAR(got[0].geometry.point.x, 0.3, 1e-12 + 1e-15 / (angles[n] * angles[n]));
+    EXPECT_NEAR(got[0].geometry.point.y, 0, 1e-12);
+    EXPECT_NEAR(got[0].geometry.point.z, h + kGap / 2, 1e-12);
+  }
+}
+
+TEST_F(FeaturePairs, OverlapEndsHandOverContinuouslyWhereTwoEndsCoincide) {
+  // B's ridge (of the same length) slid along A's through the position where
+  // both ends coincide: for shift > 0 the overlap [shift - 1/2, 1/2] ends at
+  // B's vertex 0 inside A's edge (E-V) and A's vertex 7 inside B's (V-E); at
+  // shift 0 the ends coincide in pairs (V-V); for shift < 0 the ends are A's
+  // vertex 6 and B's vertex 1. Two contacts throughout, at the ends of the
+  // overlap, also nearly parallel (2e-6 rad twist, beyond kParallelSine).
+  const Real h = std::sqrt(2.0) / 2;
+  const Quat ridge = axis_angle({1, 0, 0}, kPi / 4);
+  const GrainPose a{{0, 0, 0}, ridge, 0};
+  for (const Real twist : {0.0, 2e-6}) {
+    for (const Real shift : {-1e-3, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-3}) {
+      const Quat q = axis_angle({0, 0, 1}, twist);
+      const GrainPose b{{shift, 0, 2 * h + kGap}, q * ridge, 1};
       const std::vector<Contact> got = contacts_between(a, b);
-      ASSERT_EQ(got.size(), 1u) << "dz " << dz << " tilt " << tilt;
-      EXPECT_EQ(talus::feature_pair_kind(got[0].id), FeatureKind::EdgeEdge);
-      EXPECT_NEAR(got[0].geometry.point.x, h + kGap / 2, 1e-9);
-      EXPECT_NEAR(got[0].geometry.point.y, 0, 1e-9);
-      EXPECT_NEAR(got[0].geometry.point.z, dz / 2, 1e-9);
-      EXPECT_NEAR(got[0].geometry.normal.x, 1, 1e-9);
-      EXPECT_NEAR(got[0].geometry.overlap, 2 * kR - kGap, 1e-9);
+      SCOPED_TRACE(::testing::Message() << "twist " << twist << " shift " << shift << describe(got));
+      ASSERT_EQ(got.size(), 2u);
+      bool left = false, right = false;
+      for (const Contact& c : got) {
+        EXPECT_TRUE(finite(c));
+        EXPECT_NEAR(c.geometry.overlap, 2 * kR - kGap, 1e-9);
+        const Real end = c.geometry.point.x < 0 ? std::max(-0.5, shift - 0.5) : std::min(0.5, shift + 0.5);
+        EXPECT_NEAR(c.geometry.point.x, end, 1e-9);
+        (c.geometry.point.x < 0 ? left : right) = true;
+      }
+      EXPECT_TRUE(left && right);
     }
   }
 }
