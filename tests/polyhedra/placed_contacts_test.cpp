@@ -1,6 +1,7 @@
 // Placed configurations of two rounded cubes (and two spheres, and a cube on a
-// plane) whose single contact has a hand-computed force and torque, taken
-// through the whole step: make_polyhedral_step lists the candidate pairs and
+// plane) whose contacts (one, or the two ends of parallel edges) have
+// hand-computed forces and torques, taken through the whole step:
+// make_polyhedral_step lists the candidate pairs and
 // feature pairs, evaluates them with the contact law and gathers them per
 // grain (the forces of t = 0 that prime the first kick).
 //
@@ -12,6 +13,9 @@
 #include "polyhedra_helpers.hpp"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
 
 namespace talus::test {
 namespace {
@@ -40,21 +44,36 @@ void expect_near(const Eigen::Vector3d& got, const Eigen::Vector3d& want, double
                                              << ")";
 }
 
-// Builds the step and checks forces and torques on both grains.
-// rel: relative tolerance (round-off, or the geometry's own small departure).
-void check_contact(const PolyhedralScene& scene, const Expected& e, double rel = 1e-9) {
+// Builds the step and checks forces and torques on both grains: the sums
+// over the expected contacts (all between the same two grains, each of
+// overlap kDelta). rel: relative tolerance (round-off, or the geometry's own
+// small departure).
+void check_contacts(const PolyhedralScene& scene, const std::vector<Expected>& contacts, double rel = 1e-9) {
   auto engine = make_polyhedral_step(scene, settings());
   const HostState h = host_state(*engine);
-  const double f_tol = rel * e.force.norm(), t_tol = rel * e.force.norm() * kEdge;
-  expect_near(h.force[e.upper], e.force, f_tol, "force on the upper grain");
-  expect_near(h.force[e.lower], -e.force, f_tol, "force on the lower grain");
-  expect_near(h.torque[e.upper], (e.point - centre_of(scene, e.upper)).cross(e.force), t_tol, "torque on the upper grain");
-  expect_near(h.torque[e.lower], (e.point - centre_of(scene, e.lower)).cross(-e.force), t_tol,
-              "torque on the lower grain");
+  const int upper = contacts.front().upper, lower = contacts.front().lower;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque_upper = force, torque_lower = force;
+  for (const Expected& e : contacts) {
+    force += e.force;
+    torque_upper += (e.point - centre_of(scene, upper)).cross(e.force);
+    torque_lower += (e.point - centre_of(scene, lower)).cross(-e.force);
+  }
+  const double f_tol = rel * force.norm(), t_tol = rel * force.norm() * kEdge;
+  expect_near(h.force[upper], force, f_tol, "force on the upper grain");
+  expect_near(h.force[lower], -force, f_tol, "force on the lower grain");
+  expect_near(h.torque[upper], torque_upper, t_tol, "torque on the upper grain");
+  expect_near(h.torque[lower], torque_lower, t_tol, "torque on the lower grain");
+  // One touching grain pair; overlaps within round-off, or within the
+  // geometry's departure, which is second order in it (1e-2 rel covers it).
   const EnergyReport r = engine->energy();
+  const double n = static_cast<double>(contacts.size());
   EXPECT_EQ(r.pair_contacts, 1);
-  EXPECT_NEAR(r.max_overlap, kDelta, 1e-9 * kDelta);
-  EXPECT_NEAR(r.elastic, 0.5 * kPairStiffness * kDelta * kDelta, 1e-8 * r.elastic);
+  EXPECT_NEAR(r.max_overlap, kDelta, std::max(1e-9, 1e-2 * rel) * kDelta);
+  EXPECT_NEAR(r.elastic, n * 0.5 * kPairStiffness * kDelta * kDelta, std::max(1e-8, 1e-2 * rel) * r.elastic);
+}
+
+void check_contact(const PolyhedralScene& scene, const Expected& e, double rel = 1e-9) {
+  check_contacts(scene, {e}, rel);
 }
 
 // Lowest world vertex of a grain.
@@ -119,10 +138,14 @@ TEST(PlacedContacts, CrossingEdges) {
 }
 
 // Parallel edges: both cubes turned 45 degrees about x, the upper one shifted
-// by 3 mm along the edges. The edges overlap over [3 - 4.5, 4.5] mm, so the
-// contact sits at the middle of the overlap, x = 1.5 mm. A twist of 1e-9 rad
-// about z (nearly parallel) gives the same contact, up to the O(twist) tilt
-// of the upper edge itself.
+// by 3 mm along the edges. The edges overlap over [3 - 4.5, 4.5] mm; the
+// contacts are the two ends of the overlap (the upper edge's vertex at
+// x = -1.5 mm, E–V, and the lower edge's vertex at x = 4.5 mm, V–E), as for
+// an edge lying on a face. A twist about z (through the upper centre) of
+// 1e-9 rad (nearly parallel, within kParallelSine) or of 1e-5 rad (beyond it:
+// not parallel, but the crossing rule does not hold yet) gives the same two
+// contacts, up to the O(twist) turn of the normals at the ends (lateral shift
+// 4.5 mm * twist over the core distance 1 mm: 4.5e-5 at 1e-5 rad).
 void parallel_edges_case(double twist, double rel) {
   PolyhedralScene scene = open_scene();
   scene.materials = {elastic()};
@@ -131,16 +154,21 @@ void parallel_edges_case(double twist, double rel) {
   const int lower = add_cube(scene, kEdge, kR, {0, 0, 0}, edge_up);
   const int upper = add_cube(scene, kEdge, kR, {shift, 0, 2 * kHalf * s2 + 2 * kR - kDelta},
                              Eigen::Quaterniond(Eigen::AngleAxisd(twist, Eigen::Vector3d::UnitZ())) * edge_up);
-  Expected e;
-  e.upper = upper;
-  e.lower = lower;
-  e.force = Eigen::Vector3d(0, 0, kPairStiffness * kDelta);
-  e.point = Eigen::Vector3d(shift / 2, 0, kHalf * s2 + kR - kDelta / 2);
-  check_contact(scene, e, rel);
+  std::vector<Expected> ends;
+  for (const double x : {shift - kHalf, kHalf}) {
+    Expected e;
+    e.upper = upper;
+    e.lower = lower;
+    e.force = Eigen::Vector3d(0, 0, kPairStiffness * kDelta);
+    e.point = Eigen::Vector3d(x, 0, kHalf * s2 + kR - kDelta / 2);
+    ends.push_back(e);
+  }
+  check_contacts(scene, ends, rel);
 }
 
 TEST(PlacedContacts, ParallelEdges) { parallel_edges_case(0, 1e-9); }
 TEST(PlacedContacts, NearlyParallelEdges) { parallel_edges_case(1e-9, 1e-7); }
+TEST(PlacedContacts, EdgesTwistedBeyondTheParallelTolerance) { parallel_edges_case(1e-5, 1e-4); }
 
 // Two spheres (point cores): V–V along the centre line.
 TEST(PlacedContacts, VertexVertexSpheres) {
