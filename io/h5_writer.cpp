@@ -125,6 +125,7 @@ RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const
   frame_time_ = h5::ExtendibleDataset(frames_group_.id(), "time", H5T_NATIVE_DOUBLE, {}, 64);
   frame_step_ = h5::ExtendibleDataset(frames_group_.id(), "step", H5T_NATIVE_INT64, {}, 64);
   for (const std::string& field : fields_) {
+    if (field == kContactForcesField) continue;
     const hsize_t width = field == "quaternion" ? 4 : 3;
     frame_fields_.emplace_back(field, h5::ExtendibleDataset(frames_group_.id(), field, H5T_NATIVE_DOUBLE, {n, width}, 1));
   }
@@ -136,6 +137,15 @@ RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const
   series_.emplace_back(series_group_.id(), "pair_contacts", H5T_NATIVE_INT64, std::vector<hsize_t>{}, 256);
   series_.emplace_back(series_group_.id(), "wall_contacts", H5T_NATIVE_INT64, std::vector<hsize_t>{}, 256);
   surfaces_group_ = h5::create_group(root, "surfaces");
+  contacts_ = std::find(fields_.begin(), fields_.end(), kContactForcesField) != fields_.end();
+  if (contacts_) {
+    contacts_group_ = h5::create_group(root, "contacts");
+    contact_offset_ = h5::ExtendibleDataset(contacts_group_.id(), "frame_offset", H5T_NATIVE_INT64, {}, 256);
+    contact_pairs_ = h5::ExtendibleDataset(contacts_group_.id(), "pairs", H5T_NATIVE_INT64, {2}, 1024);
+    contact_force_ = h5::ExtendibleDataset(contacts_group_.id(), "force", H5T_NATIVE_DOUBLE, {3}, 1024);
+    const std::int64_t zero = 0;
+    contact_offset_.append(&zero, 1);
+  }
 }
 
 namespace {
@@ -171,8 +181,22 @@ RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const
   frame_time_.truncate(kept);
   frame_step_.truncate(kept);
   for (const std::string& field : fields_) {
+    if (field == kContactForcesField) continue;
     frame_fields_.emplace_back(field, h5::ExtendibleDataset::open(frames_group_.id(), field, H5T_NATIVE_DOUBLE));
     frame_fields_.back().second.truncate(kept);
+  }
+  contacts_ = std::find(fields_.begin(), fields_.end(), kContactForcesField) != fields_.end();
+  if (contacts_) {
+    contacts_group_ = h5::open_group(root, "contacts");
+    const std::vector<std::int64_t> offsets = h5::read_dataset<std::int64_t>(contacts_group_.id(), "frame_offset");
+    if (offsets.size() < kept + 1) throw std::runtime_error(part_path_ + ": /contacts/frame_offset is too short");
+    contact_rows_ = offsets[kept];
+    contact_offset_ = h5::ExtendibleDataset::open(contacts_group_.id(), "frame_offset", H5T_NATIVE_INT64);
+    contact_pairs_ = h5::ExtendibleDataset::open(contacts_group_.id(), "pairs", H5T_NATIVE_INT64);
+    contact_force_ = h5::ExtendibleDataset::open(contacts_group_.id(), "force", H5T_NATIVE_DOUBLE);
+    contact_offset_.truncate(kept + 1);
+    contact_pairs_.truncate(static_cast<hsize_t>(contact_rows_));
+    contact_force_.truncate(static_cast<hsize_t>(contact_rows_));
   }
   frames_ = static_cast<std::int64_t>(kept);
   frame_times_.assign(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(kept));
@@ -239,6 +263,15 @@ void RunFileWriter::append_frame(const GrainFrame& frame) {
     else if (field == "angular_velocity") data = flatten(frame.angular_velocity);
     dataset.append(data.data(), 1);
   }
+  if (contacts_) {
+    if (frame.contact_pairs.size() != frame.contact_forces.size())
+      throw std::invalid_argument("run.h5: a frame's contact pairs and forces differ in number");
+    const hsize_t c = frame.contact_pairs.size();
+    contact_pairs_.append(frame.contact_pairs.data(), c);
+    contact_force_.append(frame.contact_forces.data(), c);
+    contact_rows_ += static_cast<std::int64_t>(c);
+    contact_offset_.append(&contact_rows_, 1);
+  }
   frame_times_.push_back(frame.time);
   last_frame_step_ = frame.step;
   ++frames_;
@@ -289,6 +322,10 @@ void RunFileWriter::finish(bool complete, const std::string& end_reason) {
   series_.clear();
   frame_time_ = h5::ExtendibleDataset();
   frame_step_ = h5::ExtendibleDataset();
+  contact_offset_ = h5::ExtendibleDataset();
+  contact_pairs_ = h5::ExtendibleDataset();
+  contact_force_ = h5::ExtendibleDataset();
+  contacts_group_.close();
   frames_group_.close();
   series_group_.close();
   surfaces_group_.close();

@@ -20,6 +20,10 @@ struct GrainFrame {
   std::vector<Quaternion> orientation;
   std::vector<Vector3> velocity;
   std::vector<Vector3> angular_velocity;  // world frame
+  // With output field "contact_forces": touching grain pairs (i < j) and the
+  // force on j from i, the sum over the pair's contacts.
+  std::vector<std::array<std::int64_t, 2>> contact_pairs;
+  std::vector<Vector3> contact_forces;
 };
 
 // One sample of the energy and contact time series.
@@ -105,6 +109,10 @@ class RunFileWriter {
   h5::ExtendibleDataset frame_time_, frame_step_;
   std::vector<std::pair<std::string, h5::ExtendibleDataset>> frame_fields_;
   std::vector<h5::ExtendibleDataset> series_;
+  bool contacts_ = false;  // output field "contact_forces"
+  h5::Handle contacts_group_;
+  h5::ExtendibleDataset contact_offset_, contact_pairs_, contact_force_;
+  std::int64_t contact_rows_ = 0;
   std::int64_t frames_ = 0;
   std::int64_t last_frame_step_ = -1;
   std::vector<double> frame_times_;

@@ -30,7 +30,17 @@ std::int64_t steps_for(double interval, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
 }
 
-GrainFrame frame_of(const RunEngine& sim) { return sim.frame(); }
+// The frame, with the contact forces when the scene asks for them (read
+// before any rebuild_now: the records belong to the current pair list).
+GrainFrame frame_of(const RunEngine& sim, bool contacts) {
+  GrainFrame f = sim.frame();
+  if (contacts)
+    for (const PairForceRecord& r : sim.touching_pair_forces()) {
+      f.contact_pairs.push_back({r.i, r.j});
+      f.contact_forces.push_back({r.force[0], r.force[1], r.force[2]});
+    }
+  return f;
+}
 
 SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e) {
   SeriesSample s;
@@ -150,6 +160,8 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   const double dt = sim.time_step();
   const std::string scene_toml = resolved_scene_toml(scene);
   const std::string physics = sim.physics_name();
+  const bool contacts = std::find(scene.output.fields.begin(), scene.output.fields.end(), kContactForcesField) !=
+                        scene.output.fields.end();
   const Checkpoint* resume = options.resume;
   double peak_kinetic = 0;
   std::int64_t step = 0;
@@ -219,7 +231,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   } else {
     const EnergyReport initial = sim.energy();
     peak_kinetic = initial.kinetic();
-    const GrainFrame first = frame_of(sim);
+    const GrainFrame first = frame_of(sim, contacts);
     writer.append_frame(first);
     writer.append_series(sample_of(sim, initial));
     if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, first);
@@ -283,7 +295,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       const bool signalled = options.stop && options.stop->load();
       const bool stop = signalled || out_of_time || step == stop_at_step;
       if (frame_due) {
-        const GrainFrame frame = frame_of(sim);
+        const GrainFrame frame = frame_of(sim, contacts);
         writer.append_frame(frame);
         last_frame_step = step;
         if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
@@ -320,13 +332,13 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
 
   // The last state is always a frame (with surfaces) and a checkpoint.
   if (last_frame_step != step) {
-    const GrainFrame frame = frame_of(sim);
+    const GrainFrame frame = frame_of(sim, contacts);
     writer.append_frame(frame);
     last_frame_step = step;
   }
   if (scene.output.surfaces == SurfaceFrames::FirstAndLast && writer.frame_count() > 1 &&
       (writer.surface_frames().empty() || writer.surface_frames().back().frame != writer.frame_count() - 1))
-    writer.write_surfaces(built, frame_of(sim));
+    writer.write_surfaces(built, frame_of(sim, contacts));
   if (last_checkpoint_step != step || outcome.checkpoint_path.empty()) write_checkpoint_now();
   outcome.steps = step;
   outcome.time = sim.time();

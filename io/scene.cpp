@@ -62,4 +62,10 @@ const std::vector<std::string>& known_frame_fields() {
   return fields;
 }
 
+std::vector<std::string> accepted_frame_fields() {
+  std::vector<std::string> fields = known_frame_fields();
+  fields.push_back(kContactForcesField);
+  return fields;
+}
+
 }  // namespace talus::io

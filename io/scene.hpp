@@ -136,7 +136,12 @@ const char* to_string(CrossSection value);
 const char* to_string(GrainShapeKind value);
 const char* to_string(SurfaceFrames value);
 
-// Frame fields a scene may ask for.
+// Grain state fields of a frame (all written by default).
 const std::vector<std::string>& known_frame_fields();
+// Optional frame output, off by default: "contact_forces" (the touching
+// grain pairs and the force on j from i, /contacts in run.h5).
+constexpr const char* kContactForcesField = "contact_forces";
+// Every value output.fields accepts: the grain state fields, then the optional ones.
+std::vector<std::string> accepted_frame_fields();
 
 }  // namespace talus::io

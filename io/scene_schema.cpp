@@ -848,13 +848,13 @@ std::vector<TableSpec> build_tables() {
                          .unit("s")
                          .derived("frame_interval / 10")
                          .positive());
-    std::vector<std::string> all_fields = known_frame_fields();
     Value fields_default;
-    fields_default.texts = all_fields;
+    fields_default.texts = known_frame_fields();
     t.keys.push_back(field(output_at, &OutputSettings::fields, ValueKind::StringList, "fields",
-                           "Grain state written in every frame (position is required).")
+                           "Grain state written in every frame (position is required); \"contact_forces\" (off by "
+                           "default) adds the touching grain pairs and the force on j from i, in /contacts of run.h5.")
                          .by_default(fields_default)
-                         .choices(all_fields)
+                         .choices(accepted_frame_fields())
                          .at_least(1));
     t.keys.push_back(field(output_at, &OutputSettings::checkpoint_interval, ValueKind::Real, "checkpoint_interval",
                            "Simulated time between checkpoints; 0: a checkpoint only at the end or on interruption.")

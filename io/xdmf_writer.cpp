@@ -50,7 +50,7 @@ std::string xdmf_text(const XdmfInput& in) {
     grain_attribute(out, in, "shape", "shape", "Int");
     grain_attribute(out, in, "material", "material", "Int");
     for (const std::string& field : in.fields) {
-      if (field == "position") continue;
+      if (field == "position" || field == kContactForcesField) continue;  // contacts: not in the XDMF
       const bool quaternion = field == "quaternion";
       out << "      <Attribute Name=\"" << field << "\" AttributeType=\"" << (quaternion ? "Matrix" : "Vector")
           << "\" Center=\"Node\">\n";

@@ -384,6 +384,7 @@ material = "m"
 [output]
 frame_interval = 0.004
 checkpoint_interval = 0.02
+fields = ["position", "quaternion", "velocity", "angular_velocity", "contact_forces"]
 )";
 
 struct ResumeCase {
@@ -447,6 +448,16 @@ void check_periodic_resume(const ResumeCase& c) {
   }
   EXPECT_EQ(read_file(whole / "checkpoint.bin"), read_file(parted / "checkpoint.bin"))
       << "the final engine state differs";
+  if (c.scene.find("contact_forces") != std::string::npos) {
+    // The per-frame contact records go on too (truncated at the checkpoint, then appended).
+    EXPECT_EQ(h5_integers(whole / "run.h5", "contacts/frame_offset"),
+              h5_integers(parted / "run.h5", "contacts/frame_offset"));
+    EXPECT_EQ(h5_integers(whole / "run.h5", "contacts/pairs"), h5_integers(parted / "run.h5", "contacts/pairs"));
+    const auto fa = dataset(whole / "run.h5", "contacts/force"), fb = dataset(parted / "run.h5", "contacts/force");
+    ASSERT_EQ(fa.size(), fb.size());
+    EXPECT_FALSE(fa.empty());
+    EXPECT_EQ(std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(double)), 0);
+  }
 
   // Into a new directory: a run.h5 of the frames after the checkpoint, the
   // last one the whole run's.
@@ -605,6 +616,74 @@ TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
   for (std::size_t k = 0; k + 1 < steps.size(); ++k) EXPECT_EQ(steps[k], static_cast<std::int64_t>(k) * steps[1]);
   EXPECT_EQ(steps.back(), talus::io::read_checkpoint((out / "checkpoint.bin").string()).integer("step"));
   EXPECT_GE(static_cast<std::int64_t>(steps.size()), frames_before);
+}
+
+// output.fields = [..., "contact_forces"]: /contacts holds, per frame, the
+// touching pairs and the force on j from i. Two spheres of radius 1 mm,
+// centres 1.9 mm apart along x, at rest, no gravity: the pair spring is the
+// two grains' Kn = 20 N/m in series (10 N/m), the overlap 0.1 mm, so at
+// t = 0 the force on grain 1 is +10 * 1e-4 = 1e-3 N along x (no damping at
+// rest, no tangential force).
+TEST(Cli, ContactForcesInFrames) {
+  const std::string pair = R"(
+gravity = [0, 0, 0]
+[simulation]
+duration = 0.01
+safety_factor = 0.05
+[domain]
+lo = [-0.1, -0.1, -0.1]
+hi = [0.1, 0.1, 0.1]
+[[materials]]
+name = "glass"
+density = 2500
+normal_stiffness = 20
+restitution = 0.5
+friction = 0.3
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0, 0, 0]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.0019, 0, 0]
+material = "glass"
+[output]
+frame_interval = 0.005
+fields = ["position", "velocity", "contact_forces"]
+)";
+  const fs::path scene = write_file("contact_forces.toml", pair);
+  const fs::path out = work_dir() / "contact_forces_out";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.output;
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  const std::int64_t frames = h5::read_int_attribute(file.id(), "frame_count");
+  ASSERT_GE(frames, 2);
+  const auto offset = h5::read_dataset<std::int64_t>(file.id(), "contacts/frame_offset");
+  ASSERT_EQ(offset.size(), static_cast<std::size_t>(frames + 1));
+  EXPECT_EQ(offset[0], 0);
+  EXPECT_EQ(offset[1], 1) << "one touching pair in the first frame";
+  std::vector<hsize_t> dims;
+  const auto pairs = h5::read_dataset<std::int64_t>(file.id(), "contacts/pairs", &dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{static_cast<hsize_t>(offset.back()), 2}));
+  const auto force = h5::read_dataset<double>(file.id(), "contacts/force", &dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{static_cast<hsize_t>(offset.back()), 3}));
+  EXPECT_EQ(pairs[0], 0);
+  EXPECT_EQ(pairs[1], 1);
+  EXPECT_NEAR(force[0], 1e-3, 1e-15);
+  EXPECT_EQ(force[1], 0.0);
+  EXPECT_EQ(force[2], 0.0);
+  // Later frames: the grains pushed apart (the force on 1 along +x while they touch).
+  for (std::int64_t k = offset[1]; k < offset.back(); ++k) EXPECT_GT(force[3 * k], 0.0);
+  EXPECT_FALSE(h5::exists(file.id(), "frames/contact_forces"));
+  // Off by default: no /contacts.
+  const fs::path plain = work_dir() / "contact_forces_plain";
+  const fs::path plain_scene =
+      write_file("contact_plain.toml", replaced(pair, "fields = [\"position\", \"velocity\", \"contact_forces\"]", ""));
+  ASSERT_EQ(talus("run '" + plain_scene.string() + "' --out '" + plain.string() + "'").code, 0);
+  auto plain_file = h5::open_file((plain / "run.h5").string(), false);
+  EXPECT_FALSE(h5::exists(plain_file.id(), "contacts"));
 }
 
 TEST(Cli, InspectNumbersAreThePackings) {
