@@ -94,20 +94,25 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
     t.dt = *scene.simulation.dt;
     const double ratio = t.dt / t.time_scale;
     if (ratio > kMaxSafetyFactor)
-      throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+      throw SceneError({scene.place_of("simulation.dt") + ": simulation.dt: unsafe time step: dt = " +
+                        schema::format_real(t.dt) +
                         " s is " + short_number(ratio) + " x " + scale_text + "; at most " +
                         short_number(kMaxSafetyFactor) + " x is accepted (dt <= " +
                         short_number(kMaxSafetyFactor * t.time_scale) +
-                        " s): lower dt or write dt = \"auto\""});
+                        " s): lower dt to at most that or write dt = \"auto\""});
     t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
   } else {
     t.dt = scene.simulation.safety_factor * t.time_scale;
     t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
   }
-  if (t.dt > t.stability_limit)
-    throw SceneError({scene.source + ": simulation.dt: unsafe time step: dt = " + schema::format_real(t.dt) +
+  if (t.dt > t.stability_limit) {
+    const std::string key = scene.simulation.dt ? "simulation.dt" : "simulation.safety_factor";
+    throw SceneError({scene.place_of(key) + ": " + key + ": unsafe time step: dt = " + schema::format_real(t.dt) +
                       " s exceeds the explicit scheme's limit " + short_number(t.stability_limit) +
-                      " s for the stiffest contact on the lightest grain"});
+                      " s for the stiffest contact on the lightest grain: " +
+                      (scene.simulation.dt ? "lower dt below that or write dt = \"auto\""
+                                           : "lower safety_factor")});
+  }
 }
 
 BuiltScene prepare_scene(Scene& scene) {

@@ -57,6 +57,11 @@ const char* to_string(SurfaceFrames value) {
   return "?";
 }
 
+std::string Scene::place_of(const std::string& key_path) const {
+  const auto it = key_places.find(key_path);
+  return it == key_places.end() ? source : it->second;
+}
+
 const std::vector<std::string>& known_frame_fields() {
   static const std::vector<std::string> fields{"position", "quaternion", "velocity", "angular_velocity"};
   return fields;

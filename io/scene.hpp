@@ -5,6 +5,7 @@
 // source of io/scene_reference.md. After parse_scene() returns, every
 // optional default has been made explicit, so a Scene is always "resolved".
 #include <array>
+#include <map>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -112,6 +113,12 @@ struct OutputSettings {
 
 struct Scene {
   std::string source;  // file the scene came from (for messages)
+  // Where each key given in the file (or by --set) was written, as
+  // "file:line", by key path ("simulation.dt", "materials[0].friction"):
+  // for messages of later checks (the time step). Not part of the scene.
+  std::map<std::string, std::string> key_places;
+  // key_places' entry for `key_path`, or the source file.
+  std::string place_of(const std::string& key_path) const;
   SimulationSettings simulation;
   Vector3 gravity{0.0, 0.0, -9.81};
   DomainSettings domain;

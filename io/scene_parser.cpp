@@ -223,6 +223,7 @@ void SceneReader::read_key(const KeySpec& spec, const toml::table* node, Scene& 
   const toml::node* value_node = node ? node->get(spec.key) : nullptr;
   if (value_node) {
     if (auto value = read_value(spec, *value_node, key_path)) spec.set(scene, index, *value);
+    scene.key_places[key_path] = place_of(value_node->source(), source_).text();
     return;
   }
   switch (spec.presence) {

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -165,6 +166,26 @@ material = "glass"
   EXPECT_EQ(set.code, 2);
   EXPECT_NE(set.output.find("--set materials.glass.frictoin=0.2"), std::string::npos) << set.output;
   EXPECT_FALSE(fs::exists(work_dir() / "bad_set"));
+}
+
+// An explicit dt above the stability bound names the file, the line of the
+// dt key, the key and the fix, like the parser's errors; so does an
+// override.
+TEST(Cli, UnsafeTimeStepNamesTheLineOfTheKey) {
+  const std::string text = replaced(kSpheres, "safety_factor = 0.05", "dt = 0.001");
+  const std::size_t line = static_cast<std::size_t>(std::count(text.begin(), text.begin() + text.find("dt = 0.001"), '\n')) + 1;
+  const fs::path scene = write_file("unsafe_dt.toml", text);
+  const Result run = talus("inspect '" + scene.string() + "'");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_NE(run.output.find(scene.string() + ":" + std::to_string(line) + ": simulation.dt: unsafe time step: dt = 0.001 s"),
+            std::string::npos)
+      << "line " << line << ": " << run.output;
+  EXPECT_NE(run.output.find("lower dt to at most that or write dt = \"auto\""), std::string::npos) << run.output;
+  const fs::path good = write_file("unsafe_dt_set.toml", kSpheres);
+  const Result set = talus("inspect '" + good.string() + "' --set simulation.dt=0.001");
+  EXPECT_EQ(set.code, 2) << set.output;
+  EXPECT_NE(set.output.find("--set simulation.dt=0.001:1: simulation.dt: unsafe time step"), std::string::npos)
+      << set.output;
 }
 
 TEST(Cli, ExistingOutputDirectoryNeedsForce) {
