@@ -293,67 +293,67 @@ struct Key {
   operator KeySpec() const { return spec; }
 };
 
+// Setting and reading an element's member from a Value: an optional member
+// is absent (no value) until the file or a default gives it.
+template <class T>
+void assign(const Value& v, T& member) {
+  take(v, member);
+}
+template <class T>
+void assign(const Value& v, std::optional<T>& member) {
+  T x{};
+  take(v, x);
+  member = x;
+}
+template <class T>
+std::optional<Value> value_of(const T& member) {
+  return make(member);
+}
+template <class T>
+std::optional<Value> value_of(const std::optional<T>& member) {
+  if (!member) return std::nullopt;
+  return make(*member);
+}
+
+// The one accessor key: name, kind, description, and the setter and getter
+// of the element's member (plain or std::optional).
 template <class Elem, class Field>
 Key field(ElemAt<Elem> at, Field Elem::*member, ValueKind kind, std::string key, std::string description) {
   Key k;
   k.spec.key = std::move(key);
   k.spec.kind = kind;
   k.spec.description = std::move(description);
-  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { take(v, at(s, i).*member); };
+  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { assign(v, at(s, i).*member); };
   k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
-    return make(at(const_cast<Scene&>(s), i).*member);
+    return value_of(at(const_cast<Scene&>(s), i).*member);
   };
   return k;
 }
 
 template <class Elem>
 Key optional_real(ElemAt<Elem> at, std::optional<double> Elem::*member, std::string key, std::string description) {
-  Key k;
-  k.spec.key = std::move(key);
-  k.spec.kind = ValueKind::Real;
-  k.spec.description = std::move(description);
-  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { at(s, i).*member = v.real; };
-  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
-    const auto& field = at(const_cast<Scene&>(s), i).*member;
-    if (!field) return std::nullopt;
-    return make(*field);
-  };
-  return k;
+  return field(at, member, ValueKind::Real, std::move(key), std::move(description));
 }
-
 template <class Elem>
 Key optional_integer(ElemAt<Elem> at, std::optional<std::int64_t> Elem::*member, std::string key,
                      std::string description) {
-  Key k;
-  k.spec.key = std::move(key);
-  k.spec.kind = ValueKind::Integer;
-  k.spec.description = std::move(description);
-  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) { at(s, i).*member = v.integer; };
-  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
-    const auto& field = at(const_cast<Scene&>(s), i).*member;
-    if (!field) return std::nullopt;
-    return make(*field);
-  };
-  return k;
+  return field(at, member, ValueKind::Integer, std::move(key), std::move(description));
 }
-
 template <class Elem>
 Key optional_vector3(ElemAt<Elem> at, std::optional<Vector3> Elem::*member, std::string key, std::string description) {
-  Key k;
-  k.spec.key = std::move(key);
-  k.spec.kind = ValueKind::Vector3;
-  k.spec.description = std::move(description);
-  k.spec.set = [at, member](Scene& s, std::size_t i, const Value& v) {
-    Vector3 x{};
-    take(v, x);
-    at(s, i).*member = x;
-  };
-  k.spec.get = [at, member](const Scene& s, std::size_t i) -> std::optional<Value> {
-    const auto& field = at(const_cast<Scene&>(s), i).*member;
-    if (!field) return std::nullopt;
-    return make(*field);
-  };
-  return k;
+  return field(at, member, ValueKind::Vector3, std::move(key), std::move(description));
+}
+
+// An array of tables ([[name]]) over a vector member of the Scene.
+template <class Elem>
+TableSpec array_table(std::string name, std::vector<Elem> Scene::*elements, std::string description) {
+  TableSpec t;
+  t.name = std::move(name);
+  t.is_array = true;
+  t.description = std::move(description);
+  t.count = [elements](const Scene& s) { return (s.*elements).size(); };
+  t.append = [elements](Scene& s) { (s.*elements).emplace_back(); };
+  return t;
 }
 
 template <class Elem, class Enum>
@@ -641,14 +641,9 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
-    TableSpec t;
-    t.name = "materials";
-    t.is_array = true;
-    t.description =
-        "Contact materials. A pair of grains uses the two stiffnesses in series and the larger friction; a grain "
-        "against a wall uses the wall's friction (DESIGN.md, reference values).";
-    t.count = [](const Scene& s) { return s.materials.size(); };
-    t.append = [](Scene& s) { s.materials.emplace_back(); };
+    TableSpec t = array_table("materials", &Scene::materials,
+                              "Contact materials. A pair of grains uses the two stiffnesses in series and the larger "
+                              "friction; a grain against a wall uses the wall's friction (DESIGN.md, reference values).");
     t.resolve = resolve_material;
     t.keys.push_back(field(material_at, &Material::name, ValueKind::String, "name",
                            "Name that walls, generators and grains refer to."));
@@ -680,12 +675,7 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
-    TableSpec t;
-    t.name = "walls";
-    t.is_array = true;
-    t.description = "Infinite planes. Grains live on the side the normal points to.";
-    t.count = [](const Scene& s) { return s.walls.size(); };
-    t.append = [](Scene& s) { s.walls.emplace_back(); };
+    TableSpec t = array_table("walls", &Scene::walls, "Infinite planes. Grains live on the side the normal points to.");
     t.resolve = resolve_wall;
     t.keys.push_back(field(wall_at, &Wall::name, ValueKind::String, "name", "Name of the wall.").derived("\"wall<index>\""));
     t.keys.push_back(field(wall_at, &Wall::point, ValueKind::Vector3, "point", "A point of the plane.")
@@ -699,14 +689,10 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
-    TableSpec t;
-    t.name = "generators";
-    t.is_array = true;
-    t.description =
-        "Grain generators. A column: Voronoi cells of random seed points in a vertical prism standing on z = "
-        "base_z, each eroded and dilated by the sphero-radius, a random fraction removed (DESIGN.md, column scene).";
-    t.count = [](const Scene& s) { return s.generators.size(); };
-    t.append = [](Scene& s) { s.generators.emplace_back(); };
+    TableSpec t = array_table("generators", &Scene::generators,
+                              "Grain generators. A column: Voronoi cells of random seed points in a vertical prism "
+                              "standing on z = base_z, each eroded and dilated by the sphero-radius, a random "
+                              "fraction removed (DESIGN.md, column scene).");
     t.resolve = resolve_generator;
     Key type;
     type.spec.key = "type";
@@ -784,12 +770,7 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
-    TableSpec t;
-    t.name = "grains";
-    t.is_array = true;
-    t.description = "Grains placed one by one.";
-    t.count = [](const Scene& s) { return s.grains.size(); };
-    t.append = [](Scene& s) { s.grains.emplace_back(); };
+    TableSpec t = array_table("grains", &Scene::grains, "Grains placed one by one.");
     t.resolve = resolve_grain;
     t.keys.push_back(enum_field(grain_at, &ExplicitGrain::shape,
                                 {{"sphere", GrainShapeKind::Sphere},
