@@ -53,8 +53,21 @@ inline bool any_bit(const Vec3& v) {
   return std::memcmp(&v, &zero, sizeof(Vec3)) != 0;
 }
 
+// The element types carried, as rows of numbers.
 inline void put(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); }
 inline void put(std::vector<double>& out, const Quat& q) { out.insert(out.end(), {q.w, q.x, q.y, q.z}); }
+inline void put(std::vector<double>& out, const ContactDissipation& d) {
+  out.insert(out.end(), {d.damping, d.friction});
+}
+inline void get(const double* in, Vec3& v) { v = Vec3{in[0], in[1], in[2]}; }
+inline void get(const double* in, Quat& q) { q = Quat{in[0], in[1], in[2], in[3]}; }
+inline void get(const double* in, ContactDissipation& d) { d = ContactDissipation{in[0], in[1]}; }
+template <class T>
+constexpr std::size_t width() {
+  return sizeof(T) / sizeof(double);  // Vec3 3, Quat 4, ContactDissipation 2: plain aggregates of doubles
+}
+static_assert(width<Vec3>() == 3 && width<Quat>() == 4 && width<ContactDissipation>() == 2,
+              "carried element types are plain aggregates of doubles");
 inline Vec3 vec3_at(const std::vector<double>& in, std::size_t k) { return {in[3 * k], in[3 * k + 1], in[3 * k + 2]}; }
 
 inline void check_size(const std::vector<double>& v, std::size_t n, const std::string& name) {
@@ -63,20 +76,20 @@ inline void check_size(const std::vector<double>& v, std::size_t n, const std::s
                              " values, this scene needs " + std::to_string(n));
 }
 
-// A view of Vec3 per grain (or slot) to and from a flat host array.
+// A 1-D view (per grain or slot) to and from a flat host array.
 template <class View>
-std::vector<double> export_vec3s(const View& view) {
+std::vector<double> export_rows(const View& view) {
   auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
   std::vector<double> out;
-  out.reserve(3 * host.extent(0));
   for (std::size_t k = 0; k < host.extent(0); ++k) put(out, host(k));
   return out;
 }
 template <class View>
-void import_vec3s(const View& view, const std::vector<double>& in, const std::string& name) {
-  check_size(in, 3 * view.extent(0), name);
+void import_rows(const View& view, const std::vector<double>& in, const std::string& name) {
+  using T = typename View::non_const_value_type;
+  check_size(in, width<T>() * view.extent(0), name);
   auto host = Kokkos::create_mirror_view(view);
-  for (std::size_t k = 0; k < host.extent(0); ++k) host(k) = vec3_at(in, k);
+  for (std::size_t k = 0; k < host.extent(0); ++k) get(in.data() + width<T>() * k, host(k));
   Kokkos::deep_copy(view, host);
 }
 
@@ -85,7 +98,6 @@ template <class View>
 std::vector<double> export_vec3_table(const View& view) {
   auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
   std::vector<double> out;
-  out.reserve(3 * host.extent(0) * host.extent(1));
   for (std::size_t a = 0; a < host.extent(0); ++a)
     for (std::size_t b = 0; b < host.extent(1); ++b) put(out, host(a, b));
   return out;
@@ -97,39 +109,6 @@ void import_vec3_table(const View& view, const std::vector<double>& in, const st
   std::size_t k = 0;
   for (std::size_t a = 0; a < host.extent(0); ++a)
     for (std::size_t b = 0; b < host.extent(1); ++b) host(a, b) = vec3_at(in, k++);
-  Kokkos::deep_copy(view, host);
-}
-
-
-template <class View>
-std::vector<double> export_quats(const View& view) {
-  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
-  std::vector<double> out;
-  out.reserve(4 * host.extent(0));
-  for (std::size_t k = 0; k < host.extent(0); ++k) put(out, host(k));
-  return out;
-}
-template <class View>
-void import_quats(const View& view, const std::vector<double>& in, const std::string& name) {
-  check_size(in, 4 * view.extent(0), name);
-  auto host = Kokkos::create_mirror_view(view);
-  for (std::size_t k = 0; k < host.extent(0); ++k) host(k) = Quat{in[4 * k], in[4 * k + 1], in[4 * k + 2], in[4 * k + 3]};
-  Kokkos::deep_copy(view, host);
-}
-
-// Per-grain dissipation totals (damping, friction) as pairs of numbers.
-template <class View>
-std::vector<double> export_dissipation(const View& view) {
-  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
-  std::vector<double> out;
-  for (std::size_t k = 0; k < host.extent(0); ++k) out.insert(out.end(), {host(k).damping, host(k).friction});
-  return out;
-}
-template <class View>
-void import_dissipation(const View& view, const std::vector<double>& in, const std::string& name) {
-  check_size(in, 2 * view.extent(0), name);
-  auto host = Kokkos::create_mirror_view(view);
-  for (std::size_t k = 0; k < host.extent(0); ++k) host(k) = ContactDissipation{in[2 * k], in[2 * k + 1]};
   Kokkos::deep_copy(view, host);
 }
 

@@ -248,15 +248,15 @@ class Step final : public StepEngine {
   EngineState export_state() const override {
     EngineState out;
     out.integers["grain_count"] = {s_.count};
-    out.reals["grain.position"] = state_io::export_vec3s(s_.position);
-    out.reals["grain.orientation"] = state_io::export_quats(s_.orientation);
-    out.reals["grain.velocity"] = state_io::export_vec3s(s_.velocity);
-    out.reals["grain.angular_velocity_body"] = state_io::export_vec3s(s_.angular_velocity);
-    out.reals["grain.force"] = state_io::export_vec3s(s_.force);
-    out.reals["grain.torque"] = state_io::export_vec3s(s_.torque);
+    out.reals["grain.position"] = state_io::export_rows(s_.position);
+    out.reals["grain.orientation"] = state_io::export_rows(s_.orientation);
+    out.reals["grain.velocity"] = state_io::export_rows(s_.velocity);
+    out.reals["grain.angular_velocity_body"] = state_io::export_rows(s_.angular_velocity);
+    out.reals["grain.force"] = state_io::export_rows(s_.force);
+    out.reals["grain.torque"] = state_io::export_rows(s_.torque);
     if constexpr (Physics::track_energy) {
-      out.reals["energy.lost"] = state_io::export_dissipation(grain_lost_);
-      out.reals["energy.lost_last"] = state_io::export_dissipation(grain_lost_last_);
+      out.reals["energy.lost"] = state_io::export_rows(grain_lost_);
+      out.reals["energy.lost_last"] = state_io::export_rows(grain_lost_last_);
     }
     contacts_.export_history(lists_[current_], out);
     return out;
@@ -265,16 +265,16 @@ class Step final : public StepEngine {
   void import_state(const EngineState& in) override {
     if (in.integer_block("grain_count") != std::vector<std::int64_t>{s_.count})
       throw std::runtime_error("engine state: grain count differs from this scene's " + std::to_string(s_.count));
-    state_io::import_vec3s(s_.position, in.real_block("grain.position"), "grain.position");
-    state_io::import_quats(s_.orientation, in.real_block("grain.orientation"), "grain.orientation");
-    state_io::import_vec3s(s_.velocity, in.real_block("grain.velocity"), "grain.velocity");
-    state_io::import_vec3s(s_.angular_velocity, in.real_block("grain.angular_velocity_body"),
+    state_io::import_rows(s_.position, in.real_block("grain.position"), "grain.position");
+    state_io::import_rows(s_.orientation, in.real_block("grain.orientation"), "grain.orientation");
+    state_io::import_rows(s_.velocity, in.real_block("grain.velocity"), "grain.velocity");
+    state_io::import_rows(s_.angular_velocity, in.real_block("grain.angular_velocity_body"),
                            "grain.angular_velocity_body");
-    state_io::import_vec3s(s_.force, in.real_block("grain.force"), "grain.force");
-    state_io::import_vec3s(s_.torque, in.real_block("grain.torque"), "grain.torque");
+    state_io::import_rows(s_.force, in.real_block("grain.force"), "grain.force");
+    state_io::import_rows(s_.torque, in.real_block("grain.torque"), "grain.torque");
     if constexpr (Physics::track_energy) {
-      state_io::import_dissipation(grain_lost_, in.real_block("energy.lost"), "energy.lost");
-      state_io::import_dissipation(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
+      state_io::import_rows(grain_lost_, in.real_block("energy.lost"), "energy.lost");
+      state_io::import_rows(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
