@@ -5,6 +5,7 @@
 // source of io/scene_reference.md. After parse_scene() returns, every
 // optional default has been made explicit, so a Scene is always "resolved".
 #include <array>
+#include <map>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -112,6 +113,12 @@ struct OutputSettings {
 
 struct Scene {
   std::string source;  // file the scene came from (for messages)
+  // Where each key given in the file (or by --set) was written, as
+  // "file:line", by key path ("simulation.dt", "materials[0].friction"):
+  // for messages of later checks (the time step). Not part of the scene.
+  std::map<std::string, std::string> key_places;
+  // key_places' entry for `key_path`, or the source file.
+  std::string place_of(const std::string& key_path) const;
   SimulationSettings simulation;
   Vector3 gravity{0.0, 0.0, -9.81};
   DomainSettings domain;
@@ -136,7 +143,12 @@ const char* to_string(CrossSection value);
 const char* to_string(GrainShapeKind value);
 const char* to_string(SurfaceFrames value);
 
-// Frame fields a scene may ask for.
+// Grain state fields of a frame (all written by default).
 const std::vector<std::string>& known_frame_fields();
+// Optional frame output, off by default: "contact_forces" (the touching
+// grain pairs and the force on j from i, /contacts in run.h5).
+constexpr const char* kContactForcesField = "contact_forces";
+// Every value output.fields accepts: the grain state fields, then the optional ones.
+std::vector<std::string> accepted_frame_fields();
 
 }  // namespace talus::io
