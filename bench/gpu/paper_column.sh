@@ -8,6 +8,7 @@
 #   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, bench, start the run, companions, wait
 #   bash bench/gpu/paper_column.sh wait   [SECONDS]  wait, report progress
 #   bash bench/gpu/paper_column.sh finish [SECONDS]  wait for the end (SIGTERM at the limit), analyse
+#   bash bench/gpu/paper_column.sh once   [SECONDS]  start and finish in one call (a short hold)
 # Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu) and, for
 # the OpenMP companion run, .carry/openmp.tar.xz (talus of an OpenMP build).
 set -uo pipefail
@@ -43,8 +44,7 @@ wait_until() {
   done
 }
 
-case "$phase" in
-  start)
+start_run() {
     mkdir -p "$root" && tar -C "$root" -xJf .carry/gpu.tar.xz
     [ -f .carry/openmp.tar.xz ] && mkdir -p "$root/openmp" && tar -C "$root/openmp" -xJf .carry/openmp.tar.xz
     nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$log/gpu.txt"
@@ -74,14 +74,9 @@ case "$phase" in
        cp "$root/runs/openmp_short/run.h5" "$log/openmp_short.h5"; cp "$root/runs/cuda_short/run.h5" "$log/cuda_short.h5"
       ) &
     fi
-    wait_until "$budget"
-    collect
-    ;;
-  wait)
-    wait_until "$budget"
-    collect
-    ;;
-  finish)
+}
+
+finish_run() {
     wait_until "$budget"
     if running; then
       kill -TERM "$(cat "$root/paper.pid")"
@@ -95,7 +90,13 @@ case "$phase" in
       xz -T8 -6 -c "$run/run.h5" > "$OUT/run.h5.xz"
       [ "$(stat -c %s "$OUT/run.h5.xz")" -gt 16000000 ] && rm "$OUT/run.h5.xz" && echo "run.h5.xz over 16 MB: not returned"
     fi
-    collect
-    ;;
+}
+
+case "$phase" in
+  start) start_run; wait_until "$budget"; collect ;;
+  wait) wait_until "$budget"; collect ;;
+  finish) finish_run; collect ;;
+  once) start_run; finish_run; collect ;;
+  *) echo "unknown phase $phase: start, wait, finish or once" >&2; exit 2 ;;
 esac
 echo "phase $phase done after $(elapsed) s; run still going: $(running && echo yes || echo no)"
