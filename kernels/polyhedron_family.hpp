@@ -901,24 +901,19 @@ class PolyhedralContacts {
   void export_history(const PairList& list, EngineState& out) const {
     if constexpr (Physics::friction) {
       const FeaturePairList& fp = lists_[current_];
-      const int np = list.pair_count;
-      auto first = state_io::host_prefix(list.first, np);
-      auto second = state_io::host_prefix(list.second, np);
-      auto offset = state_io::host_prefix(fp.offset, np + 1);
-      auto id = state_io::host_prefix(fp.id, fp.count);
+      const std::vector<std::int64_t> listed = listed_keys(list);
       auto xi = state_io::host_prefix(fp.xi, fp.count);
       auto touching = state_io::host_prefix(fp.touching, fp.count);
       auto point = state_io::host_prefix(fp.last_point, fp.count);
       std::vector<std::int64_t> keys, flags;
       std::vector<double> xis, points;
-      for (int k = 0; k < np; ++k)
-        for (int m = offset(k); m < offset(k + 1); ++m) {
-          if (!touching(m) && !state_io::any_bit(xi(m))) continue;
-          keys.insert(keys.end(), {first(k), second(k), static_cast<std::int64_t>(id(m))});
-          flags.push_back(touching(m));
-          state_io::put(xis, xi(m));
-          state_io::put(points, point(m));
-        }
+      for (int m = 0; m < fp.count; ++m) {
+        if (!touching(m) && !state_io::any_bit(xi(m))) continue;
+        keys.insert(keys.end(), listed.begin() + 3 * m, listed.begin() + 3 * m + 3);
+        flags.push_back(touching(m));
+        state_io::put(xis, xi(m));
+        state_io::put(points, point(m));
+      }
       out.integers["contacts.feature_key"] = keys;
       out.integers["contacts.feature_touching"] = flags;
       out.reals["contacts.feature_xi"] = xis;
@@ -951,11 +946,7 @@ class PolyhedralContacts {
       state_io::check_size(xis, 3 * sorted.size(), "contacts.feature_xi");
       state_io::check_size(points, 3 * sorted.size(), "contacts.feature_last_point");
       const FeaturePairList& fp = lists_[current_];
-      const int np = list.pair_count;
-      auto first = state_io::host_prefix(list.first, np);
-      auto second = state_io::host_prefix(list.second, np);
-      auto offset = state_io::host_prefix(fp.offset, np + 1);
-      auto id = state_io::host_prefix(fp.id, fp.count);
+      const std::vector<std::int64_t> listed = listed_keys(list);
       auto xi = Kokkos::create_mirror_view(fp.xi);
       auto touching = Kokkos::create_mirror_view(fp.touching);
       auto point = Kokkos::create_mirror_view(fp.last_point);
@@ -965,17 +956,15 @@ class PolyhedralContacts {
         point(m) = Vec3{0, 0, 0};
       }
       std::size_t found = 0;
-      for (int k = 0; k < np; ++k)
-        for (int m = offset(k); m < offset(k + 1); ++m) {
-          const std::int64_t key[3] = {first(k), second(k), static_cast<std::int64_t>(id(m))};
-          const long at = sorted.find(key);
-          if (at < 0) continue;
-          const std::size_t a = static_cast<std::size_t>(at);
-          xi(m) = state_io::vec3_at(xis, a);
-          touching(m) = static_cast<int>(flags[a]);
-          point(m) = state_io::vec3_at(points, a);
-          ++found;
-        }
+      for (int m = 0; m < fp.count; ++m) {
+        const long at = sorted.find(listed.data() + 3 * m);
+        if (at < 0) continue;
+        const std::size_t a = static_cast<std::size_t>(at);
+        xi(m) = state_io::vec3_at(xis, a);
+        touching(m) = static_cast<int>(flags[a]);
+        point(m) = state_io::vec3_at(points, a);
+        ++found;
+      }
       if (found != sorted.size())
         throw std::runtime_error("engine state: " + std::to_string(sorted.size() - found) + " of " +
                                  std::to_string(sorted.size()) +
@@ -997,6 +986,24 @@ class PolyhedralContacts {
     }
     (void)list;
     (void)in;
+  }
+
+ private:
+  // Host copy of the key (i, j, FeaturePairId) of every listed feature pair
+  // of `list`, three integers per entry, in list order.
+  std::vector<std::int64_t> listed_keys(const PairList& list) const {
+    const FeaturePairList& fp = lists_[current_];
+    const int np = list.pair_count;
+    auto first = state_io::host_prefix(list.first, np);
+    auto second = state_io::host_prefix(list.second, np);
+    auto offset = state_io::host_prefix(fp.offset, np + 1);
+    auto id = state_io::host_prefix(fp.id, fp.count);
+    std::vector<std::int64_t> keys;
+    keys.reserve(3 * static_cast<std::size_t>(fp.count));
+    for (int k = 0; k < np; ++k)
+      for (int m = offset(k); m < offset(k + 1); ++m)
+        keys.insert(keys.end(), {first(k), second(k), static_cast<std::int64_t>(id(m))});
+    return keys;
   }
 };
 
