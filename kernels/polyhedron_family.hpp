@@ -13,15 +13,20 @@
 //   history         per listed feature pair (only with friction): tangential
 //                   displacement xi, whether it touched at the last step, and
 //                   its last contact point (for the hand-over below).
+//   clearance       per listed feature pair: how far its grains may still
+//                   move before it can touch (the skip below).
 //   wall history    per (grain, core vertex, wall), only with walls+friction.
 //
-// One evaluation pass per step: one thread per grain pair evaluates every
-// listed feature pair with the shared contact law (contact_law.hpp) and its
-// own history, and sums forces and torques in list order into the grain
-// pair's PairForce record. Grains gather their records in step.hpp; wall
-// contacts (one per core vertex within r of the plane) are evaluated inside
-// that gather, per grain, in vertex order. No floating-point atomics: a run is
-// bitwise repeatable on one backend and thread count.
+// Evaluation, each step: (1) the world-frame cache of core vertices and face
+// normals; (2) one thread per listed feature pair computes its contact
+// geometry, or skips it (overlap 0) while its clearance proves it cannot
+// touch; (3) one thread per grain pair does the hand-over, applies the shared
+// contact law (contact_law.hpp) with each touching feature pair's history,
+// and sums forces and torques in list order into the grain pair's PairForce
+// record. Grains gather their records in step.hpp; wall contacts (one per
+// core vertex within r of the plane) are evaluated inside that gather, per
+// grain, in vertex order. No floating-point atomics: a run is bitwise
+// repeatable on one backend and thread count.
 //
 // Listing and its validity. Feature pairs are listed within r_i + r_j + margin
 // (exact distance between the closed features, feature_pairs.hpp). Since the
@@ -40,6 +45,20 @@
 // pairs (translation beyond skin / 2, step.hpp) always relists too. The
 // candidate grain pairs themselves need no rotation test: bounding spheres are
 // centred on the centre of mass, which rotation does not move.
+//
+// The skip. The same bound, summed over the steps since the listing, gives a
+// path length P_i = sum over steps of (|x_i(n+1) - x_i(n)| + chord(q_i(n+1),
+// q_i(n)) core_radius_i) that no core point of grain i has outrun since the
+// listing, and that is additive: from any earlier step n0, points moved at
+// most P_i - P_i(n0). An entry evaluated exactly at step n0 with closed-
+// feature distance s0 stores its clearance s0 - (r_i + r_j) + P_i(n0) +
+// P_j(n0) (at the listing P = 0 and s0 is the listing distance); while
+// P_i + P_j stays below it the entry is at least r_i + r_j apart, so it has no
+// overlap and is skipped. An entry that is evaluated stores its new clearance,
+// so an entry far from contact is skipped for many steps after each exact
+// evaluation, not only right after the listing. (A roundoff slack of 1e-9 of
+// the core radii is taken off the clearance.) The skip only omits work: with
+// or without it, the contacts and every bit of a run are the same.
 //
 // History across relistings: a feature pair listed again (same grain pair
 // (i, j), same stable feature pair id) keeps xi, its touching flag and its
@@ -120,7 +139,7 @@ struct FeaturePairList {
   DeviceView<int*> offset;                // pair capacity + 1
   DeviceView<FeaturePairId*> id;          // capacity
   DeviceView<int*> pair_of;               // capacity: the candidate grain pair (pair list slot) of each entry
-  DeviceView<Real*> separation;           // capacity: closed-feature distance at the listing
+  DeviceView<Real*> clearance;            // capacity: skip while P_i + P_j < clearance (the header)
   DeviceView<Vec3*> xi;                   // capacity (friction only)
   DeviceView<int*> touching;              // capacity (friction only): touched at the last step
   DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
@@ -128,7 +147,7 @@ struct FeaturePairList {
   FeaturePairList() = default;
   FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
       : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity),
-        pair_of("feature_pair_grain_pair", feature_capacity), separation("feature_pair_separation", feature_capacity) {
+        pair_of("feature_pair_grain_pair", feature_capacity), clearance("feature_pair_clearance", feature_capacity) {
     if (with_history) {
       xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
       touching = DeviceView<int*>("feature_pair_touching", feature_capacity);
@@ -185,9 +204,12 @@ KOKKOS_INLINE_FUNCTION bool inside_core(const ShapeTable& t, const GrainPose& g,
 // behind the plane of a neighbouring face whose inward prism it lies in
 // (within face_depth / 2), is taken as a contact of overlap ~ r_i + r_j + |d|
 // (seen in Voronoi piles as overlaps of half a grain size).
+// `separation` receives the distance between the closed features.
 KOKKOS_INLINE_FUNCTION PolyhedralContactGeometry feature_pair_contact(const ShapeTable& t, const GrainPose& gi,
-                                                                      const GrainPose& gj, FeaturePairId id) {
+                                                                      const GrainPose& gj, FeaturePairId id,
+                                                                      Real& separation) {
   const FeaturePairGeometry g = evaluate_feature_pair(t, gi, gj, id);
+  separation = g.separation;
   PolyhedralContactGeometry c =
       polyhedral_contact_geometry(g.contact, t.sphero_radius(gi.shape), t.sphero_radius(gj.shape));
   bool owns = g.contact.valid;
@@ -195,6 +217,12 @@ KOKKOS_INLINE_FUNCTION PolyhedralContactGeometry feature_pair_contact(const Shap
     owns = inside_core(t, gj, g.contact.p_i) || inside_core(t, gi, g.contact.p_j);
   if (!owns) c.overlap = 0;
   return c;
+}
+
+KOKKOS_INLINE_FUNCTION PolyhedralContactGeometry feature_pair_contact(const ShapeTable& t, const GrainPose& gi,
+                                                                      const GrainPose& gj, FeaturePairId id) {
+  Real separation;
+  return feature_pair_contact(t, gi, gj, id, separation);
 }
 
 // Velocity of the material point at `arm` from a grain's centre, extrapolated
@@ -294,18 +322,30 @@ inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& 
       });
 }
 
-// Fill visitor: id, grain pair and listing separation of each entry.
+// Relative slack of the skip test against roundoff in the distances.
+inline constexpr Real kSkipSlack = 1e-9;
+
+// What an entry of grains i, j must keep between its closed features to be
+// skipped: r_i + r_j, plus the roundoff slack.
+KOKKOS_INLINE_FUNCTION Real skip_reach(const ShapeTable& t, int shape_i, int shape_j) {
+  return t.sphero_radius(shape_i) + t.sphero_radius(shape_j) +
+         kSkipSlack * (t.core_radius(shape_i) + t.core_radius(shape_j));
+}
+
+// Fill visitor: id, grain pair and clearance at the listing (P = 0) of each
+// entry.
 struct FeaturePairListWriter {
   DeviceView<FeaturePairId*> ids;
   DeviceView<int*> pair_of;
-  DeviceView<Real*> separation;
+  DeviceView<Real*> clearance;
   int pair;
+  Real reach;  // skip_reach of the pair
   int next;
   KOKKOS_INLINE_FUNCTION void exact_test() {}
   KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry& g) {
     ids(next) = id;
     pair_of(next) = pair;
-    separation(next) = g.separation;
+    clearance(next) = g.separation - reach;
     ++next;
   }
 };
@@ -318,13 +358,14 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
   auto offset = out.offset;
   auto ids = out.id;
   auto pair_of = out.pair_of;
-  auto separation = out.separation;
+  auto clearance = out.clearance;
   const GrainState st = s;
   const ShapeTable table = t;
   const WorldFrameCache cache = c;
   Kokkos::parallel_for(
       "talus::feature_pair_fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
-        FeaturePairListWriter writer{ids, pair_of, separation, k, offset(k)};
+        const Real reach = skip_reach(table, st.shape_id(first(k)), st.shape_id(second(k)));
+        FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, offset(k)};
         for_each_feature_pair(table, cached_pose(st, table, cache, first(k)), cached_pose(st, table, cache, second(k)),
                               margin, writer);
       });
@@ -392,36 +433,53 @@ inline void carry_feature_history(const PairList& old_pairs, const FeaturePairLi
       });
 }
 
-// Vertex displacement bound u_i of every grain since the poses in
-// (ref_position, ref_orientation) into motion(i) (see the header comment);
-// returns max_i u_i.
-inline Real vertex_motion(const GrainState& s, const ShapeTable& t, const DeviceView<Vec3*>& ref_position,
-                          const DeviceView<Quat*>& ref_orientation, const DeviceView<Real*>& motion) {
+// Grain poses the vertex motion is measured from: the listing's (for the
+// displacement bound u_i) and the last step's (for the path P_i).
+struct MotionReference {
+  DeviceView<Vec3*> listing_position, last_position;
+  DeviceView<Quat*> listing_orientation, last_orientation;
+  DeviceView<Real*> path;  // P_i since the listing
+};
+
+// Adds this step's motion to every grain's path P_i and returns max_i u_i,
+// the displacement bound since the listing (see the header comment).
+inline Real track_vertex_motion(const GrainState& s, const ShapeTable& t, const MotionReference& ref) {
   auto position = s.position;
   auto orientation = s.orientation;
   auto shape = s.shape_id;
   auto core_radius = t.core_radius;
+  const MotionReference r = ref;
   Real result = 0;
   Kokkos::parallel_reduce(
       "talus::vertex_motion", Kokkos::RangePolicy<ExecSpace>(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& m) {
-        const Real u = norm(position(i) - ref_position(i)) +
-                       rotation_chord(orientation(i), ref_orientation(i)) * core_radius(shape(i));
-        motion(i) = u;
+        const Vec3 x = position(i);
+        const Quat q = orientation(i);
+        const Real radius = core_radius(shape(i));
+        r.path(i) += norm(x - r.last_position(i)) + rotation_chord(q, r.last_orientation(i)) * radius;
+        r.last_position(i) = x;
+        r.last_orientation(i) = q;
+        const Real u = norm(x - r.listing_position(i)) + rotation_chord(q, r.listing_orientation(i)) * radius;
         if (u > m) m = u;
       },
       Kokkos::Max<Real>(result));
   return result;
 }
 
-// Relative slack of the skip test below against roundoff in the distances.
-inline constexpr Real kSkipSlack = 1e-9;
+// The current poses become the reference of a new listing (P = 0).
+inline void reset_motion_reference(const GrainState& s, const MotionReference& ref) {
+  Kokkos::deep_copy(ref.listing_position, s.position);
+  Kokkos::deep_copy(ref.listing_orientation, s.orientation);
+  Kokkos::deep_copy(ref.last_position, s.position);
+  Kokkos::deep_copy(ref.last_orientation, s.orientation);
+  Kokkos::deep_copy(ref.path, Real(0));
+}
 
 // Contact geometry of every listed feature pair, one thread per entry. An
-// entry whose listing separation s0 bounds its present distance away from
-// contact is skipped (overlap 0) without an exact evaluation: its closed
-// features are at least s0 - u_i - u_j apart now (u the vertex motion bound),
-// so s0 - u_i - u_j > r_i + r_j means no overlap. (The bound does not cover
+// entry whose clearance bounds its present distance away from contact is
+// skipped (overlap 0) without an exact evaluation: its closed features are
+// more than r_i + r_j apart while P_i + P_j < clearance (the header); an
+// entry evaluated exactly stores its new clearance. (The bound does not cover
 // cores interpenetrating deeper than r_i + r_j, where a V–F or E–E contact of
 // negative core distance d has separation |d|: an overlap above twice the
 // sphero-radius, far outside the model; the step's overlap diagnostics
@@ -432,20 +490,24 @@ struct FeaturePairGeometryPass {
   WorldFrameCache cache;
   DeviceView<int*> first, second;
   FeaturePairList fp;
-  DeviceView<Real*> motion;
-  DeviceView<PolyhedralContactGeometry*> geometry;
+  DeviceView<Real*> path;                           // P_i
+  DeviceView<Real*> overlap;                        // every entry
+  DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
 
   KOKKOS_INLINE_FUNCTION void operator()(const int m) const {
     const int k = fp.pair_of(m);
     const int i = first(k), j = second(k);
-    const int si = s.shape_id(i), sj = s.shape_id(j);
-    const Real contact_reach = t.sphero_radius(si) + t.sphero_radius(sj);
-    const Real slack = kSkipSlack * (t.core_radius(si) + t.core_radius(sj));
-    if (fp.separation(m) - motion(i) - motion(j) > contact_reach + slack) {
-      geometry(m).overlap = 0;
+    const Real moved = path(i) + path(j);
+    if (moved < fp.clearance(m)) {
+      overlap(m) = 0;
       return;
     }
-    geometry(m) = feature_pair_contact(t, cached_pose(s, t, cache, i), cached_pose(s, t, cache, j), fp.id(m));
+    Real separation;
+    const PolyhedralContactGeometry g =
+        feature_pair_contact(t, cached_pose(s, t, cache, i), cached_pose(s, t, cache, j), fp.id(m), separation);
+    overlap(m) = g.overlap;
+    if (g.overlap > 0) geometry(m) = g;
+    fp.clearance(m) = separation - skip_reach(t, s.shape_id(i), s.shape_id(j)) + moved;
   }
 };
 
@@ -461,7 +523,8 @@ struct PairEvaluation {
   DeviceView<int*> first, second;
   DeviceView<PairLaw**> laws;
   FeaturePairList fp;
-  DeviceView<PolyhedralContactGeometry*> geometry;  // this step's, per listed feature pair (friction only)
+  DeviceView<Real*> overlap;                        // this step's, per listed feature pair
+  DeviceView<PolyhedralContactGeometry*> geometry;  // this step's, where overlap > 0
   DeviceView<PairForce*> forces;
   DeviceView<ContactDissipation*> lost_view;
   Real history_dt, prediction_dt;
@@ -469,12 +532,12 @@ struct PairEvaluation {
   // Hands over history inside [begin, end) at this step (see the header).
   KOKKOS_INLINE_FUNCTION void hand_over(const int begin, const int end) const {
     for (int m = begin; m < end; ++m) {
-      if (!(geometry(m).overlap > 0) || fp.touching(m)) continue;  // not starting
+      if (!(overlap(m) > 0) || fp.touching(m)) continue;  // not starting
       const Vec3 p = geometry(m).point;
       int best = -1;
       Real best_d2 = 0;
       for (int o = begin; o < end; ++o) {
-        if (!fp.touching(o) || geometry(o).overlap > 0) continue;  // not stopping (or already handed over)
+        if (!fp.touching(o) || overlap(o) > 0) continue;  // not stopping (or already handed over)
         const Real d2 = norm2(fp.last_point(o) - p);
         if (best < 0 || d2 < best_d2) {
           best = o;
@@ -506,7 +569,7 @@ struct PairEvaluation {
       // the history of stopping ones before any force is computed.
       int starting = 0, stopping = 0;
       for (int m = begin; m < end; ++m) {
-        const bool now = geometry(m).overlap > 0;
+        const bool now = overlap(m) > 0;
         if (now && !fp.touching(m)) ++starting;
         if (!now && fp.touching(m)) ++stopping;
       }
@@ -514,7 +577,7 @@ struct PairEvaluation {
     }
 
     for (int m = begin; m < end; ++m) {
-      if (!(geometry(m).overlap > 0)) {
+      if (!(overlap(m) > 0)) {
         // Not touching: only a contact that touched at the last step ends.
         if constexpr (friction) {
           if (fp.touching(m)) {
@@ -725,12 +788,15 @@ class PolyhedralContacts {
     polyhedral::check_shape_ids(s, shapes_);
     lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
+    overlap_ = DeviceView<Real*>("feature_pair_overlap", setup->feature_pair_capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
     cache_ = polyhedral::make_world_frame_cache(s, shapes_);
-    motion_ = DeviceView<Real*>("feature_vertex_motion", s.count);
+    motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
+    motion_.listing_position = DeviceView<Vec3*>("feature_listing_position", s.count);
+    motion_.listing_orientation = DeviceView<Quat*>("feature_listing_orientation", s.count);
+    motion_.last_position = DeviceView<Vec3*>("feature_last_position", s.count);
+    motion_.last_orientation = DeviceView<Quat*>("feature_last_orientation", s.count);
     counts_ = DeviceView<int*>("feature_pair_count", pair_capacity + 1);
-    ref_position_ = DeviceView<Vec3*>("feature_reference_position", s.count);
-    ref_orientation_ = DeviceView<Quat*>("feature_reference_orientation", s.count);
     if constexpr (Physics::track_energy) pair_lost = DeviceView<ContactDissipation*>("pair_lost", pair_capacity);
     if constexpr (Physics::walls) {
       walls_ = DeviceView<PlaneWall*>("walls", walls.size());
@@ -755,13 +821,14 @@ class PolyhedralContacts {
   void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
                 const Real prediction_dt) {
     polyhedral::refresh_world_frame(s, shapes_, cache_);
-    if (polyhedral::vertex_motion(s, shapes_, ref_position_, ref_orientation_, motion_) > Real(0.5) * margin_)
+    if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_)
       relist(list, list);
     const FeaturePairList& fp = lists_[current_];
-    polyhedral::FeaturePairGeometryPass pass{shapes_, s, cache_, list.first, list.second, fp, motion_, geometry_};
+    polyhedral::FeaturePairGeometryPass pass{shapes_, s,       cache_,  list.first, list.second,
+                                             fp,      motion_.path, overlap_, geometry_};
     Kokkos::parallel_for("talus::feature_pair_geometry", Kokkos::RangePolicy<ExecSpace>(0, fp.count), pass);
     polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
-                                             fp, geometry_, forces, pair_lost, history_dt,
+                                             fp, overlap_, geometry_, forces, pair_lost, history_dt,
                                              prediction_dt};
     Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
   }
@@ -866,9 +933,7 @@ class PolyhedralContacts {
     fresh.count = total;
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
-    Kokkos::deep_copy(ref_position_, state_.position);
-    Kokkos::deep_copy(ref_orientation_, state_.orientation);
-    Kokkos::deep_copy(motion_, Real(0));  // the poses are the new reference
+    polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
   }
@@ -882,12 +947,14 @@ class PolyhedralContacts {
   int current_ = 0;
   long relists_ = 0;
   FeaturePairList lists_[2];
-  DeviceView<PolyhedralContactGeometry*> geometry_;  // this step's, per listed feature pair
+  // This step's overlap of every listed feature pair, and the geometry of
+  // those with overlap > 0 (kept apart: most entries are skipped, and the
+  // per-pair loops then read 8 bytes per entry, not the whole geometry).
+  DeviceView<Real*> overlap_;
+  DeviceView<PolyhedralContactGeometry*> geometry_;
   WorldFrameCache cache_;                            // this step's world-frame vertices and normals
-  DeviceView<Real*> motion_;                         // vertex motion bound u_i since the listing
+  polyhedral::MotionReference motion_;               // u_i and P_i since the listing
   DeviceView<int*> counts_;
-  DeviceView<Vec3*> ref_position_;
-  DeviceView<Quat*> ref_orientation_;
   DeviceView<PlaneWall*> walls_;
   DeviceView<Vec3**> wall_history_;
   DeviceView<int**> wall_touching_;
