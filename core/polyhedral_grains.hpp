@@ -63,6 +63,7 @@ struct PolyhedralStepSettings {
   int pairs_per_grain = 16;            // candidate pair slots per grain
   int feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (a fresh Voronoi packing lists ~600)
   bool track_energy = true;
+  bool skip_by_clearance = true;       // skip feature pairs proven apart (kernels/README.md); off only in tests
 };
 
 // The explicit scheme's limit for the stiffest, lightest, most damped single

@@ -93,6 +93,7 @@
 #include <kernels/sphere_contact.hpp>
 #include <kernels/state.hpp>
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -106,6 +107,7 @@ struct PolyhedralSetup {
   ShapeTable shapes;
   int feature_pair_capacity = 0;
   Real margin = 0;
+  bool skip_by_clearance = true;  // the geometry pass's skip; off only to test that it changes nothing
 };
 
 namespace detail {
@@ -140,17 +142,19 @@ struct FeaturePairList {
   DeviceView<FeaturePairId*> id;          // capacity
   DeviceView<int*> pair_of;               // capacity: the candidate grain pair (pair list slot) of each entry
   DeviceView<Real*> clearance;            // capacity: skip while P_i + P_j < clearance (the header)
+  DeviceView<Real*> pair_clearance;       // pair capacity: skip the whole grain pair while P_i + P_j < it
   DeviceView<Vec3*> xi;                   // capacity (friction only)
-  DeviceView<int*> touching;              // capacity (friction only): touched at the last step
+  DeviceView<std::uint8_t*> touching;     // capacity (friction only): touched at the last step
   DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
 
   FeaturePairList() = default;
   FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
       : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity),
-        pair_of("feature_pair_grain_pair", feature_capacity), clearance("feature_pair_clearance", feature_capacity) {
+        pair_of("feature_pair_grain_pair", feature_capacity), clearance("feature_pair_clearance", feature_capacity),
+        pair_clearance("feature_pair_pair_clearance", pair_capacity) {
     if (with_history) {
       xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
-      touching = DeviceView<int*>("feature_pair_touching", feature_capacity);
+      touching = DeviceView<std::uint8_t*>("feature_pair_touching", feature_capacity);
       last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
     }
   }
@@ -433,6 +437,30 @@ inline void carry_feature_history(const PairList& old_pairs, const FeaturePairLi
       });
 }
 
+// Pair clearance of a grain pair that must be evaluated at the next step
+// (one of its feature pairs touched at the last step: its end is evaluated).
+inline constexpr Real kNeverSkip = -1e300;
+
+// The clearance of every grain pair of `list` from its entries: the smallest,
+// or kNeverSkip where an entry touched at the last step (history only); an
+// empty grain pair is always skipped.
+inline void set_pair_clearance(const PairList& list, const FeaturePairList& fp, bool with_history) {
+  const FeaturePairList f = fp;
+  Kokkos::parallel_for(
+      "talus::feature_pair_pair_clearance", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count),
+      KOKKOS_LAMBDA(const int k) {
+        Real c = 1e300;
+        for (int m = f.offset(k); m < f.offset(k + 1); ++m) {
+          if (with_history && f.touching(m)) {
+            c = kNeverSkip;
+            break;
+          }
+          if (f.clearance(m) < c) c = f.clearance(m);
+        }
+        f.pair_clearance(k) = c;
+      });
+}
+
 // Grain poses the vertex motion is measured from: the listing's (for the
 // displacement bound u_i) and the last step's (for the path P_i).
 struct MotionReference {
@@ -491,21 +519,23 @@ struct FeaturePairGeometryPass {
   DeviceView<int*> first, second;
   FeaturePairList fp;
   DeviceView<Real*> path;                           // P_i
-  DeviceView<Real*> overlap;                        // every entry
+  DeviceView<std::uint8_t*> touches;               // every entry: overlap > 0
   DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
+  bool skip;
 
   KOKKOS_INLINE_FUNCTION void operator()(const int m) const {
     const int k = fp.pair_of(m);
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
-    if (moved < fp.clearance(m)) {
-      overlap(m) = 0;
+    if (skip && moved < fp.pair_clearance(k)) return;  // PairEvaluation skips the grain pair too
+    if (skip && moved < fp.clearance(m)) {
+      touches(m) = 0;
       return;
     }
     Real separation;
     const PolyhedralContactGeometry g =
         feature_pair_contact(t, cached_pose(s, t, cache, i), cached_pose(s, t, cache, j), fp.id(m), separation);
-    overlap(m) = g.overlap;
+    touches(m) = g.overlap > 0;
     if (g.overlap > 0) geometry(m) = g;
     fp.clearance(m) = separation - skip_reach(t, s.shape_id(i), s.shape_id(j)) + moved;
   }
@@ -523,21 +553,23 @@ struct PairEvaluation {
   DeviceView<int*> first, second;
   DeviceView<PairLaw**> laws;
   FeaturePairList fp;
-  DeviceView<Real*> overlap;                        // this step's, per listed feature pair
-  DeviceView<PolyhedralContactGeometry*> geometry;  // this step's, where overlap > 0
+  DeviceView<std::uint8_t*> touches;               // this step's overlap > 0, per listed feature pair
+  DeviceView<PolyhedralContactGeometry*> geometry;  // this step's, where it touches
   DeviceView<PairForce*> forces;
   DeviceView<ContactDissipation*> lost_view;
   Real history_dt, prediction_dt;
+  DeviceView<Real*> path;  // P_i
+  bool skip;
 
   // Hands over history inside [begin, end) at this step (see the header).
   KOKKOS_INLINE_FUNCTION void hand_over(const int begin, const int end) const {
     for (int m = begin; m < end; ++m) {
-      if (!(overlap(m) > 0) || fp.touching(m)) continue;  // not starting
+      if (!touches(m) || fp.touching(m)) continue;  // not starting
       const Vec3 p = geometry(m).point;
       int best = -1;
       Real best_d2 = 0;
       for (int o = begin; o < end; ++o) {
-        if (!fp.touching(o) || overlap(o) > 0) continue;  // not stopping (or already handed over)
+        if (!fp.touching(o) || touches(o)) continue;  // not stopping (or already handed over)
         const Real d2 = norm2(fp.last_point(o) - p);
         if (best < 0 || d2 < best_d2) {
           best = o;
@@ -553,6 +585,13 @@ struct PairEvaluation {
 
   KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
     const int i = first(k), j = second(k);
+    if (skip && path(i) + path(j) < fp.pair_clearance(k)) {
+      // Every feature pair is apart and none touched at the last step (the
+      // pair clearance, set_pair_clearance): no force, nothing ends.
+      forces(k) = PairForce{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
+      return;
+    }
     const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
     const int begin = fp.offset(k), end = fp.offset(k + 1);
     const PairLaw law = laws(s.material_id(i), s.material_id(j));
@@ -569,7 +608,7 @@ struct PairEvaluation {
       // the history of stopping ones before any force is computed.
       int starting = 0, stopping = 0;
       for (int m = begin; m < end; ++m) {
-        const bool now = overlap(m) > 0;
+        const bool now = touches(m);
         if (now && !fp.touching(m)) ++starting;
         if (!now && fp.touching(m)) ++stopping;
       }
@@ -577,7 +616,7 @@ struct PairEvaluation {
     }
 
     for (int m = begin; m < end; ++m) {
-      if (!(overlap(m) > 0)) {
+      if (!touches(m)) {
         // Not touching: only a contact that touched at the last step ends.
         if constexpr (friction) {
           if (fp.touching(m)) {
@@ -619,6 +658,17 @@ struct PairEvaluation {
     }
     forces(k) = rec;
     if constexpr (energy) lost_view(k) = lost;
+    // The pair clearance for the next step (the geometry pass renewed the
+    // entries' clearances).
+    Real c = 1e300;
+    for (int m = begin; m < end; ++m) {
+      if (friction && fp.touching(m)) {
+        c = kNeverSkip;
+        break;
+      }
+      if (fp.clearance(m) < c) c = fp.clearance(m);
+    }
+    fp.pair_clearance(k) = c;
   }
 };
 
@@ -785,10 +835,11 @@ class PolyhedralContacts {
       throw std::invalid_argument("PolyhedralContacts: the feature pair capacity must be > 0");
     shapes_ = setup->shapes;
     margin_ = setup->margin;
+    skip_ = setup->skip_by_clearance;
     polyhedral::check_shape_ids(s, shapes_);
     lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
-    overlap_ = DeviceView<Real*>("feature_pair_overlap", setup->feature_pair_capacity);
+    touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", setup->feature_pair_capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
     cache_ = polyhedral::make_world_frame_cache(s, shapes_);
     motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
@@ -825,11 +876,11 @@ class PolyhedralContacts {
       relist(list, list);
     const FeaturePairList& fp = lists_[current_];
     polyhedral::FeaturePairGeometryPass pass{shapes_, s,       cache_,  list.first, list.second,
-                                             fp,      motion_.path, overlap_, geometry_};
+                                             fp,      motion_.path, touches_, geometry_, skip_};
     Kokkos::parallel_for("talus::feature_pair_geometry", Kokkos::RangePolicy<ExecSpace>(0, fp.count), pass);
     polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
-                                             fp, overlap_, geometry_, forces, pair_lost, history_dt,
-                                             prediction_dt};
+                                             fp, touches_, geometry_, forces, pair_lost, history_dt,
+                                             prediction_dt, motion_.path, skip_};
     Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
   }
 
@@ -933,6 +984,7 @@ class PolyhedralContacts {
     fresh.count = total;
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
+    polyhedral::set_pair_clearance(new_pairs, fresh, Physics::friction);
     polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
@@ -942,15 +994,16 @@ class PolyhedralContacts {
   GrainState state_;  // the step's state views (shared handles)
   ShapeTable shapes_;
   Real margin_ = 0;
+  bool skip_ = true;
   int pair_capacity_ = 0;
   int wall_count_ = 0;
   int current_ = 0;
   long relists_ = 0;
   FeaturePairList lists_[2];
-  // This step's overlap of every listed feature pair, and the geometry of
-  // those with overlap > 0 (kept apart: most entries are skipped, and the
-  // per-pair loops then read 8 bytes per entry, not the whole geometry).
-  DeviceView<Real*> overlap_;
+  // This step's overlap > 0 of every listed feature pair, and the geometry
+  // of those that touch (kept apart: most entries are skipped, and the
+  // per-pair loops then read one byte per entry, not the whole geometry).
+  DeviceView<std::uint8_t*> touches_;
   DeviceView<PolyhedralContactGeometry*> geometry_;
   WorldFrameCache cache_;                            // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;               // u_i and P_i since the listing
@@ -1028,7 +1081,7 @@ class PolyhedralContacts {
         if (at < 0) continue;
         const std::size_t a = static_cast<std::size_t>(at);
         xi(m) = state_io::vec3_at(xis, a);
-        touching(m) = static_cast<int>(flags[a]);
+        touching(m) = static_cast<std::uint8_t>(flags[a] != 0);
         point(m) = state_io::vec3_at(points, a);
         ++found;
       }
@@ -1039,6 +1092,7 @@ class PolyhedralContacts {
       Kokkos::deep_copy(fp.xi, xi);
       Kokkos::deep_copy(fp.touching, touching);
       Kokkos::deep_copy(fp.last_point, point);
+      polyhedral::set_pair_clearance(list, fp, true);  // the imported touching flags
       if constexpr (Physics::walls) {
         state_io::import_vec3_table(wall_history_, in.real_block("contacts.wall_history"), "contacts.wall_history");
         const std::vector<std::int64_t>& counts = in.integer_block("contacts.wall_touching");

@@ -125,5 +125,28 @@ TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
   EXPECT_GT(moved, 1e-4);
 }
 
+// The geometry pass skips feature pairs whose clearance proves them apart
+// (kernels/README.md); the skip only omits work, so the run with it is
+// bitwise the run that evaluates every listed feature pair exactly. 1500
+// steps: the column collapses, relists and ends contacts.
+TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
+  auto run = [](bool skip) {
+    Pile p = make_pile(7);
+    p.settings.skip_by_clearance = skip;
+    auto engine = make_polyhedral_step(p.scene, p.settings);
+    engine->advance(1500);
+    return host_state(*engine);
+  };
+  const HostState a = run(true), b = run(false);
+  ASSERT_EQ(a.position.size(), b.position.size());
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
+        << "grain " << i;
+  }
+}
+
 }  // namespace
 }  // namespace talus::test
