@@ -13,3 +13,8 @@ talus_warnings(talus_sphere_bed_bench)
 add_executable(talus_polyhedra_column polyhedra_column.cpp)
 target_link_libraries(talus_polyhedra_column PRIVATE talus_polyhedra)
 talus_warnings(talus_polyhedra_column)
+
+# Kokkos Tools library timing every kernel by name (bench/tools/kernel_timer.cpp):
+#   KOKKOS_PROFILE_LIBRARY=<build>/bench/libtalus_kernel_timer.so talus ...
+add_library(talus_kernel_timer SHARED tools/kernel_timer.cpp)
+talus_warnings(talus_kernel_timer)

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Packs the CUDA build's test and bench binaries (and the shared libraries the
-# GPU machine may lack) into .carry/gpu.tar.xz for bench/gpu/run_h100.sh.
-#   bench/gpu/pack.sh [build/cuda]
+# Packs a build's test and bench binaries and talus (and the shared libraries
+# the GPU machine may lack) into .carry/NAME.tar.xz for bench/gpu/*.sh.
+#   bench/gpu/pack.sh [BUILD [NAME]]     (default build/cuda, gpu)
+# e.g. `bench/gpu/pack.sh build/gpu` (CUDA) and `bench/gpu/pack.sh build/poly
+# openmp` (the OpenMP build, for CPU runs on that machine).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$top/build/cuda}
+name=${2:-gpu}
 stage=$(mktemp -d)
 mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
 # Suites that run kernels (the host-only ones -- core geometry, analysis, io,
@@ -15,8 +18,10 @@ done
 # Libraries outside the C/C++ runtime and CUDA (HDF5, toml++, voro++ and theirs).
 for f in "$stage"/bin/*; do
   ldd "$f" | awk '/=> \// {print $3}'
-done | sort -u | grep -v -E '/(libc|libm|libdl|libpthread|librt|libresolv|libnsl|libutil|libanl|libstdc\+\+|libgcc_s|libgomp|libcudart)\.so' |
+done | sort -u | grep -v -E '/(libc|libm|libdl|libpthread|librt|libresolv|libnsl|libutil|libanl|libstdc\+\+|libgcc_s|libcudart)\.so' |
   while read -r lib; do cp -L "$lib" "$stage/lib/"; done
-tar -C "$stage" -cJf "$top/.carry/gpu.tar.xz" bin lib
+# The kernel timer (bench/tools/kernel_timer.cpp), if built.
+[ -f "$build/bench/libtalus_kernel_timer.so" ] && cp "$build/bench/libtalus_kernel_timer.so" "$stage/lib/"
+tar -C "$stage" -cJf "$top/.carry/$name.tar.xz" bin lib
 rm -rf "$stage"
-ls -la "$top/.carry/gpu.tar.xz"
+ls -la "$top/.carry/$name.tar.xz"

@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
-# The paper's square column (5 cm, H = 10 cm, 24 999 grains, paper-equivalent
-# contacts and dt = 4.5e-7 s, DESIGN.md) released on the base, run on the GPU
-# machine across up to three device calls of one machine hold. The run goes on
-# in the background between calls (setsid); each call ends by copying the
-# latest checkpoint and the logs to $OUT, so nothing is lost if the machine
-# goes back.
-#   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, bench, start the run, companions, wait
-#   bash bench/gpu/paper_column.sh wait   [SECONDS]  wait, report progress
-#   bash bench/gpu/paper_column.sh finish [SECONDS]  wait for the end (SIGTERM at the limit), analyse
-#   bash bench/gpu/paper_column.sh once   [SECONDS]  start and finish in one call (a short hold)
-# Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu) and, for
-# the OpenMP companion run, .carry/openmp.tar.xz (talus of an OpenMP build).
+# The GPU machine's job for issue 5: the polyhedral step's rate and kernel
+# profile on the paper's 25k column, the kernel suites on CUDA, the CUDA half
+# of the default-scene ensemble, a step-for-step CUDA/OpenMP comparison of the
+# 25k column, and the paper's square column (5 cm, H = 10 cm, 24 999 grains,
+# paper-equivalent contacts and dt = 4.5e-7 s, DESIGN.md) released on the
+# base, in pieces that each end with a clean checkpoint (--stop-after).
+#   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, measure, run the column for what is left
+#   bash bench/gpu/paper_column.sh more   [SECONDS]  resume the column for SECONDS
+#   bash bench/gpu/paper_column.sh finish [SECONDS]  resume, then analyse whatever has been run
+# Each phase returns to $OUT the run directory of the column
+# (square_H10.tar.xz: run.h5, checkpoint.bin, scene.resolved.toml, run.xdmf)
+# and its logs. `more` and `finish` resume from the machine's own copy while
+# it stays warm, else from .carry/square_H10.tar.xz (put the returned file
+# there). Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu)
+# and, for the OpenMP half of the comparison, .carry/openmp.tar.xz
+# (bench/gpu/pack.sh build/poly openmp).
 set -uo pipefail
-phase=${1:?start, wait or finish}
+phase=${1:?start, more or finish}
 budget=${2:-560}
 root=/tmp/talus-gpu
 run=$root/runs/square_H10
@@ -20,83 +24,100 @@ log=$root/logs
 t0=$(date +%s)
 elapsed() { echo $(( $(date +%s) - t0 )); }
 mkdir -p "$log" "$root/runs"
-export LD_LIBRARY_PATH=$root/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 talus=$root/bin/talus
 scene=configs/paper/square_5cm.toml
 paper_sets=(--set simulation.dt=4.5e-7 --set simulation.max_duration=1.0
             --set output.checkpoint_interval=0.02 --set 'output.fields=["position","quaternion","velocity"]')
 
+unpack() {
+  [ -x "$talus" ] && return 0
+  tar -C "$root" -xJf .carry/gpu.tar.xz
+  if [ -f .carry/openmp.tar.xz ]; then mkdir -p "$root/openmp" && tar -C "$root/openmp" -xJf .carry/openmp.tar.xz; fi
+  nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$log/gpu.txt"
+  git log -1 --format='commit %H' 2>/dev/null | tee -a "$log/gpu.txt"
+}
+export LD_LIBRARY_PATH=$root/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+
 collect() {
-  # Latest state and logs back to this side (at most 8 files, 16 MiB each).
   [ -n "${OUT:-}" ] || return 0
-  tail -c 2000000 "$log/paper.log" > "$OUT/paper.log" 2>/dev/null
-  [ -f "$run/checkpoint.bin" ] && xz -T4 -3 -c "$run/checkpoint.bin" > "$OUT/checkpoint.bin.xz"
-  tar -C "$log" --exclude paper.log -czf "$OUT/logs.tar.gz" . 2>/dev/null
+  if [ -f "$run/checkpoint.bin" ]; then
+    tar -C "$run" -cf - run.h5 checkpoint.bin scene.resolved.toml run.xdmf 2>/dev/null | xz -T8 -3 > "$OUT/square_H10.tar.xz"
+    [ "$(stat -c %s "$OUT/square_H10.tar.xz")" -gt 16000000 ] && {
+      echo "square_H10.tar.xz over 16 MB: returning the checkpoint alone"
+      xz -T8 -6 -c "$run/checkpoint.bin" > "$OUT/square_H10.tar.xz.checkpoint.xz"; rm "$OUT/square_H10.tar.xz"; }
+  fi
+  tar -C "$log" -czf "$OUT/logs.tar.gz" . 2>/dev/null
 }
 
-running() { [ -f "$root/paper.pid" ] && kill -0 "$(cat "$root/paper.pid")" 2>/dev/null; }
+# The column for `seconds`, fresh or from its checkpoint; returns at the stop.
+column() {
+  local seconds=$1 from=()
+  [ "$seconds" -ge 10 ] || { echo "[$(elapsed) s] column: no time left in this call"; return 0; }
+  if [ ! -f "$run/checkpoint.bin" ] && [ -f .carry/square_H10.tar.xz ]; then
+    mkdir -p "$run" && tar -C "$run" -xJf .carry/square_H10.tar.xz
+  fi
+  [ -f "$run/checkpoint.bin" ] && from=(--resume "$run/checkpoint.bin")
+  [ ${#from[@]} -eq 0 ] && from=(--force)
+  echo "[$(elapsed) s] column: ${from[*]} for $seconds s" | tee -a "$log/paper.log"
+  "$talus" run "$scene" "${paper_sets[@]}" --out "$run" "${from[@]}" --stop-after "$seconds" >> "$log/paper.log" 2>&1
+  local rc=$?
+  echo "[$(elapsed) s] column exit $rc (75: stopped, resumable): $(grep -a -E '^t = ' "$log/paper.log" | tail -1)" |
+    tee -a "$log/paper.log"
+}
 
-wait_until() {
-  local limit=$1
-  while running && [ "$(elapsed)" -lt "$limit" ]; do
-    sleep 20
-    echo "[$(elapsed) s] $(grep -a -E 't = |step' "$log/paper.log" | tail -1 | tr -d '\r' | cut -c1-160)"
+measure() {
+  # 1. Rate of the step on the column: right after the first listing, and
+  #    over a longer window; then the kernel profile (launches made blocking
+  #    so that each kernel's own time is measured, bench/tools/kernel_timer.cpp).
+  timeout 100 "$root/bin/talus_polyhedra_column" settle=20 steps=400 2>&1 | tee "$log/bench_column.log"
+  timeout 100 "$root/bin/talus_polyhedra_column" settle=1000 steps=1000 2>&1 | tee "$log/bench_column_long.log"
+  CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \
+    timeout 90 "$root/bin/talus_polyhedra_column" settle=200 steps=200 > "$log/profile_column.log" 2>&1
+  tail -25 "$log/profile_column.log"
+}
+
+companions() {
+  # While the column runs: the kernel suites, the default scene for 8 seeds
+  # (bench/agreement/), and the 25k column for 1111 steps (0.5 ms, stopped
+  # there with its checkpoint) on CUDA and on this machine's CPUs with
+  # OpenMP, to compare grain by grain.
+  for t in "$root"/bin/test_*; do
+    timeout 60 "$t" > "$log/$(basename "$t").log" 2>&1
+    echo "$(basename "$t") rc=$? ok=$(grep -c '^\[       OK \]' "$log/$(basename "$t").log")" | tee -a "$log/suites.txt"
   done
-}
-
-start_run() {
-    mkdir -p "$root" && tar -C "$root" -xJf .carry/gpu.tar.xz
-    [ -f .carry/openmp.tar.xz ] && mkdir -p "$root/openmp" && tar -C "$root/openmp" -xJf .carry/openmp.tar.xz
-    nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$log/gpu.txt"
-    git log -1 --format='commit %H' 2>/dev/null | tee -a "$log/gpu.txt"
-    # 1. Speed of the step on the same column (untimed settle, then timed steps).
-    timeout 240 "$root/bin/talus_polyhedra_column" settle=20 steps=400 2>&1 | tee "$log/bench_column.log"
-    # 2. The run, in its own process session so that it outlives this call.
-    setsid nohup "$talus" run "$scene" "${paper_sets[@]}" --out "$run" --force > "$log/paper.log" 2>&1 < /dev/null &
-    echo $! > "$root/paper.pid"
-    # 3. Companions on the same card while it runs: the kernel suites, and the
-    #    default scene for 8 seeds (backend agreement, bench/agreement/).
-    for t in "$root"/bin/test_*; do
-      timeout 300 "$t" > "$log/$(basename "$t").log" 2>&1
-      echo "$(basename "$t") rc=$? ok=$(grep -c '^\[       OK \]' "$log/$(basename "$t").log")" | tee -a "$log/suites.txt"
-    done
-    bash bench/agreement/ensemble.sh "$talus" configs/default.toml "$root/ensemble_cuda" 1 2 3 4 5 6 7 8 \
-      > "$log/ensemble.log" 2>&1
-    tar -C "$root" -czf "$log/ensemble_cuda.tar.gz" --exclude '*.h5' --exclude '*.xdmf' --exclude '*.bin' ensemble_cuda
-    # 4. OpenMP on this machine's CPU cores, the same scene for the first
-    #    0.0005 s (1111 steps): the same physics, step for step, at 25k grains.
-    if [ -x "$root/openmp/bin/talus" ]; then
-      (OMP_NUM_THREADS=14 OMP_PROC_BIND=false LD_LIBRARY_PATH=$root/openmp/lib timeout 900 "$root/openmp/bin/talus" run "$scene" \
-        "${paper_sets[@]}" --set simulation.end=duration --set simulation.duration=0.0005 \
-        --set output.frame_interval=0.0005 --out "$root/runs/openmp_short" --force > "$log/openmp_short.log" 2>&1
-       "$talus" run "$scene" "${paper_sets[@]}" --set simulation.end=duration --set simulation.duration=0.0005 \
-        --set output.frame_interval=0.0005 --out "$root/runs/cuda_short" --force > "$log/cuda_short.log" 2>&1
-       cp "$root/runs/openmp_short/run.h5" "$log/openmp_short.h5"; cp "$root/runs/cuda_short/run.h5" "$log/cuda_short.h5"
-      ) &
-    fi
-}
-
-finish_run() {
-    wait_until "$budget"
-    if running; then
-      kill -TERM "$(cat "$root/paper.pid")"
-      for _ in $(seq 1 60); do running || break; sleep 2; done
-    fi
-    echo "paper run: $(tail -3 "$log/paper.log")"
-    "$talus" analyze "$run" > "$log/analyze.log" 2>&1; echo "analyze rc=$?"
-    cat "$log/analyze.log" | tail -20
-    if [ -n "${OUT:-}" ]; then
-      tar -C "$run" -czf "$OUT/analysis.tar.gz" --exclude run.h5 --exclude '*.bin' --exclude '*.part' . 2>/dev/null
-      xz -T8 -6 -c "$run/run.h5" > "$OUT/run.h5.xz"
-      [ "$(stat -c %s "$OUT/run.h5.xz")" -gt 16000000 ] && rm "$OUT/run.h5.xz" && echo "run.h5.xz over 16 MB: not returned"
-    fi
+  bash bench/agreement/ensemble.sh "$talus" configs/default.toml "$root/ensemble_cuda" 1 2 3 4 5 6 7 8 \
+    > "$log/ensemble.log" 2>&1
+  tar -C "$root" -czf "$log/ensemble_cuda.tar.gz" --exclude '*.h5' --exclude '*.xdmf' --exclude '*.bin' ensemble_cuda
+  "$talus" run "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/cuda_short" --force > "$log/cuda_short.log" 2>&1
+  cp "$root/runs/cuda_short/checkpoint.bin" "$log/cuda_short.checkpoint.bin"
+  if [ -x "$root/openmp/bin/talus" ]; then
+    OMP_NUM_THREADS=14 OMP_PROC_BIND=false LD_LIBRARY_PATH=$root/openmp/lib timeout 400 "$root/openmp/bin/talus" run \
+      "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/openmp_short" --force > "$log/openmp_short.log" 2>&1
+    cp "$root/runs/openmp_short/checkpoint.bin" "$log/openmp_short.checkpoint.bin"
+    python3 bench/agreement/compare_states.py "$log/openmp_short.checkpoint.bin" "$log/cuda_short.checkpoint.bin" \
+      --length 0.002 --no-checksum 2>&1 | tee "$log/short_compare.txt"
+  fi
 }
 
 case "$phase" in
-  start) start_run; wait_until "$budget"; collect ;;
-  wait) wait_until "$budget"; collect ;;
-  finish) finish_run; collect ;;
-  once) start_run; finish_run; collect ;;
-  *) echo "unknown phase $phase: start, wait, finish or once" >&2; exit 2 ;;
+  start)
+    unpack
+    measure
+    companions > "$log/companions.log" 2>&1 &
+    helper=$!
+    column $(( budget - $(elapsed) - 45 ))
+    while kill -0 "$helper" 2>/dev/null && [ "$(elapsed)" -lt $(( budget - 25 )) ]; do sleep 5; done
+    kill -0 "$helper" 2>/dev/null && { echo "companions cut off at $(elapsed) s"; pkill -P "$helper"; kill "$helper"; }
+    cat "$log/suites.txt" "$log/short_compare.txt" 2>/dev/null
+    tail -3 "$log/ensemble.log"
+    ;;
+  more) unpack; column $(( budget - $(elapsed) - 40 )) ;;
+  finish)
+    unpack; column $(( budget - $(elapsed) - 90 ))
+    "$talus" analyze "$run" > "$log/analyze.log" 2>&1; echo "analyze rc=$?"; tail -20 "$log/analyze.log"
+    [ -n "${OUT:-}" ] && tar -C "$run" -czf "$OUT/analysis.tar.gz" --exclude run.h5 --exclude '*.bin' --exclude '*.part' . 2>/dev/null
+    ;;
+  *) echo "unknown phase $phase: start, more or finish" >&2; exit 2 ;;
 esac
-echo "phase $phase done after $(elapsed) s; run still going: $(running && echo yes || echo no)"
+collect
+echo "phase $phase done after $(elapsed) s"
