@@ -2,12 +2,14 @@
 // the size of its feature pair lists. Prints one line per measurement window.
 //
 //   talus_polyhedra_column [side=0.05] [height=0.1] [d=0.002] [seed=1]
-//                          [settle=200] [steps=1000] [stiffness_ratio=1e6]
+//                          [settle=200] [steps=1000] [stiffness_ratio=1e6] [skin=0.1]
 //
 // The column: square cross-section `side`, height `height`, cells of size d
 // (r = 0.1 d, 20 % removed), rho = 2650 kg/m^3, on a base with mu_w = 0.4;
 // grains mu_p = 0.4, e = 0.2, Kt = Kn / 2 and Kn = stiffness_ratio rho g d^2
-// (1e6 is DESIGN.md's paper-equivalent value), dt = 0.035 sqrt(m_mean / Kn).
+// (1e6 is DESIGN.md's paper-equivalent value), dt = 0.035 sqrt(m_mean / Kn);
+// the pair list skin and feature listing margin is `skin` x d (0.1: DESIGN.md's
+// 2 alpha).
 // `settle` steps run untimed first (the first list build and the start of the
 // collapse), then `steps` steps are timed.
 #include "core/polyhedral_grains.hpp"
@@ -25,7 +27,8 @@ namespace {
 
 std::map<std::string, double> parse(int argc, char** argv) {
   std::map<std::string, double> o = {{"side", 0.05},  {"height", 0.1}, {"d", 0.002},           {"seed", 1},
-                                     {"settle", 200}, {"steps", 1000}, {"stiffness_ratio", 1e6}};
+                                     {"settle", 200}, {"steps", 1000}, {"stiffness_ratio", 1e6},
+                                     {"skin", 0.1}};
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     const auto eq = arg.find('=');
@@ -67,7 +70,7 @@ int main(int argc, char** argv) {
     const double reach = o.at("side") * 3 + o.at("height") * 2;
     scene.domain_lo = {-reach, -reach, -0.01};
     scene.domain_hi = {reach, reach, o.at("height") * 1.5};
-    scene.skin = 0.1 * d;  // 2 alpha, alpha = 0.05 d (DESIGN.md)
+    scene.skin = o.at("skin") * d;  // 0.1 d = 2 alpha, alpha = 0.05 d (DESIGN.md)
     double m_mean = 0;
     for (const auto& gr : scene.grains) m_mean += gr.mass;
     m_mean /= scene.grains.size();
@@ -91,8 +94,8 @@ int main(int argc, char** argv) {
     const double t_run = seconds_since(t0);
     const talus::FeaturePairCensus c = talus::census_feature_pairs(scene, engine->state());
     const talus::EnergyReport r = engine->energy();
-    std::printf("timed %ld steps in %.2f s: %.4g particle-steps/s, %ld pair list rebuilds\n", steps, t_run,
-                n * steps / t_run, engine->rebuild_count() - rebuilds0);
+    std::printf("timed %ld steps in %.2f s: %.4g particle-steps/s, %ld pair list rebuilds, skin %.3g d\n", steps,
+                t_run, n * steps / t_run, engine->rebuild_count() - rebuilds0, o.at("skin"));
     std::printf("candidate pairs %d (%.2f per grain), touching pairs %d (%.2f per grain), wall contacts %d\n",
                 c.candidate_pairs, 2.0 * c.candidate_pairs / n, c.touching_pairs, 2.0 * c.touching_pairs / n,
                 r.wall_contacts);
