@@ -503,7 +503,14 @@ inline void reset_motion_reference(const GrainState& s, const MotionReference& r
   Kokkos::deep_copy(ref.path, Real(0));
 }
 
-// Contact geometry of every listed feature pair, one thread per entry. An
+// Lanes that share the entries of one grain pair in the geometry pass: one
+// on a CPU (a thread walks the pair's entries in order), a warp on a GPU (its
+// lanes take consecutive entries, so their loads coalesce).
+inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? 1 : 32; }
+
+// Contact geometry of every listed feature pair: one team per grain pair,
+// its lanes over the pair's entries. A grain pair whose pair clearance proves
+// every entry apart is skipped whole (no entry is read). An
 // entry whose clearance bounds its present distance away from contact is
 // skipped (overlap 0) without an exact evaluation: its closed features are
 // more than r_i + r_j apart while P_i + P_j < clearance (the header); an
@@ -513,31 +520,35 @@ inline void reset_motion_reference(const GrainState& s, const MotionReference& r
 // sphero-radius, far outside the model; the step's overlap diagnostics
 // report it long before.)
 struct FeaturePairGeometryPass {
+  using Team = Kokkos::TeamPolicy<ExecSpace>::member_type;
   ShapeTable t;
   GrainState s;
   WorldFrameCache cache;
   DeviceView<int*> first, second;
   FeaturePairList fp;
   DeviceView<Real*> path;                           // P_i
-  DeviceView<std::uint8_t*> touches;               // every entry: overlap > 0
+  DeviceView<std::uint8_t*> touches;               // every entry of a pair not skipped whole: overlap > 0
   DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
   bool skip;
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int m) const {
-    const int k = fp.pair_of(m);
+  KOKKOS_INLINE_FUNCTION void operator()(const Team& team) const {
+    const int k = team.league_rank();
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
     if (skip && moved < fp.pair_clearance(k)) return;  // PairEvaluation skips the grain pair too
-    if (skip && moved < fp.clearance(m)) {
-      touches(m) = 0;
-      return;
-    }
-    Real separation;
-    const PolyhedralContactGeometry g =
-        feature_pair_contact(t, cached_pose(s, t, cache, i), cached_pose(s, t, cache, j), fp.id(m), separation);
-    touches(m) = g.overlap > 0;
-    if (g.overlap > 0) geometry(m) = g;
-    fp.clearance(m) = separation - skip_reach(t, s.shape_id(i), s.shape_id(j)) + moved;
+    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
+    const Real reach = skip_reach(t, gi.shape, gj.shape);
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, fp.offset(k), fp.offset(k + 1)), [&](const int m) {
+      if (skip && moved < fp.clearance(m)) {
+        touches(m) = 0;
+        return;
+      }
+      Real separation;
+      const PolyhedralContactGeometry g = feature_pair_contact(t, gi, gj, fp.id(m), separation);
+      touches(m) = g.overlap > 0;
+      if (g.overlap > 0) geometry(m) = g;
+      fp.clearance(m) = separation - reach + moved;
+    });
   }
 };
 
@@ -877,7 +888,8 @@ class PolyhedralContacts {
     const FeaturePairList& fp = lists_[current_];
     polyhedral::FeaturePairGeometryPass pass{shapes_, s,       cache_,  list.first, list.second,
                                              fp,      motion_.path, touches_, geometry_, skip_};
-    Kokkos::parallel_for("talus::feature_pair_geometry", Kokkos::RangePolicy<ExecSpace>(0, fp.count), pass);
+    Kokkos::parallel_for("talus::feature_pair_geometry",
+                         Kokkos::TeamPolicy<ExecSpace>(list.pair_count, polyhedral::grain_pair_lanes()), pass);
     polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
                                              fp, touches_, geometry_, forces, pair_lost, history_dt,
                                              prediction_dt, motion_.path, skip_};
