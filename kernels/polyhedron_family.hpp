@@ -18,7 +18,8 @@
 //   wall history    per (grain, core vertex, wall), only with walls+friction.
 //
 // Evaluation, each step: (1) the world-frame cache of core vertices and face
-// normals; (2) one thread per listed feature pair computes its contact
+// normals; (2) one team per grain pair, its lanes over the pair's listed
+// feature pairs, computes each one's contact
 // geometry, or skips it (overlap 0) while its clearance proves it cannot
 // touch; (3) one thread per grain pair does the hand-over, applies the shared
 // contact law (contact_law.hpp) with each touching feature pair's history,
