@@ -8,6 +8,7 @@
 #   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, measure, run the column for what is left
 #   bash bench/gpu/paper_column.sh more   [SECONDS]  resume the column for SECONDS
 #   bash bench/gpu/paper_column.sh finish [SECONDS]  resume, then analyse whatever has been run
+#   bash bench/gpu/paper_column.sh short  [SECONDS]  a short hold: rate, profile and companions, no column
 # Each phase returns to $OUT the run directory of the column
 # (square_H10.tar.xz: run.h5, checkpoint.bin, scene.resolved.toml, run.xdmf)
 # and its logs. `more` and `finish` resume from the machine's own copy while
@@ -66,37 +67,43 @@ column() {
 }
 
 measure() {
+  local long=${1:-yes}
   # 1. Rate of the step on the column: right after the first listing, and
   #    over a longer window; then the kernel profile (launches made blocking
   #    so that each kernel's own time is measured, bench/tools/kernel_timer.cpp).
   timeout 100 "$root/bin/talus_polyhedra_column" settle=20 steps=400 2>&1 | tee "$log/bench_column.log"
-  timeout 100 "$root/bin/talus_polyhedra_column" settle=1000 steps=1000 2>&1 | tee "$log/bench_column_long.log"
+  [ "$long" = yes ] && timeout 100 "$root/bin/talus_polyhedra_column" settle=1000 steps=1000 2>&1 | tee "$log/bench_column_long.log"
   CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \
     timeout 90 "$root/bin/talus_polyhedra_column" settle=200 steps=200 > "$log/profile_column.log" 2>&1
   tail -25 "$log/profile_column.log"
 }
 
 companions() {
-  # While the column runs: the kernel suites, the default scene for 8 seeds
-  # (bench/agreement/), and the 25k column for 1111 steps (0.5 ms, stopped
-  # there with its checkpoint) on CUDA and on this machine's CPUs with
-  # OpenMP, to compare grain by grain.
-  for t in "$root"/bin/test_*; do
-    timeout 60 "$t" > "$log/$(basename "$t").log" 2>&1
-    echo "$(basename "$t") rc=$? ok=$(grep -c '^\[       OK \]' "$log/$(basename "$t").log")" | tee -a "$log/suites.txt"
-  done
+  # While the column runs: the 25k column for 1111 steps (0.5 ms, stopped
+  # there with its checkpoint) with OpenMP on this machine's CPUs and on
+  # CUDA, compared grain by grain; the default scene for 8 seeds
+  # (bench/agreement/); the kernel suites.
+  local omp=
+  if [ -x "$root/openmp/bin/talus" ]; then
+    OMP_NUM_THREADS=14 OMP_PROC_BIND=false LD_LIBRARY_PATH=$root/openmp/lib timeout 400 "$root/openmp/bin/talus" run \
+      "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/openmp_short" --force > "$log/openmp_short.log" 2>&1 &
+    omp=$!
+  fi
   bash bench/agreement/ensemble.sh "$talus" configs/default.toml "$root/ensemble_cuda" 1 2 3 4 5 6 7 8 \
     > "$log/ensemble.log" 2>&1
   tar -C "$root" -czf "$log/ensemble_cuda.tar.gz" --exclude '*.h5' --exclude '*.xdmf' --exclude '*.bin' ensemble_cuda
   "$talus" run "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/cuda_short" --force > "$log/cuda_short.log" 2>&1
   cp "$root/runs/cuda_short/checkpoint.bin" "$log/cuda_short.checkpoint.bin"
-  if [ -x "$root/openmp/bin/talus" ]; then
-    OMP_NUM_THREADS=14 OMP_PROC_BIND=false LD_LIBRARY_PATH=$root/openmp/lib timeout 400 "$root/openmp/bin/talus" run \
-      "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/openmp_short" --force > "$log/openmp_short.log" 2>&1
+  if [ -n "$omp" ]; then
+    wait "$omp"
     cp "$root/runs/openmp_short/checkpoint.bin" "$log/openmp_short.checkpoint.bin"
     python3 bench/agreement/compare_states.py "$log/openmp_short.checkpoint.bin" "$log/cuda_short.checkpoint.bin" \
       --length 0.002 --no-checksum 2>&1 | tee "$log/short_compare.txt"
   fi
+  for t in "$root"/bin/test_*; do
+    timeout 60 "$t" > "$log/$(basename "$t").log" 2>&1
+    echo "$(basename "$t") rc=$? ok=$(grep -c '^\[       OK \]' "$log/$(basename "$t").log")" | tee -a "$log/suites.txt"
+  done
 }
 
 case "$phase" in
@@ -111,13 +118,23 @@ case "$phase" in
     cat "$log/suites.txt" "$log/short_compare.txt" 2>/dev/null
     tail -3 "$log/ensemble.log"
     ;;
+  short)
+    unpack
+    measure no
+    companions > "$log/companions.log" 2>&1 &
+    helper=$!
+    while kill -0 "$helper" 2>/dev/null && [ "$(elapsed)" -lt $(( budget - 15 )) ]; do sleep 5; done
+    kill -0 "$helper" 2>/dev/null && { echo "companions cut off at $(elapsed) s"; pkill -P "$helper"; kill "$helper"; }
+    cat "$log/suites.txt" "$log/short_compare.txt" 2>/dev/null
+    tail -9 "$log/ensemble.log"
+    ;;
   more) unpack; column $(( budget - $(elapsed) - 40 )) ;;
   finish)
     unpack; column $(( budget - $(elapsed) - 90 ))
     "$talus" analyze "$run" > "$log/analyze.log" 2>&1; echo "analyze rc=$?"; tail -20 "$log/analyze.log"
     [ -n "${OUT:-}" ] && tar -C "$run" -czf "$OUT/analysis.tar.gz" --exclude run.h5 --exclude '*.bin' --exclude '*.part' . 2>/dev/null
     ;;
-  *) echo "unknown phase $phase: start, more or finish" >&2; exit 2 ;;
+  *) echo "unknown phase $phase: start, short, more or finish" >&2; exit 2 ;;
 esac
 collect
 echo "phase $phase done after $(elapsed) s"
