@@ -12,8 +12,9 @@
 # Each phase returns to $OUT the run directory of the column
 # (square_H10.tar.xz: run.h5, checkpoint.bin, scene.resolved.toml, run.xdmf)
 # and its logs. `more` and `finish` resume from the machine's own copy while
-# it stays warm, else from .carry/square_H10.tar.xz (put the returned file
-# there). Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu)
+# it stays warm, else from .carry/square_H10.tar.xz, or from the checkpoint
+# alone, .carry/square_H10.checkpoint.xz, into a new run directory (put the
+# returned file there). Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu)
 # and, for the OpenMP half of the comparison, .carry/openmp.tar.xz
 # (bench/gpu/pack.sh build/poly openmp).
 set -uo pipefail
@@ -28,7 +29,8 @@ mkdir -p "$log" "$root/runs"
 talus=$root/bin/talus
 scene=configs/paper/square_5cm.toml
 paper_sets=(--set simulation.dt=4.5e-7 --set simulation.max_duration=1.0
-            --set output.checkpoint_interval=0.02 --set 'output.fields=["position","quaternion","velocity"]')
+            --set output.checkpoint_interval=0.02 --set simulation.feature_pairs_per_grain=1400
+            --set 'output.fields=["position","quaternion","velocity"]')
 
 unpack() {
   [ -x "$talus" ] && return 0
@@ -44,8 +46,8 @@ collect() {
   if [ -f "$run/checkpoint.bin" ]; then
     tar -C "$run" -cf - run.h5 checkpoint.bin scene.resolved.toml run.xdmf 2>/dev/null | xz -T8 -3 > "$OUT/square_H10.tar.xz"
     [ "$(stat -c %s "$OUT/square_H10.tar.xz")" -gt 16000000 ] && {
-      echo "square_H10.tar.xz over 16 MB: returning the checkpoint alone"
-      xz -T8 -6 -c "$run/checkpoint.bin" > "$OUT/square_H10.tar.xz.checkpoint.xz"; rm "$OUT/square_H10.tar.xz"; }
+      echo "square_H10.tar.xz over 16 MB: returning the checkpoint alone (square_H10.checkpoint.xz)"
+      xz -T8 -6 -c "$run/checkpoint.bin" > "$OUT/square_H10.checkpoint.xz"; rm "$OUT/square_H10.tar.xz"; }
   fi
   tar -C "$log" -czf "$OUT/logs.tar.gz" . 2>/dev/null
 }
@@ -57,8 +59,16 @@ column() {
   if [ ! -f "$run/checkpoint.bin" ] && [ -f .carry/square_H10.tar.xz ]; then
     mkdir -p "$run" && tar -C "$run" -xJf .carry/square_H10.tar.xz
   fi
-  [ -f "$run/checkpoint.bin" ] && from=(--resume "$run/checkpoint.bin")
-  [ ${#from[@]} -eq 0 ] && from=(--force)
+  if [ -f "$run/checkpoint.bin" ]; then
+    from=(--resume "$run/checkpoint.bin")  # in place: run.h5 goes on
+  elif [ -f .carry/square_H10.checkpoint.xz ]; then
+    # A checkpoint alone (its run.h5 was too large to return): resume into
+    # a new run directory, whose run.h5 starts at the checkpoint's step.
+    mkdir -p "$root/carried" && xz -dc .carry/square_H10.checkpoint.xz > "$root/carried/checkpoint.bin"
+    from=(--resume "$root/carried/checkpoint.bin")
+  else
+    from=(--force)
+  fi
   echo "[$(elapsed) s] column: ${from[*]} for $seconds s" | tee -a "$log/paper.log"
   "$talus" run "$scene" "${paper_sets[@]}" --out "$run" "${from[@]}" --stop-after "$seconds" >> "$log/paper.log" 2>&1
   local rc=$?
