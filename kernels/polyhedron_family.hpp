@@ -442,24 +442,24 @@ inline void carry_feature_history(const PairList& old_pairs, const FeaturePairLi
 // (one of its feature pairs touched at the last step: its end is evaluated).
 inline constexpr Real kNeverSkip = -1e300;
 
-// The clearance of every grain pair of `list` from its entries: the smallest,
-// or kNeverSkip where an entry touched at the last step (history only); an
-// empty grain pair is always skipped.
+// The clearance of grain pair k from its entries: the smallest, or
+// kNeverSkip where an entry touched at the last step (history only); an empty
+// grain pair is always skipped.
+KOKKOS_INLINE_FUNCTION Real grain_pair_clearance(const FeaturePairList& f, const int k, const bool with_history) {
+  Real c = 1e300;
+  for (int m = f.offset(k); m < f.offset(k + 1); ++m) {
+    if (with_history && f.touching(m)) return kNeverSkip;
+    if (f.clearance(m) < c) c = f.clearance(m);
+  }
+  return c;
+}
+
+// grain_pair_clearance of every grain pair of `list`.
 inline void set_pair_clearance(const PairList& list, const FeaturePairList& fp, bool with_history) {
   const FeaturePairList f = fp;
   Kokkos::parallel_for(
       "talus::feature_pair_pair_clearance", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count),
-      KOKKOS_LAMBDA(const int k) {
-        Real c = 1e300;
-        for (int m = f.offset(k); m < f.offset(k + 1); ++m) {
-          if (with_history && f.touching(m)) {
-            c = kNeverSkip;
-            break;
-          }
-          if (f.clearance(m) < c) c = f.clearance(m);
-        }
-        f.pair_clearance(k) = c;
-      });
+      KOKKOS_LAMBDA(const int k) { f.pair_clearance(k) = grain_pair_clearance(f, k, with_history); });
 }
 
 // Grain poses the vertex motion is measured from: the listing's (for the
@@ -672,15 +672,7 @@ struct PairEvaluation {
     if constexpr (energy) lost_view(k) = lost;
     // The pair clearance for the next step (the geometry pass renewed the
     // entries' clearances).
-    Real c = 1e300;
-    for (int m = begin; m < end; ++m) {
-      if (friction && fp.touching(m)) {
-        c = kNeverSkip;
-        break;
-      }
-      if (fp.clearance(m) < c) c = fp.clearance(m);
-    }
-    fp.pair_clearance(k) = c;
+    fp.pair_clearance(k) = grain_pair_clearance(fp, k, friction);
   }
 };
 
