@@ -220,6 +220,7 @@ std::unique_ptr<StepEngine> make_polyhedral_step(const PolyhedralScene& scene, c
   setup.feature_pair_capacity = static_cast<int>(feature_capacity);
   setup.margin = scene.skin > 0 ? scene.skin : default_skin(scene);
   setup.skip_by_clearance = settings.skip_by_clearance;
+  setup.parallelism = settings.parallelism;
 
   std::vector<PlaneWall> walls;
   std::vector<Material> wall_materials;

@@ -64,6 +64,8 @@ struct PolyhedralStepSettings {
   int feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (a fresh Voronoi packing lists ~600)
   bool track_energy = true;
   bool skip_by_clearance = true;       // skip feature pairs proven apart (kernels/README.md); off only in tests
+  // Thread or team per grain pair: the backend's choice; the other only in tests.
+  GrainPairParallelism parallelism = default_grain_pair_parallelism();
 };
 
 // The explicit scheme's limit for the stiffest, lightest, most damped single

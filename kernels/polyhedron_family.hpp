@@ -18,16 +18,18 @@
 //   wall history    per (grain, core vertex, wall), only with walls+friction.
 //
 // Evaluation, each step: (1) the world-frame cache of core vertices and face
-// normals; (2) one team per grain pair, its lanes over the pair's listed
-// feature pairs, computes each one's contact
+// normals; (2) the geometry pass computes each listed feature pair's contact
 // geometry, or skips it (overlap 0) while its clearance proves it cannot
-// touch; (3) one thread per grain pair does the hand-over, applies the shared
-// contact law (contact_law.hpp) with each touching feature pair's history,
-// and sums forces and torques in list order into the grain pair's PairForce
-// record. Grains gather their records in step.hpp; wall contacts (one per
-// core vertex within r of the plane) are evaluated inside that gather, per
-// grain, in vertex order. No floating-point atomics: a run is bitwise
-// repeatable on one backend and thread count.
+// touch; (3) PairEvaluation does the hand-over, applies the shared contact
+// law (contact_law.hpp) with each touching feature pair's history, and sums
+// forces and torques into the grain pair's PairForce record. On CPUs a thread
+// per grain pair does (2) and (3) in list order; on GPUs a team per grain pair
+// (GrainPairParallelism): (2) compacts the entries to evaluate exactly onto a
+// list, one thread each, and in (3) each lane sums its entries in order and
+// the lane sums are added in lane order. Grains gather their records in
+// step.hpp; wall contacts (one per core vertex within r of the plane) are
+// evaluated inside that gather, per grain, in vertex order. No floating-point
+// atomics: a run is bitwise repeatable on one backend and thread count.
 //
 // Listing and its validity. Feature pairs are listed within r_i + r_j + margin
 // (exact distance between the closed features, feature_pairs.hpp). Since the
@@ -101,6 +103,22 @@
 
 namespace talus {
 
+// How the evaluation passes spread the entries of a grain pair over threads.
+enum class GrainPairParallelism {
+  ThreadPerPair,  // one thread walks a grain pair's entries in list order (CPUs)
+  TeamPerPair,    // a team per grain pair, the exact evaluations one per thread (GPUs)
+};
+
+// The backend's choice: teams where the memory is not the host's (a GPU).
+inline GrainPairParallelism default_grain_pair_parallelism() {
+  return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? GrainPairParallelism::ThreadPerPair
+                                                                            : GrainPairParallelism::TeamPerPair;
+}
+
+// Lanes of a TeamPerPair team: a warp on a GPU, one thread on a CPU (where
+// that parallelism runs only to be tested).
+inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? 1 : 32; }
+
 // What the polyhedral contact model needs beyond the step's arguments: the
 // shapes of the grains (indexed by GrainState::shape_id), the size of the
 // feature pair buffer and the listing margin (DESIGN.md's 2 alpha).
@@ -109,6 +127,7 @@ struct PolyhedralSetup {
   int feature_pair_capacity = 0;
   Real margin = 0;
   bool skip_by_clearance = true;  // the geometry pass's skip; off only to test that it changes nothing
+  GrainPairParallelism parallelism = default_grain_pair_parallelism();  // the other one only to test it
 };
 
 namespace detail {
@@ -504,24 +523,37 @@ inline void reset_motion_reference(const GrainState& s, const MotionReference& r
   Kokkos::deep_copy(ref.path, Real(0));
 }
 
-// Lanes that share the entries of one grain pair in the geometry pass: one
-// on a CPU (a thread walks the pair's entries in order), a warp on a GPU (its
-// lanes take consecutive entries, so their loads coalesce).
-inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? 1 : 32; }
+using TeamMember = Kokkos::TeamPolicy<ExecSpace>::member_type;
 
-// Contact geometry of every listed feature pair: one team per grain pair,
-// its lanes over the pair's entries. A grain pair whose pair clearance proves
-// every entry apart is skipped whole (no entry is read). An
-// entry whose clearance bounds its present distance away from contact is
-// skipped (overlap 0) without an exact evaluation: its closed features are
-// more than r_i + r_j apart while P_i + P_j < clearance (the header); an
-// entry evaluated exactly stores its new clearance. (The bound does not cover
-// cores interpenetrating deeper than r_i + r_j, where a V–F or E–E contact of
-// negative core distance d has separation |d|: an overlap above twice the
-// sphero-radius, far outside the model; the step's overlap diagnostics
-// report it long before.)
-struct FeaturePairGeometryPass {
-  using Team = Kokkos::TeamPolicy<ExecSpace>::member_type;
+// Is entry m proven apart (no overlap) by its clearance, while its grains
+// have moved P_i + P_j = `moved` (the header)?
+KOKKOS_INLINE_FUNCTION bool proven_apart(const FeaturePairList& fp, const int m, const Real moved, const bool skip) {
+  return skip && moved < fp.clearance(m);
+}
+
+// The exact evaluation of entry m: its contact geometry (written only where
+// it touches), its touch flag and its new clearance. (The skip's bound does
+// not cover cores interpenetrating deeper than r_i + r_j, where a V–F or E–E
+// contact of negative core distance d has separation |d|: an overlap above
+// twice the sphero-radius, far outside the model; the step's overlap
+// diagnostics report it long before.)
+KOKKOS_INLINE_FUNCTION void evaluate_entry(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                           const Real reach, const Real moved, const int m, const FeaturePairList& fp,
+                                           const DeviceView<std::uint8_t*>& touches,
+                                           const DeviceView<PolyhedralContactGeometry*>& geometry) {
+  Real separation;
+  const PolyhedralContactGeometry g = feature_pair_contact(t, gi, gj, fp.id(m), separation);
+  touches(m) = g.overlap > 0;
+  if (g.overlap > 0) geometry(m) = g;
+  fp.clearance(m) = separation - reach + moved;
+}
+
+// The geometry pass, thread per grain pair (CPUs): a thread walks the
+// entries of its grain pair in order. A grain pair whose pair clearance
+// proves every entry apart is skipped whole (no entry is read; PairEvaluation
+// skips it too); an entry proven apart is not touching; every other entry is
+// evaluated exactly.
+struct FeaturePairGeometryPerPair {
   ShapeTable t;
   GrainState s;
   WorldFrameCache cache;
@@ -532,28 +564,176 @@ struct FeaturePairGeometryPass {
   DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
   bool skip;
 
-  KOKKOS_INLINE_FUNCTION void operator()(const Team& team) const {
-    const int k = team.league_rank();
+  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
-    if (skip && moved < fp.pair_clearance(k)) return;  // PairEvaluation skips the grain pair too
+    if (skip && moved < fp.pair_clearance(k)) return;
     const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
     const Real reach = skip_reach(t, gi.shape, gj.shape);
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, fp.offset(k), fp.offset(k + 1)), [&](const int m) {
-      if (skip && moved < fp.clearance(m)) {
+    for (int m = fp.offset(k); m < fp.offset(k + 1); ++m) {
+      if (proven_apart(fp, m, moved, skip))
         touches(m) = 0;
-        return;
-      }
-      Real separation;
-      const PolyhedralContactGeometry g = feature_pair_contact(t, gi, gj, fp.id(m), separation);
-      touches(m) = g.overlap > 0;
-      if (g.overlap > 0) geometry(m) = g;
-      fp.clearance(m) = separation - reach + moved;
+      else
+        evaluate_entry(t, gi, gj, reach, moved, m, fp, touches, geometry);
+    }
+  }
+};
+
+// The geometry pass, team per grain pair (GPUs), in two kernels, so that the
+// exact evaluations, a few per cent of the entries, keep every lane busy
+// instead of one lane of a warp that walks a grain pair.
+//
+// ExactEvaluationScan: one team per grain pair, its lanes over the pair's
+// entries (consecutive lanes, consecutive entries: coalesced loads). Skips as
+// FeaturePairGeometryPerPair, and puts every entry not proven apart onto the
+// list of exact evaluations. Its slot there depends on the order in which
+// teams run, which changes no result: each evaluation writes only its own
+// entry.
+struct ExactEvaluationScan {
+  DeviceView<int*> first, second;
+  FeaturePairList fp;
+  DeviceView<Real*> path;              // P_i
+  DeviceView<std::uint8_t*> touches;  // entries of a pair not skipped whole: 0 here, set by the exact pass
+  DeviceView<int*> exact;              // entries to evaluate exactly: exact(0 .. exact_count)
+  DeviceView<int> exact_count;
+  bool skip;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const {
+    const int k = team.league_rank();
+    const Real moved = path(first(k)) + path(second(k));
+    if (skip && moved < fp.pair_clearance(k)) return;
+    const int begin = fp.offset(k), end = fp.offset(k + 1);
+    int needed = 0;
+    Kokkos::parallel_reduce(
+        Kokkos::TeamThreadRange(team, begin, end),
+        [&](const int m, int& n) {
+          touches(m) = 0;
+          if (!proven_apart(fp, m, moved, skip)) ++n;
+        },
+        needed);
+    if (needed == 0) return;
+    int base = 0;
+    Kokkos::single(
+        Kokkos::PerTeam(team), [&](int& b) { b = Kokkos::atomic_fetch_add(&exact_count(), needed); }, base);
+    Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, begin, end), [&](const int m, int& slot, const bool final) {
+      if (proven_apart(fp, m, moved, skip)) return;
+      if (final) exact(base + slot) = m;
+      ++slot;
     });
   }
 };
 
-// The per-grain-pair evaluation (one thread per candidate grain pair).
+// ExactFeaturePairGeometry: one thread per entry on the scan's list.
+struct ExactFeaturePairGeometry {
+  ShapeTable t;
+  GrainState s;
+  WorldFrameCache cache;
+  DeviceView<int*> first, second;
+  FeaturePairList fp;
+  DeviceView<Real*> path;
+  DeviceView<std::uint8_t*> touches;
+  DeviceView<PolyhedralContactGeometry*> geometry;
+  DeviceView<int*> exact;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int w) const {
+    const int m = exact(w);
+    const int k = fp.pair_of(m);
+    const int i = first(k), j = second(k);
+    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
+    evaluate_entry(t, gi, gj, skip_reach(t, gi.shape, gj.shape), path(i) + path(j), m, fp, touches, geometry);
+  }
+};
+
+// What one lane of PairEvaluation sums over its entries.
+struct LaneSum {
+  PairForce force;
+  ContactDissipation lost;
+};
+
+// The lanes that evaluate one grain pair. Lane l of L takes the entries
+// begin + l, begin + l + L, ... in order and sums their forces; the lane sums
+// are then added in lane order. One lane (CPUs) gives the list order; on a
+// GPU the order is fixed by L: bitwise repeatable either way.
+//
+// SingleLane: a thread that has its grain pair to itself.
+struct SingleLane {
+  KOKKOS_INLINE_FUNCTION int rank() const { return 0; }
+  KOKKOS_INLINE_FUNCTION int size() const { return 1; }
+  KOKKOS_INLINE_FUNCTION void barrier() const {}
+  template <class F>
+  KOKKOS_INLINE_FUNCTION void single(const F& f) const {
+    f();
+  }
+  // The bitwise or of flags(m) over [begin, end), stopping once it is `all`.
+  template <class Flags>
+  KOKKOS_INLINE_FUNCTION int any_of(const int begin, const int end, const int all, const Flags& flags) const {
+    int r = 0;
+    for (int m = begin; m < end && r != all; ++m) r |= flags(m);
+    return r;
+  }
+  KOKKOS_INLINE_FUNCTION LaneSum total(const LaneSum& own) const { return own; }
+  KOKKOS_INLINE_FUNCTION Real pair_clearance(const FeaturePairList& f, const int k, const bool with_history) const {
+    return grain_pair_clearance(f, k, with_history);
+  }
+};
+
+// TeamLanes: the lanes of a team (a warp on a GPU), with one LaneSum per
+// lane in team scratch.
+struct TeamLanes {
+  using LaneSums = Kokkos::View<LaneSum*, ExecSpace::scratch_memory_space, Kokkos::MemoryTraits<Kokkos::Unmanaged>>;
+  static std::size_t scratch_bytes(int lanes) { return LaneSums::shmem_size(lanes); }
+
+  const TeamMember& team;
+  LaneSums sums;
+
+  KOKKOS_INLINE_FUNCTION explicit TeamLanes(const TeamMember& member)
+      : team(member), sums(member.team_scratch(0), member.team_size()) {}
+  KOKKOS_INLINE_FUNCTION int rank() const { return team.team_rank(); }
+  KOKKOS_INLINE_FUNCTION int size() const { return team.team_size(); }
+  KOKKOS_INLINE_FUNCTION void barrier() const { team.team_barrier(); }
+  template <class F>
+  KOKKOS_INLINE_FUNCTION void single(const F& f) const {
+    Kokkos::single(Kokkos::PerTeam(team), f);
+  }
+  template <class Flags>
+  KOKKOS_INLINE_FUNCTION int any_of(const int begin, const int end, const int, const Flags& flags) const {
+    int r = 0;
+    Kokkos::parallel_reduce(
+        Kokkos::TeamThreadRange(team, begin, end), [&](const int m, int& c) { c |= flags(m); }, Kokkos::BOr<int>(r));
+    return r;
+  }
+  // Every lane's sum in lane order; the lane sums are read after a barrier.
+  KOKKOS_INLINE_FUNCTION LaneSum total(const LaneSum& own) const {
+    sums(rank()) = own;
+    team.team_barrier();
+    LaneSum t = sums(0);
+    for (int l = 1; l < size(); ++l) {
+      t.force.force_on_second += sums(l).force.force_on_second;
+      t.force.torque_on_first += sums(l).force.torque_on_first;
+      t.force.torque_on_second += sums(l).force.torque_on_second;
+      t.lost.damping += sums(l).lost.damping;
+      t.lost.friction += sums(l).lost.friction;
+    }
+    return t;
+  }
+  // grain_pair_clearance over the team (a minimum: any order gives it);
+  // call after a barrier that follows the last write of a touching flag.
+  KOKKOS_INLINE_FUNCTION Real pair_clearance(const FeaturePairList& f, const int k, const bool with_history) const {
+    Real c = 1e300;
+    Kokkos::parallel_reduce(
+        Kokkos::TeamThreadRange(team, f.offset(k), f.offset(k + 1)),
+        [&](const int m, Real& lowest) {
+          const Real v = (with_history && f.touching(m)) ? kNeverSkip : f.clearance(m);
+          if (v < lowest) lowest = v;
+        },
+        Kokkos::Min<Real>(c));
+    return c < Real(1e300) ? c : Real(1e300);
+  }
+};
+
+// The per-grain-pair evaluation: hand-over, contact law and the grain pair's
+// force record, by the lanes of a grain pair (one thread per grain pair on
+// CPUs, a team on GPUs).
 template <class Physics>
 struct PairEvaluation {
   static constexpr bool friction = Physics::friction;
@@ -595,45 +775,52 @@ struct PairEvaluation {
     }
   }
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const int k) const { evaluate(k, SingleLane{}); }
+  KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const { evaluate(team.league_rank(), TeamLanes(team)); }
+
+  template <class Lanes>
+  KOKKOS_INLINE_FUNCTION void evaluate(const int k, const Lanes& lanes) const {
     const int i = first(k), j = second(k);
     if (skip && path(i) + path(j) < fp.pair_clearance(k)) {
       // Every feature pair is apart and none touched at the last step (the
       // pair clearance, set_pair_clearance): no force, nothing ends.
-      forces(k) = PairForce{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-      if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
+      lanes.single([&]() {
+        forces(k) = PairForce{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
+      });
       return;
     }
-    const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
     const int begin = fp.offset(k), end = fp.offset(k + 1);
+
+    if constexpr (friction) {
+      // The geometry pass ran first, so that starting contacts can inherit
+      // the history of stopping ones before any force is computed.
+      constexpr int starting = 1, stopping = 2;
+      const int changes = lanes.any_of(begin, end, starting | stopping, [&](const int m) {
+        const bool now = touches(m), before = fp.touching(m);
+        return now == before ? 0 : (now ? starting : stopping);
+      });
+      if (changes == (starting | stopping)) {
+        lanes.single([&]() { hand_over(begin, end); });
+        lanes.barrier();
+      }
+    }
+
+    const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
     const PairLaw law = laws(s.material_id(i), s.material_id(j));
     const Real mi = s.mass(i), mj = s.mass(j);
     const Real m_red = reduced_mass(mi, mj);
     const Vec3 vi = s.velocity(i), vj = s.velocity(j);
     const Vec3 wbi = s.angular_velocity(i), wbj = s.angular_velocity(j);
     const Vec3 wi = rotate(gi.orientation, wbi), wj = rotate(gj.orientation, wbj);
-    ContactDissipation lost{0, 0};
-    PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-
-    if constexpr (friction) {
-      // The geometry pass ran first, so that starting contacts can inherit
-      // the history of stopping ones before any force is computed.
-      int starting = 0, stopping = 0;
-      for (int m = begin; m < end; ++m) {
-        const bool now = touches(m);
-        if (now && !fp.touching(m)) ++starting;
-        if (!now && fp.touching(m)) ++stopping;
-      }
-      if (starting > 0 && stopping > 0) hand_over(begin, end);
-    }
-
-    for (int m = begin; m < end; ++m) {
+    LaneSum own{{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, {0, 0}};
+    for (int m = begin + lanes.rank(); m < end; m += lanes.size()) {
       if (!touches(m)) {
         // Not touching: only a contact that touched at the last step ends.
         if constexpr (friction) {
           if (fp.touching(m)) {
             Vec3 xi = fp.xi(m);
-            end_contact<friction, energy>(law, xi, lost);
+            end_contact<friction, energy>(law, xi, own.lost);
             fp.xi(m) = xi;
             fp.touching(m) = 0;
           }
@@ -643,36 +830,38 @@ struct PairEvaluation {
       const PolyhedralContactGeometry c = geometry(m);
       Vec3 xi{0, 0, 0};
       if constexpr (friction) xi = fp.xi(m);
-      {
-        const Vec3 arm_i = c.point - gi.position, arm_j = c.point - gj.position;
-        const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
-        Real vn_predicted = 0;
-        if constexpr (damping) {
-          // Gravity acts on both grains alike and cancels in the relative velocity.
-          const Vec3 zero{0, 0, 0};
-          const Vec3 vpi = predicted_point_velocity(vi, wbi, gi.orientation, s.principal_inertia(i), mi, s.force(i),
-                                                    s.torque(i), zero, arm_i, prediction_dt);
-          const Vec3 vpj = predicted_point_velocity(vj, wbj, gj.orientation, s.principal_inertia(j), mj, s.force(j),
-                                                    s.torque(j), zero, arm_j, prediction_dt);
-          vn_predicted = dot(vpj - vpi, c.normal);
-        }
-        const Vec3 f = contact_force<friction, damping, energy>(law, m_red, c.normal, c.overlap, v_rel, vn_predicted,
-                                                                history_dt, xi, lost);
-        rec.force_on_second += f;
-        rec.torque_on_first += cross(arm_i, -f);
-        rec.torque_on_second += cross(arm_j, f);
-        if constexpr (friction) {
-          fp.touching(m) = 1;
-          fp.last_point(m) = c.point;
-        }
+      const Vec3 arm_i = c.point - gi.position, arm_j = c.point - gj.position;
+      const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
+      Real vn_predicted = 0;
+      if constexpr (damping) {
+        // Gravity acts on both grains alike and cancels in the relative velocity.
+        const Vec3 zero{0, 0, 0};
+        const Vec3 vpi = predicted_point_velocity(vi, wbi, gi.orientation, s.principal_inertia(i), mi, s.force(i),
+                                                  s.torque(i), zero, arm_i, prediction_dt);
+        const Vec3 vpj = predicted_point_velocity(vj, wbj, gj.orientation, s.principal_inertia(j), mj, s.force(j),
+                                                  s.torque(j), zero, arm_j, prediction_dt);
+        vn_predicted = dot(vpj - vpi, c.normal);
       }
-      if constexpr (friction) fp.xi(m) = xi;
+      const Vec3 f = contact_force<friction, damping, energy>(law, m_red, c.normal, c.overlap, v_rel, vn_predicted,
+                                                              history_dt, xi, own.lost);
+      own.force.force_on_second += f;
+      own.force.torque_on_first += cross(arm_i, -f);
+      own.force.torque_on_second += cross(arm_j, f);
+      if constexpr (friction) {
+        fp.touching(m) = 1;
+        fp.last_point(m) = c.point;
+        fp.xi(m) = xi;
+      }
     }
-    forces(k) = rec;
-    if constexpr (energy) lost_view(k) = lost;
+    const LaneSum total = lanes.total(own);  // a barrier on a team: every touching flag is written
     // The pair clearance for the next step (the geometry pass renewed the
-    // entries' clearances).
-    fp.pair_clearance(k) = grain_pair_clearance(fp, k, friction);
+    // entries' clearances, this pass the touching flags).
+    const Real clearance = lanes.pair_clearance(fp, k, friction);
+    lanes.single([&]() {
+      forces(k) = total.force;
+      if constexpr (energy) lost_view(k) = total.lost;
+      fp.pair_clearance(k) = clearance;
+    });
   }
 };
 
@@ -840,11 +1029,16 @@ class PolyhedralContacts {
     shapes_ = setup->shapes;
     margin_ = setup->margin;
     skip_ = setup->skip_by_clearance;
+    parallelism_ = setup->parallelism;
     polyhedral::check_shape_ids(s, shapes_);
     lists_[0] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     lists_[1] = FeaturePairList(pair_capacity, setup->feature_pair_capacity, Physics::friction);
     touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", setup->feature_pair_capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
+    if (parallelism_ == GrainPairParallelism::TeamPerPair) {
+      exact_ = DeviceView<int*>("feature_pair_exact", setup->feature_pair_capacity);
+      exact_count_ = DeviceView<int>("feature_pair_exact_count");
+    }
     cache_ = polyhedral::make_world_frame_cache(s, shapes_);
     motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
     motion_.listing_position = DeviceView<Vec3*>("feature_listing_position", s.count);
@@ -879,14 +1073,30 @@ class PolyhedralContacts {
     if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_)
       relist(list, list);
     const FeaturePairList& fp = lists_[current_];
-    polyhedral::FeaturePairGeometryPass pass{shapes_, s,       cache_,  list.first, list.second,
-                                             fp,      motion_.path, touches_, geometry_, skip_};
-    Kokkos::parallel_for("talus::feature_pair_geometry",
-                         Kokkos::TeamPolicy<ExecSpace>(list.pair_count, polyhedral::grain_pair_lanes()), pass);
-    polyhedral::PairEvaluation<Physics> eval{shapes_,   s,         list.first, list.second, table.grain_grain,
-                                             fp, touches_, geometry_, forces, pair_lost, history_dt,
-                                             prediction_dt, motion_.path, skip_};
-    Kokkos::parallel_for("talus::polyhedral_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), eval);
+    using Evaluation = polyhedral::PairEvaluation<Physics>;
+    Evaluation eval{shapes_,   s,      list.first, list.second, table.grain_grain, fp,           touches_,
+                    geometry_, forces, pair_lost,  history_dt,  prediction_dt,     motion_.path, skip_};
+    using Range = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
+    using Teams = Kokkos::TeamPolicy<ExecSpace>;
+    if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
+      polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
+                                                  fp,      motion_.path, touches_, geometry_,  skip_};
+      Kokkos::parallel_for("talus::feature_pair_geometry", Range(0, list.pair_count), pass);
+      Kokkos::parallel_for("talus::polyhedral_pairs", Range(0, list.pair_count), eval);
+      return;
+    }
+    const int lanes = grain_pair_lanes();
+    Kokkos::deep_copy(exact_count_, 0);
+    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, exact_count_, skip_};
+    Kokkos::parallel_for("talus::feature_pair_scan", Teams(list.pair_count, lanes), scan);
+    int exact = 0;
+    Kokkos::deep_copy(exact, exact_count_);
+    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
+                                                  fp,      motion_.path, touches_, geometry_,  exact_};
+    Kokkos::parallel_for("talus::feature_pair_geometry", Range(0, exact), geometry);
+    const std::size_t scratch = polyhedral::TeamLanes::scratch_bytes(lanes);
+    Kokkos::parallel_for("talus::polyhedral_pairs",
+                         Teams(list.pair_count, lanes).set_scratch_size(0, Kokkos::PerTeam(scratch)), eval);
   }
 
   PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
@@ -1000,6 +1210,7 @@ class PolyhedralContacts {
   ShapeTable shapes_;
   Real margin_ = 0;
   bool skip_ = true;
+  GrainPairParallelism parallelism_ = GrainPairParallelism::ThreadPerPair;
   int pair_capacity_ = 0;
   int wall_count_ = 0;
   int current_ = 0;
@@ -1010,6 +1221,8 @@ class PolyhedralContacts {
   // per-pair loops then read one byte per entry, not the whole geometry).
   DeviceView<std::uint8_t*> touches_;
   DeviceView<PolyhedralContactGeometry*> geometry_;
+  DeviceView<int*> exact_;  // TeamPerPair: this step's entries to evaluate exactly (ExactEvaluationScan)
+  DeviceView<int> exact_count_;
   WorldFrameCache cache_;                            // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;               // u_i and P_i since the listing
   DeviceView<int*> counts_;
