@@ -85,7 +85,7 @@ measure() {
   [ "$long" = yes ] && timeout 100 "$root/bin/talus_polyhedra_column" settle=1000 steps=1000 2>&1 | tee "$log/bench_column_long.log"
   CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \
     timeout 90 "$root/bin/talus_polyhedra_column" settle=200 steps=200 > "$log/profile_column.log" 2>&1
-  tail -25 "$log/profile_column.log"
+  grep -A 22 "^kernel timer" "$log/profile_column.log"  # the table is sorted by time: its head
 }
 
 companions() {
@@ -103,11 +103,11 @@ companions() {
     > "$log/ensemble.log" 2>&1
   tar -C "$root" -czf "$log/ensemble_cuda.tar.gz" --exclude '*.h5' --exclude '*.xdmf' --exclude '*.bin' ensemble_cuda
   "$talus" run "$scene" "${paper_sets[@]}" --stop-at 0.0005 --out "$root/runs/cuda_short" --force > "$log/cuda_short.log" 2>&1
-  cp "$root/runs/cuda_short/checkpoint.bin" "$log/cuda_short.checkpoint.bin"
   if [ -n "$omp" ]; then
     wait "$omp"
-    cp "$root/runs/openmp_short/checkpoint.bin" "$log/openmp_short.checkpoint.bin"
-    python3 bench/agreement/compare_states.py "$log/openmp_short.checkpoint.bin" "$log/cuda_short.checkpoint.bin" \
+    # The checkpoints stay out of $log: with their contact history they are
+    # larger than what a device call returns.
+    python3 bench/agreement/compare_states.py "$root/runs/openmp_short/checkpoint.bin" "$root/runs/cuda_short/checkpoint.bin" \
       --length 0.002 --no-checksum 2>&1 | tee "$log/short_compare.txt"
   fi
   for t in "$root"/bin/test_*; do

@@ -510,6 +510,7 @@ void check_periodic_resume(const ResumeCase& c) {
   EXPECT_NE(threads.code, 0);
   EXPECT_NE(threads.output.find(half_checkpoint.string() + ": cannot resume"), std::string::npos) << threads.output;
   EXPECT_NE(threads.output.find("1 threads"), std::string::npos) << threads.output;
+  EXPECT_NE(threads.output.find("use --threads 1)"), std::string::npos) << threads.output;  // the fix, on OpenMP
   const fs::path changed = write_file(c.name + "_changed.toml", replaced(c.scene, "restitution = ", "restitution = 0.9 #"));
   const Result scene_differs = talus("run '" + changed.string() + "' --resume '" + half_checkpoint.string() +
                                      "' --out '" + (work_dir() / (c.name + "_changed")).string() + "'");
