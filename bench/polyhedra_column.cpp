@@ -3,6 +3,7 @@
 //
 //   talus_polyhedra_column [side=0.05] [height=0.1] [d=0.002] [seed=1]
 //                          [settle=200] [steps=1000] [stiffness_ratio=1e6] [skin=0.1]
+//                          [team_per_pair=-1]
 //
 // The column: square cross-section `side`, height `height`, cells of size d
 // (r = 0.1 d, 20 % removed), rho = 2650 kg/m^3, on a base with mu_w = 0.4;
@@ -10,6 +11,8 @@
 // (1e6 is DESIGN.md's paper-equivalent value), dt = 0.035 sqrt(m_mean / Kn);
 // the pair list skin and feature listing margin is `skin` x d (0.1: DESIGN.md's
 // 2 alpha).
+// team_per_pair: 0 a thread per grain pair, 1 a team per grain pair
+// (GrainPairParallelism, kernels/README.md), -1 the backend's choice.
 // `settle` steps run untimed first (the first list build and the start of the
 // collapse), then `steps` steps are timed.
 #include "core/polyhedral_grains.hpp"
@@ -28,7 +31,7 @@ namespace {
 std::map<std::string, double> parse(int argc, char** argv) {
   std::map<std::string, double> o = {{"side", 0.05},  {"height", 0.1}, {"d", 0.002},           {"seed", 1},
                                      {"settle", 200}, {"steps", 1000}, {"stiffness_ratio", 1e6},
-                                     {"skin", 0.1}};
+                                     {"skin", 0.1},   {"team_per_pair", -1}};
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     const auto eq = arg.find('=');
@@ -77,21 +80,27 @@ int main(int argc, char** argv) {
     talus::PolyhedralStepSettings settings;
     settings.time_step = 0.035 * std::sqrt(m_mean / kn);
     settings.track_energy = false;
+    if (o.at("team_per_pair") >= 0)
+      settings.parallelism = o.at("team_per_pair") > 0 ? talus::GrainPairParallelism::TeamPerPair
+                                                       : talus::GrainPairParallelism::ThreadPerPair;
     t0 = std::chrono::steady_clock::now();
     auto engine = talus::make_polyhedral_step(scene, settings);
     const double t_build = seconds_since(t0);
     const long n = static_cast<long>(scene.grains.size());
-    std::printf("grains %ld  packing %.2f s  step build %.2f s  dt %.3e s  Kn %.4g N/m  threads %d\n", n, t_pack,
-                t_build, settings.time_step, kn, Kokkos::DefaultExecutionSpace().concurrency());
+    std::printf("grains %ld  packing %.2f s  step build %.2f s  dt %.3e s  Kn %.4g N/m  threads %d  %s per grain pair\n",
+                n, t_pack, t_build, settings.time_step, kn, Kokkos::DefaultExecutionSpace().concurrency(),
+                settings.parallelism == talus::GrainPairParallelism::TeamPerPair ? "team" : "thread");
 
     engine->advance(static_cast<long>(o.at("settle")));
     const long rebuilds0 = engine->rebuild_count();
+    const talus::ContactWork work0 = engine->contact_work();
     const long steps = static_cast<long>(o.at("steps"));
     Kokkos::fence();
     t0 = std::chrono::steady_clock::now();
     engine->advance(steps);
     Kokkos::fence();
     const double t_run = seconds_since(t0);
+    const talus::ContactWork work = engine->contact_work();
     const talus::FeaturePairCensus c = talus::census_feature_pairs(scene, engine->state());
     const talus::EnergyReport r = engine->energy();
     std::printf("timed %ld steps in %.2f s: %.4g particle-steps/s, %ld pair list rebuilds, skin %.3g d\n", steps,
@@ -106,6 +115,11 @@ int main(int argc, char** argv) {
                 c.candidate_pairs ? double(c.exact_tests) / c.candidate_pairs : 0);
     std::printf("listed feature pairs within r_i + r_j (evaluated exactly right after a listing): %ld (%.1f %%)\n",
                 c.within_reach, c.listed ? 100.0 * c.within_reach / c.listed : 0);
+    const double exact_per_step = double(work.exact_evaluations - work0.exact_evaluations) / steps;
+    std::printf("in the timed steps: %ld feature pair listings, %.4g exact evaluations per step (%.2f %% of the "
+                "listed feature pairs)\n",
+                work.feature_listings - work0.feature_listings, exact_per_step,
+                c.listed ? 100.0 * exact_per_step / c.listed : 0);
     std::printf("kinetic energy %.4g J, max overlap %.3g d\n", r.kinetic(), r.max_overlap / d);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "talus_polyhedra_column: %s\n", e.what());

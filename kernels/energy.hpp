@@ -9,6 +9,15 @@
 
 namespace talus {
 
+// Narrow-phase work done since the step was built (diagnostics for the
+// benchmarks): feature pair listings, and the feature pairs evaluated
+// exactly (not skipped by their clearance) summed over the steps. Zero for
+// spheres.
+struct ContactWork {
+  long feature_listings = 0;
+  long exact_evaluations = 0;
+};
+
 struct EnergyReport {
   Real translational_kinetic = 0;
   Real rotational_kinetic = 0;

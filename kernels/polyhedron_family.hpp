@@ -564,17 +564,20 @@ struct FeaturePairGeometryPerPair {
   DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
   bool skip;
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
+  // Counts the exact evaluations into `exact`.
+  KOKKOS_INLINE_FUNCTION void operator()(const int k, int& exact) const {
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
     if (skip && moved < fp.pair_clearance(k)) return;
     const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
     const Real reach = skip_reach(t, gi.shape, gj.shape);
     for (int m = fp.offset(k); m < fp.offset(k + 1); ++m) {
-      if (proven_apart(fp, m, moved, skip))
+      if (proven_apart(fp, m, moved, skip)) {
         touches(m) = 0;
-      else
+      } else {
         evaluate_entry(t, gi, gj, reach, moved, m, fp, touches, geometry);
+        ++exact;
+      }
     }
   }
 };
@@ -1081,7 +1084,9 @@ class PolyhedralContacts {
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
       polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
                                                   fp,      motion_.path, touches_, geometry_,  skip_};
-      Kokkos::parallel_for("talus::feature_pair_geometry", Range(0, list.pair_count), pass);
+      int exact = 0;
+      Kokkos::parallel_reduce("talus::feature_pair_geometry", Range(0, list.pair_count), pass, exact);
+      exact_evaluations_ += exact;
       Kokkos::parallel_for("talus::polyhedral_pairs", Range(0, list.pair_count), eval);
       return;
     }
@@ -1094,6 +1099,7 @@ class PolyhedralContacts {
     polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
                                                   fp,      motion_.path, touches_, geometry_,  exact_};
     Kokkos::parallel_for("talus::feature_pair_geometry", Range(0, exact), geometry);
+    exact_evaluations_ += exact;
     const std::size_t scratch = polyhedral::TeamLanes::scratch_bytes(lanes);
     Kokkos::parallel_for("talus::polyhedral_pairs",
                          Teams(list.pair_count, lanes).set_scratch_size(0, Kokkos::PerTeam(scratch)), eval);
@@ -1119,6 +1125,7 @@ class PolyhedralContacts {
   // Diagnostics of the current listing.
   int listed_feature_pairs() const { return lists_[current_].count; }
   long relist_count() const { return relists_; }
+  ContactWork work() const { return {relists_, exact_evaluations_}; }
   const FeaturePairList& feature_pairs() const { return lists_[current_]; }
   const ShapeTable& shapes() const { return shapes_; }
   Real margin() const { return margin_; }
@@ -1215,6 +1222,7 @@ class PolyhedralContacts {
   int wall_count_ = 0;
   int current_ = 0;
   long relists_ = 0;
+  long exact_evaluations_ = 0;
   FeaturePairList lists_[2];
   // This step's overlap > 0 of every listed feature pair, and the geometry
   // of those that touch (kept apart: most entries are skipped, and the

@@ -70,6 +70,7 @@ class StepEngine {
   virtual EnergyReport energy() const = 0;
   virtual const GrainState& state() const = 0;
   virtual long rebuild_count() const = 0;
+  virtual ContactWork contact_work() const = 0;
   virtual int pair_count() const = 0;
   virtual std::string physics_name() const = 0;
 
@@ -240,6 +241,7 @@ class Step final : public StepEngine {
 
   const GrainState& state() const override { return s_; }
   long rebuild_count() const override { return rebuilds_; }
+  ContactWork contact_work() const override { return contacts_.work(); }
   int pair_count() const override { return lists_[current_].pair_count; }
   std::string physics_name() const override { return Physics::name(); }
 
