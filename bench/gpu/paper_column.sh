@@ -9,6 +9,7 @@
 #   bash bench/gpu/paper_column.sh more   [SECONDS]  resume the column for SECONDS
 #   bash bench/gpu/paper_column.sh finish [SECONDS]  resume, then analyse whatever has been run
 #   bash bench/gpu/paper_column.sh short  [SECONDS]  a short hold: rate, profile and companions, no column
+#   bash bench/gpu/paper_column.sh probe  [SECONDS]  rate and profile of both parallelisms, then the column
 # Each phase returns to $OUT the run directory of the column
 # (square_H10.tar.xz: run.h5, checkpoint.bin, scene.resolved.toml, run.xdmf)
 # and its logs. `more` and `finish` resume from the machine's own copy while
@@ -88,6 +89,18 @@ measure() {
   grep -A 22 "^kernel timer" "$log/profile_column.log"  # the table is sorted by time: its head
 }
 
+# Rate and kernel profile with a thread and with a team per grain pair
+# (GrainPairParallelism), on the 25k column's fresh packing.
+probe() {
+  for tp in 0 1; do
+    timeout 60 "$root/bin/talus_polyhedra_column" settle=200 steps=200 team_per_pair=$tp 2>&1 | tee "$log/probe_rate_$tp.log"
+    CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \
+      timeout 60 "$root/bin/talus_polyhedra_column" settle=200 steps=200 team_per_pair=$tp > "$log/probe_profile_$tp.log" 2>&1
+    grep -A 14 "^kernel timer" "$log/probe_profile_$tp.log"
+  done
+  [ -n "${OUT:-}" ] && cp "$log"/probe_*.log "$OUT/"
+}
+
 companions() {
   # While the column runs: the 25k column for 1111 steps (0.5 ms, stopped
   # there with its checkpoint) with OpenMP on this machine's CPUs and on
@@ -139,6 +152,7 @@ case "$phase" in
     tail -9 "$log/ensemble.log"
     ;;
   more) unpack; column $(( budget - $(elapsed) - 40 )) ;;
+  probe) unpack; probe; column $(( budget - $(elapsed) - 40 )) ;;
   finish)
     unpack; column $(( budget - $(elapsed) - 90 ))
     "$talus" analyze "$run" > "$log/analyze.log" 2>&1; echo "analyze rc=$?"; tail -20 "$log/analyze.log"
