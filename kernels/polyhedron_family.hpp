@@ -525,6 +525,16 @@ inline void reset_motion_reference(const GrainState& s, const MotionReference& r
 
 using TeamMember = Kokkos::TeamPolicy<ExecSpace>::member_type;
 
+// The list of exact evaluations of a step (team per grain pair): entries in
+// entry(0 .. count), grain pair k's in the block [begin(k), begin(k) +
+// size(k)), and the smallest clearance of k's entries off the list.
+struct ExactEvaluations {
+  DeviceView<int*> entry;           // feature pair capacity
+  DeviceView<int> count;
+  DeviceView<int*> begin, size;     // pair capacity
+  DeviceView<Real*> rest_clearance; // pair capacity
+};
+
 // Is entry m proven apart (no overlap) by its clearance, while its grains
 // have moved P_i + P_j = `moved` (the header)?
 KOKKOS_INLINE_FUNCTION bool proven_apart(const FeaturePairList& fp, const int m, const Real moved, const bool skip) {
@@ -589,17 +599,27 @@ struct FeaturePairGeometryPerPair {
 // ExactEvaluationScan: one team per grain pair, its lanes over the pair's
 // entries (consecutive lanes, consecutive entries: coalesced loads). Skips as
 // FeaturePairGeometryPerPair, and puts every entry not proven apart onto the
-// list of exact evaluations. Its slot there depends on the order in which
-// teams run, which changes no result: each evaluation writes only its own
-// entry.
+// list of exact evaluations: the pair's entries take consecutive slots, in
+// list order, from exact_begin(k) (where the pair's block lies depends on the
+// order in which teams run, which changes no result), and so does every
+// entry that touched at the last step (its end is evaluated; such an entry
+// is proven apart only right after a listing, whose distance may already
+// exceed r_i + r_j: else a touching entry's clearance is below its P_i +
+// P_j). So every entry that touches now or touched at the last step is on
+// the list: PairEvaluation walks only the pair's block, and needs of the
+// entries off it only their smallest clearance, rest_clearance(k).
 struct ExactEvaluationScan {
   DeviceView<int*> first, second;
   FeaturePairList fp;
   DeviceView<Real*> path;              // P_i
   DeviceView<std::uint8_t*> touches;  // entries of a pair not skipped whole: 0 here, set by the exact pass
-  DeviceView<int*> exact;              // entries to evaluate exactly: exact(0 .. exact_count)
-  DeviceView<int> exact_count;
+  ExactEvaluations exact;
   bool skip;
+  bool with_history;  // friction: fp.touching exists
+
+  KOKKOS_INLINE_FUNCTION bool listed(const int m, const Real moved) const {
+    return !proven_apart(fp, m, moved, skip) || (with_history && fp.touching(m));
+  }
 
   KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const {
     const int k = team.league_rank();
@@ -611,16 +631,30 @@ struct ExactEvaluationScan {
         Kokkos::TeamThreadRange(team, begin, end),
         [&](const int m, int& n) {
           touches(m) = 0;
-          if (!proven_apart(fp, m, moved, skip)) ++n;
+          if (listed(m, moved)) ++n;
         },
         needed);
-    if (needed == 0) return;
+    Real rest = 0;
+    Kokkos::parallel_reduce(
+        Kokkos::TeamThreadRange(team, begin, end),
+        [&](const int m, Real& lowest) {
+          if (!listed(m, moved) && fp.clearance(m) < lowest) lowest = fp.clearance(m);
+        },
+        Kokkos::Min<Real>(rest));
     int base = 0;
     Kokkos::single(
-        Kokkos::PerTeam(team), [&](int& b) { b = Kokkos::atomic_fetch_add(&exact_count(), needed); }, base);
+        Kokkos::PerTeam(team),
+        [&](int& b) {
+          b = needed > 0 ? Kokkos::atomic_fetch_add(&exact.count(), needed) : 0;
+          exact.begin(k) = b;
+          exact.size(k) = needed;
+          exact.rest_clearance(k) = rest < Real(1e300) ? rest : Real(1e300);
+        },
+        base);
+    if (needed == 0) return;
     Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, begin, end), [&](const int m, int& slot, const bool final) {
-      if (proven_apart(fp, m, moved, skip)) return;
-      if (final) exact(base + slot) = m;
+      if (!listed(m, moved)) return;
+      if (final) exact.entry(base + slot) = m;
       ++slot;
     });
   }
@@ -636,10 +670,10 @@ struct ExactFeaturePairGeometry {
   DeviceView<Real*> path;
   DeviceView<std::uint8_t*> touches;
   DeviceView<PolyhedralContactGeometry*> geometry;
-  DeviceView<int*> exact;
+  DeviceView<int*> entry;  // ExactEvaluations::entry
 
   KOKKOS_INLINE_FUNCTION void operator()(const int w) const {
-    const int m = exact(w);
+    const int m = entry(w);
     const int k = fp.pair_of(m);
     const int i = first(k), j = second(k);
     const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
@@ -647,97 +681,45 @@ struct ExactFeaturePairGeometry {
   }
 };
 
-// What one lane of PairEvaluation sums over its entries.
-struct LaneSum {
-  PairForce force;
-  ContactDissipation lost;
-};
-
-// The lanes that evaluate one grain pair. Lane l of L takes the entries
-// begin + l, begin + l + L, ... in order and sums their forces; the lane sums
-// are then added in lane order. One lane (CPUs) gives the list order; on a
-// GPU the order is fixed by L: bitwise repeatable either way.
-//
-// SingleLane: a thread that has its grain pair to itself.
-struct SingleLane {
-  KOKKOS_INLINE_FUNCTION int rank() const { return 0; }
-  KOKKOS_INLINE_FUNCTION int size() const { return 1; }
-  KOKKOS_INLINE_FUNCTION void barrier() const {}
-  template <class F>
-  KOKKOS_INLINE_FUNCTION void single(const F& f) const {
-    f();
-  }
-  // The bitwise or of flags(m) over [begin, end), stopping once it is `all`.
-  template <class Flags>
-  KOKKOS_INLINE_FUNCTION int any_of(const int begin, const int end, const int all, const Flags& flags) const {
-    int r = 0;
-    for (int m = begin; m < end && r != all; ++m) r |= flags(m);
-    return r;
-  }
-  KOKKOS_INLINE_FUNCTION LaneSum total(const LaneSum& own) const { return own; }
-  KOKKOS_INLINE_FUNCTION Real pair_clearance(const FeaturePairList& f, const int k, const bool with_history) const {
-    return grain_pair_clearance(f, k, with_history);
+// The entries PairEvaluation walks for grain pair k, in list order:
+// AllEntries every listed one (thread per grain pair); ExactEntries the
+// pair's block of the exact list, which holds every entry that touches now
+// or touched at the last step (the others add no force and end nothing, so
+// both walks give the same sums in the same order: bitwise the same run).
+struct AllEntries {
+  FeaturePairList fp;
+  KOKKOS_INLINE_FUNCTION int begin(const int k) const { return fp.offset(k); }
+  KOKKOS_INLINE_FUNCTION int end(const int k) const { return fp.offset(k + 1); }
+  KOKKOS_INLINE_FUNCTION int entry(const int n) const { return n; }
+  // grain_pair_clearance, over every entry.
+  KOKKOS_INLINE_FUNCTION Real pair_clearance(const int k, const bool with_history) const {
+    return grain_pair_clearance(fp, k, with_history);
   }
 };
 
-// TeamLanes: the lanes of a team (a warp on a GPU), with one LaneSum per
-// lane in team scratch.
-struct TeamLanes {
-  using LaneSums = Kokkos::View<LaneSum*, ExecSpace::scratch_memory_space, Kokkos::MemoryTraits<Kokkos::Unmanaged>>;
-  static std::size_t scratch_bytes(int lanes) { return LaneSums::shmem_size(lanes); }
-
-  const TeamMember& team;
-  LaneSums sums;
-
-  KOKKOS_INLINE_FUNCTION explicit TeamLanes(const TeamMember& member)
-      : team(member), sums(member.team_scratch(0), member.team_size()) {}
-  KOKKOS_INLINE_FUNCTION int rank() const { return team.team_rank(); }
-  KOKKOS_INLINE_FUNCTION int size() const { return team.team_size(); }
-  KOKKOS_INLINE_FUNCTION void barrier() const { team.team_barrier(); }
-  template <class F>
-  KOKKOS_INLINE_FUNCTION void single(const F& f) const {
-    Kokkos::single(Kokkos::PerTeam(team), f);
-  }
-  template <class Flags>
-  KOKKOS_INLINE_FUNCTION int any_of(const int begin, const int end, const int, const Flags& flags) const {
-    int r = 0;
-    Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, begin, end), [&](const int m, int& c) { c |= flags(m); }, Kokkos::BOr<int>(r));
-    return r;
-  }
-  // Every lane's sum in lane order; the lane sums are read after a barrier.
-  KOKKOS_INLINE_FUNCTION LaneSum total(const LaneSum& own) const {
-    sums(rank()) = own;
-    team.team_barrier();
-    LaneSum t = sums(0);
-    for (int l = 1; l < size(); ++l) {
-      t.force.force_on_second += sums(l).force.force_on_second;
-      t.force.torque_on_first += sums(l).force.torque_on_first;
-      t.force.torque_on_second += sums(l).force.torque_on_second;
-      t.lost.damping += sums(l).lost.damping;
-      t.lost.friction += sums(l).lost.friction;
+struct ExactEntries {
+  FeaturePairList fp;
+  ExactEvaluations exact;
+  KOKKOS_INLINE_FUNCTION int begin(const int k) const { return exact.begin(k); }
+  KOKKOS_INLINE_FUNCTION int end(const int k) const { return exact.begin(k) + exact.size(k); }
+  KOKKOS_INLINE_FUNCTION int entry(const int n) const { return exact.entry(n); }
+  // grain_pair_clearance: the entries off the list kept their clearances
+  // and touch neither now nor at the last step.
+  KOKKOS_INLINE_FUNCTION Real pair_clearance(const int k, const bool with_history) const {
+    Real c = exact.rest_clearance(k);
+    for (int n = begin(k); n < end(k); ++n) {
+      const int m = entry(n);
+      if (with_history && fp.touching(m)) return kNeverSkip;
+      if (fp.clearance(m) < c) c = fp.clearance(m);
     }
-    return t;
-  }
-  // grain_pair_clearance over the team (a minimum: any order gives it);
-  // call after a barrier that follows the last write of a touching flag.
-  KOKKOS_INLINE_FUNCTION Real pair_clearance(const FeaturePairList& f, const int k, const bool with_history) const {
-    Real c = 1e300;
-    Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, f.offset(k), f.offset(k + 1)),
-        [&](const int m, Real& lowest) {
-          const Real v = (with_history && f.touching(m)) ? kNeverSkip : f.clearance(m);
-          if (v < lowest) lowest = v;
-        },
-        Kokkos::Min<Real>(c));
-    return c < Real(1e300) ? c : Real(1e300);
+    return c;
   }
 };
 
-// The per-grain-pair evaluation: hand-over, contact law and the grain pair's
-// force record, by the lanes of a grain pair (one thread per grain pair on
-// CPUs, a team on GPUs).
-template <class Physics>
+// The per-grain-pair evaluation, one thread per candidate grain pair: the
+// hand-over, the contact law and the sums, in list order, of the grain pair's
+// force record, over the entries of `Entries`.
+template <class Physics, class Entries>
 struct PairEvaluation {
   static constexpr bool friction = Physics::friction;
   static constexpr bool damping = Physics::damping;
@@ -755,15 +737,20 @@ struct PairEvaluation {
   Real history_dt, prediction_dt;
   DeviceView<Real*> path;  // P_i
   bool skip;
+  Entries entries;
 
-  // Hands over history inside [begin, end) at this step (see the header).
-  KOKKOS_INLINE_FUNCTION void hand_over(const int begin, const int end) const {
-    for (int m = begin; m < end; ++m) {
+  // Hands over history among the entries of grain pair k at this step (see
+  // the header).
+  KOKKOS_INLINE_FUNCTION void hand_over(const int k) const {
+    const int begin = entries.begin(k), end = entries.end(k);
+    for (int a = begin; a < end; ++a) {
+      const int m = entries.entry(a);
       if (!touches(m) || fp.touching(m)) continue;  // not starting
       const Vec3 p = geometry(m).point;
       int best = -1;
       Real best_d2 = 0;
-      for (int o = begin; o < end; ++o) {
+      for (int b = begin; b < end; ++b) {
+        const int o = entries.entry(b);
         if (!fp.touching(o) || touches(o)) continue;  // not stopping (or already handed over)
         const Real d2 = norm2(fp.last_point(o) - p);
         if (best < 0 || d2 < best_d2) {
@@ -778,52 +765,47 @@ struct PairEvaluation {
     }
   }
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k) const { evaluate(k, SingleLane{}); }
-  KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const { evaluate(team.league_rank(), TeamLanes(team)); }
-
-  template <class Lanes>
-  KOKKOS_INLINE_FUNCTION void evaluate(const int k, const Lanes& lanes) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
     const int i = first(k), j = second(k);
     if (skip && path(i) + path(j) < fp.pair_clearance(k)) {
       // Every feature pair is apart and none touched at the last step (the
       // pair clearance, set_pair_clearance): no force, nothing ends.
-      lanes.single([&]() {
-        forces(k) = PairForce{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-        if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
-      });
+      forces(k) = PairForce{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
       return;
     }
-    const int begin = fp.offset(k), end = fp.offset(k + 1);
-
-    if constexpr (friction) {
-      // The geometry pass ran first, so that starting contacts can inherit
-      // the history of stopping ones before any force is computed.
-      constexpr int starting = 1, stopping = 2;
-      const int changes = lanes.any_of(begin, end, starting | stopping, [&](const int m) {
-        const bool now = touches(m), before = fp.touching(m);
-        return now == before ? 0 : (now ? starting : stopping);
-      });
-      if (changes == (starting | stopping)) {
-        lanes.single([&]() { hand_over(begin, end); });
-        lanes.barrier();
-      }
-    }
-
     const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
+    const int begin = entries.begin(k), end = entries.end(k);
     const PairLaw law = laws(s.material_id(i), s.material_id(j));
     const Real mi = s.mass(i), mj = s.mass(j);
     const Real m_red = reduced_mass(mi, mj);
     const Vec3 vi = s.velocity(i), vj = s.velocity(j);
     const Vec3 wbi = s.angular_velocity(i), wbj = s.angular_velocity(j);
     const Vec3 wi = rotate(gi.orientation, wbi), wj = rotate(gj.orientation, wbj);
-    LaneSum own{{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, {0, 0}};
-    for (int m = begin + lanes.rank(); m < end; m += lanes.size()) {
+    ContactDissipation lost{0, 0};
+    PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+
+    if constexpr (friction) {
+      // The geometry pass ran first, so that starting contacts can inherit
+      // the history of stopping ones before any force is computed.
+      bool starting = false, stopping = false;
+      for (int a = begin; a < end && !(starting && stopping); ++a) {
+        const int m = entries.entry(a);
+        const bool now = touches(m);
+        if (now && !fp.touching(m)) starting = true;
+        if (!now && fp.touching(m)) stopping = true;
+      }
+      if (starting && stopping) hand_over(k);
+    }
+
+    for (int a = begin; a < end; ++a) {
+      const int m = entries.entry(a);
       if (!touches(m)) {
         // Not touching: only a contact that touched at the last step ends.
         if constexpr (friction) {
           if (fp.touching(m)) {
             Vec3 xi = fp.xi(m);
-            end_contact<friction, energy>(law, xi, own.lost);
+            end_contact<friction, energy>(law, xi, lost);
             fp.xi(m) = xi;
             fp.touching(m) = 0;
           }
@@ -846,25 +828,21 @@ struct PairEvaluation {
         vn_predicted = dot(vpj - vpi, c.normal);
       }
       const Vec3 f = contact_force<friction, damping, energy>(law, m_red, c.normal, c.overlap, v_rel, vn_predicted,
-                                                              history_dt, xi, own.lost);
-      own.force.force_on_second += f;
-      own.force.torque_on_first += cross(arm_i, -f);
-      own.force.torque_on_second += cross(arm_j, f);
+                                                              history_dt, xi, lost);
+      rec.force_on_second += f;
+      rec.torque_on_first += cross(arm_i, -f);
+      rec.torque_on_second += cross(arm_j, f);
       if constexpr (friction) {
         fp.touching(m) = 1;
         fp.last_point(m) = c.point;
         fp.xi(m) = xi;
       }
     }
-    const LaneSum total = lanes.total(own);  // a barrier on a team: every touching flag is written
+    forces(k) = rec;
+    if constexpr (energy) lost_view(k) = lost;
     // The pair clearance for the next step (the geometry pass renewed the
     // entries' clearances, this pass the touching flags).
-    const Real clearance = lanes.pair_clearance(fp, k, friction);
-    lanes.single([&]() {
-      forces(k) = total.force;
-      if constexpr (energy) lost_view(k) = total.lost;
-      fp.pair_clearance(k) = clearance;
-    });
+    fp.pair_clearance(k) = entries.pair_clearance(k, friction);
   }
 };
 
@@ -1039,8 +1017,11 @@ class PolyhedralContacts {
     touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", setup->feature_pair_capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", setup->feature_pair_capacity);
     if (parallelism_ == GrainPairParallelism::TeamPerPair) {
-      exact_ = DeviceView<int*>("feature_pair_exact", setup->feature_pair_capacity);
-      exact_count_ = DeviceView<int>("feature_pair_exact_count");
+      exact_.entry = DeviceView<int*>("feature_pair_exact", setup->feature_pair_capacity);
+      exact_.count = DeviceView<int>("feature_pair_exact_count");
+      exact_.begin = DeviceView<int*>("feature_pair_exact_begin", pair_capacity);
+      exact_.size = DeviceView<int*>("feature_pair_exact_size", pair_capacity);
+      exact_.rest_clearance = DeviceView<Real*>("feature_pair_rest_clearance", pair_capacity);
     }
     cache_ = polyhedral::make_world_frame_cache(s, shapes_);
     motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
@@ -1076,33 +1057,36 @@ class PolyhedralContacts {
     if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_)
       relist(list, list);
     const FeaturePairList& fp = lists_[current_];
-    using Evaluation = polyhedral::PairEvaluation<Physics>;
-    Evaluation eval{shapes_,   s,      list.first, list.second, table.grain_grain, fp,           touches_,
-                    geometry_, forces, pair_lost,  history_dt,  prediction_dt,     motion_.path, skip_};
-    using Range = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
-    using Teams = Kokkos::TeamPolicy<ExecSpace>;
+    using Range = Kokkos::RangePolicy<ExecSpace>;
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
       polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
                                                   fp,      motion_.path, touches_, geometry_,  skip_};
       int exact = 0;
       Kokkos::parallel_reduce("talus::feature_pair_geometry", Range(0, list.pair_count), pass, exact);
       exact_evaluations_ += exact;
+      polyhedral::PairEvaluation<Physics, polyhedral::AllEntries> eval{
+          shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+          touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
+          motion_.path, skip_,    {fp}};
       Kokkos::parallel_for("talus::polyhedral_pairs", Range(0, list.pair_count), eval);
       return;
     }
-    const int lanes = grain_pair_lanes();
-    Kokkos::deep_copy(exact_count_, 0);
-    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, exact_count_, skip_};
-    Kokkos::parallel_for("talus::feature_pair_scan", Teams(list.pair_count, lanes), scan);
+    Kokkos::deep_copy(exact_.count, 0);
+    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, skip_,
+                                         Physics::friction};
+    Kokkos::parallel_for("talus::feature_pair_scan", Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()),
+                         scan);
     int exact = 0;
-    Kokkos::deep_copy(exact, exact_count_);
+    Kokkos::deep_copy(exact, exact_.count);
     polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
-                                                  fp,      motion_.path, touches_, geometry_,  exact_};
+                                                  fp,      motion_.path, touches_, geometry_,  exact_.entry};
     Kokkos::parallel_for("talus::feature_pair_geometry", Range(0, exact), geometry);
     exact_evaluations_ += exact;
-    const std::size_t scratch = polyhedral::TeamLanes::scratch_bytes(lanes);
-    Kokkos::parallel_for("talus::polyhedral_pairs",
-                         Teams(list.pair_count, lanes).set_scratch_size(0, Kokkos::PerTeam(scratch)), eval);
+    polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
+        shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+        touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
+        motion_.path, skip_,    {fp, exact_}};
+    Kokkos::parallel_for("talus::polyhedral_pairs", Range(0, list.pair_count), eval);
   }
 
   PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
@@ -1229,8 +1213,7 @@ class PolyhedralContacts {
   // per-pair loops then read one byte per entry, not the whole geometry).
   DeviceView<std::uint8_t*> touches_;
   DeviceView<PolyhedralContactGeometry*> geometry_;
-  DeviceView<int*> exact_;  // TeamPerPair: this step's entries to evaluate exactly (ExactEvaluationScan)
-  DeviceView<int> exact_count_;
+  polyhedral::ExactEvaluations exact_;  // TeamPerPair: this step's exact evaluations (ExactEvaluationScan)
   WorldFrameCache cache_;                            // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;               // u_i and P_i since the listing
   DeviceView<int*> counts_;

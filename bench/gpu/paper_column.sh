@@ -92,6 +92,7 @@ measure() {
 # Rate and kernel profile with a thread and with a team per grain pair
 # (GrainPairParallelism), on the 25k column's fresh packing.
 probe() {
+  timeout 90 "$root/bin/test_polyhedra_pile" 2>&1 | grep -E '^\[ +(OK|FAILED|PASSED) ' | tee "$log/probe_pile.log"
   for tp in 0 1; do
     timeout 60 "$root/bin/talus_polyhedra_column" settle=200 steps=200 team_per_pair=$tp 2>&1 | tee "$log/probe_rate_$tp.log"
     CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \

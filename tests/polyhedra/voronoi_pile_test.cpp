@@ -15,7 +15,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -149,43 +148,29 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
   }
 }
 
-// The GPU's parallelism, a team per grain pair with the exact evaluations
-// compacted onto a list (kernels/README.md). With one lane per team (CPUs)
-// its sums run in list order, so 1500 steps of the collapsing pile, with
+// The GPU's parallelism, a team per grain pair: the exact evaluations
+// compacted onto a list, and the evaluation walking only a grain pair's
+// entries on it, in list order (kernels/README.md). Its sums run in the
+// thread-per-pair order, so 1500 steps of the collapsing pile, with
 // relistings, starting and ending contacts, must be bitwise the
-// thread-per-pair run. With a warp's lanes (GPUs) the force sums run in
-// another order: there the two runs must agree to roundoff over 100 steps,
-// before the pile's chaos amplifies the last bits (TwoRunsAreBitwiseIdentical
-// checks the team run's repeatability).
+// thread-per-pair run, on every backend.
 TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
-  const bool one_lane = grain_pair_lanes() == 1;
-  const int steps = one_lane ? 1500 : 100;
-  auto run = [steps](GrainPairParallelism parallelism) {
+  auto run = [](GrainPairParallelism parallelism) {
     Pile p = make_pile(7);
     p.settings.parallelism = parallelism;
     auto engine = make_polyhedral_step(p.scene, p.settings);
-    engine->advance(steps);
+    engine->advance(1500);
     return host_state(*engine);
   };
   const HostState a = run(GrainPairParallelism::ThreadPerPair), b = run(GrainPairParallelism::TeamPerPair);
   ASSERT_EQ(a.position.size(), b.position.size());
-  double dx = 0, dv = 0, v = 0;
   for (std::size_t i = 0; i < a.position.size(); ++i) {
-    if (one_lane) {
-      EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-      EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-      EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-      EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4),
-                0)
-          << "grain " << i;
-    }
-    dx = std::max(dx, (a.position[i] - b.position[i]).norm());
-    dv = std::max(dv, (a.velocity[i] - b.velocity[i]).norm());
-    v = std::max(v, a.velocity[i].norm());
+    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
+        << "grain " << i;
   }
-  EXPECT_LT(dx, 1e-12) << "m, after " << steps << " steps";
-  EXPECT_LE(dv, 1e-9 * v) << "m/s, after " << steps << " steps";
-  EXPECT_GT(v, 0);
 }
 
 }  // namespace
