@@ -23,10 +23,11 @@
 // touch; (3) PairEvaluation does the hand-over, applies the shared contact
 // law (contact_law.hpp) with each touching feature pair's history, and sums
 // forces and torques into the grain pair's PairForce record. On CPUs a thread
-// per grain pair does (2) and (3) in list order; on GPUs a team per grain pair
-// (GrainPairParallelism): (2) compacts the entries to evaluate exactly onto a
-// list, one thread each, and in (3) each lane sums its entries in order and
-// the lane sums are added in lane order. Grains gather their records in
+// per grain pair does (2) and (3) in list order; on GPUs (GrainPairParallelism)
+// a team per grain pair puts the entries to evaluate exactly onto a list,
+// (2) evaluates it one entry per thread, and in (3) a thread per grain pair
+// walks only the pair's entries on it, in list order: the same sums in the
+// same order, bitwise the CPU's run. Grains gather their records in
 // step.hpp; wall contacts (one per core vertex within r of the plane) are
 // evaluated inside that gather, per grain, in vertex order. No floating-point
 // atomics: a run is bitwise repeatable on one backend and thread count.
@@ -106,7 +107,7 @@ namespace talus {
 // How the evaluation passes spread the entries of a grain pair over threads.
 enum class GrainPairParallelism {
   ThreadPerPair,  // one thread walks a grain pair's entries in list order (CPUs)
-  TeamPerPair,    // a team per grain pair, the exact evaluations one per thread (GPUs)
+  TeamPerPair,    // a team per grain pair lists the exact evaluations, one per thread (GPUs)
 };
 
 // The backend's choice: teams where the memory is not the host's (a GPU).
@@ -115,8 +116,8 @@ inline GrainPairParallelism default_grain_pair_parallelism() {
                                                                             : GrainPairParallelism::TeamPerPair;
 }
 
-// Lanes of a TeamPerPair team: a warp on a GPU, one thread on a CPU (where
-// that parallelism runs only to be tested).
+// Lanes of an ExactEvaluationScan team: a warp on a GPU, one thread on a CPU
+// (where the team path runs only to be tested).
 inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? 1 : 32; }
 
 // What the polyhedral contact model needs beyond the step's arguments: the
