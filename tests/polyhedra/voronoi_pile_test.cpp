@@ -100,6 +100,18 @@ TEST(VoronoiPile, ComesToRestOnTheBase) {
   EXPECT_GT(engine->rebuild_count(), 0);
 }
 
+// Every grain's position, velocity, torque and orientation, bit for bit.
+void expect_bitwise_equal(const HostState& a, const HostState& b) {
+  ASSERT_EQ(a.position.size(), b.position.size());
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
+    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
+        << "grain " << i;
+  }
+}
+
 TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
   auto run = [] {
     Pile p = make_pile(5);
@@ -108,13 +120,7 @@ TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
     return host_state(*engine);
   };
   const HostState a = run(), b = run();
-  ASSERT_EQ(a.position.size(), b.position.size());
-  for (std::size_t i = 0; i < a.position.size(); ++i) {
-    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
-        << "grain " << i;
-  }
+  expect_bitwise_equal(a, b);
   // And the run did something: grains moved.
   Pile p = make_pile(5);
   double moved = 0;
@@ -138,14 +144,7 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
     return host_state(*engine);
   };
   const HostState a = run(true), b = run(false);
-  ASSERT_EQ(a.position.size(), b.position.size());
-  for (std::size_t i = 0; i < a.position.size(); ++i) {
-    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
-        << "grain " << i;
-  }
+  expect_bitwise_equal(a, b);
 }
 
 // The GPU's parallelism, a team per grain pair: the exact evaluations
@@ -163,14 +162,7 @@ TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
     return host_state(*engine);
   };
   const HostState a = run(GrainPairParallelism::ThreadPerPair), b = run(GrainPairParallelism::TeamPerPair);
-  ASSERT_EQ(a.position.size(), b.position.size());
-  for (std::size_t i = 0; i < a.position.size(); ++i) {
-    EXPECT_EQ(std::memcmp(a.position[i].data(), b.position[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.velocity[i].data(), b.velocity[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.torque[i].data(), b.torque[i].data(), sizeof(double) * 3), 0) << "grain " << i;
-    EXPECT_EQ(std::memcmp(a.orientation[i].coeffs().data(), b.orientation[i].coeffs().data(), sizeof(double) * 4), 0)
-        << "grain " << i;
-  }
+  expect_bitwise_equal(a, b);
 }
 
 }  // namespace
