@@ -59,10 +59,11 @@ struct Fixture {
   PairList list;
   std::unique_ptr<PolyhedralContacts<Physics>> contacts;
 
-  explicit Fixture(PolyhedralScene sc)
+  explicit Fixture(PolyhedralScene sc, GrainPairParallelism parallelism = default_grain_pair_parallelism())
       : scene(std::move(sc)), s(make_polyhedral_grain_state(scene)), table(scene.materials, {}),
         list(candidate_pairs(s, scene)) {
     PolyhedralSetup setup;
+    setup.parallelism = parallelism;
     setup.shapes = make_shape_table(scene);
     setup.feature_pair_capacity = 2000;
     setup.margin = scene.skin;
@@ -163,6 +164,34 @@ TEST(FeatureHistory, KeptWhenRotationAloneTriggersARelisting) {
   f.move_grain(0, {0, 0, 0}, {std::cos(1e-4), 0, 0, std::sin(1e-4)});
   f.evaluate();
   EXPECT_EQ(f.contacts->relist_count(), 2);
+}
+
+// A contact that opens in the step of a relisting: the listing finds its
+// feature pair already r_i + r_j apart (clearance > 0 at P = 0), so the skip
+// proves it apart, yet its end must be evaluated (touching flag cleared, xi
+// forgotten). Both parallelisms end it; the team path only because its scan
+// lists every entry still flagged touching (kernels/README.md).
+TEST(FeatureHistory, ContactOpeningAtARelistingEndsInBothParallelisms) {
+  for (const GrainPairParallelism parallelism :
+       {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
+    SCOPED_TRACE(parallelism == GrainPairParallelism::TeamPerPair ? "team per grain pair" : "thread per grain pair");
+    Fixture f(corner_on_face(0.0005, 0.0003), parallelism);
+    f.evaluate();
+    auto before = f.touching();
+    ASSERT_EQ(before.size(), 1u);
+    f.set_xi(before[0].slot, Vec3{2e-7, -1e-7, 0});
+    // Lift the corner by 0.6 margin (> margin / 2: a relisting) from core
+    // distance 2 r - delta to 2 r + 0.6 margin - delta: apart, but listed.
+    f.move_grain(1, {0, 0, 0.6 * kMargin});
+    f.evaluate();
+    EXPECT_EQ(f.contacts->relist_count(), 2);
+    EXPECT_TRUE(f.touching().empty());
+    // The relisting moved the entries to new slots: every slot's xi is zero.
+    const FeaturePairList& fp = f.contacts->feature_pairs();
+    ASSERT_GT(fp.count, 0);
+    auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.xi);
+    for (int m = 0; m < fp.count; ++m) expect_vec_eq(xi(m), Vec3{0, 0, 0}, 0);
+  }
 }
 
 TEST(FeatureHistory, KeptAcrossACandidatePairRebuild) {
