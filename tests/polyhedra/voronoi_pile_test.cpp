@@ -131,19 +131,24 @@ TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
   EXPECT_GT(moved, 1e-4);
 }
 
+// The pile of seed 7 after 1500 steps (it collapses, relists and ends
+// contacts), with its settings changed by `configure`.
+template <class Configure>
+HostState collapse_pile(const Configure& configure) {
+  Pile p = make_pile(7);
+  configure(p.settings);
+  auto engine = make_polyhedral_step(p.scene, p.settings);
+  engine->advance(1500);
+  return host_state(*engine);
+}
+
 // The geometry pass skips feature pairs whose clearance proves them apart
 // (kernels/README.md); the skip only omits work, so the run with it is
 // bitwise the run that evaluates every listed feature pair exactly. 1500
 // steps: the column collapses, relists and ends contacts.
 TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
-  auto run = [](bool skip) {
-    Pile p = make_pile(7);
-    p.settings.skip_by_clearance = skip;
-    auto engine = make_polyhedral_step(p.scene, p.settings);
-    engine->advance(1500);
-    return host_state(*engine);
-  };
-  const HostState a = run(true), b = run(false);
+  const HostState a = collapse_pile([](PolyhedralStepSettings& s) { s.skip_by_clearance = true; });
+  const HostState b = collapse_pile([](PolyhedralStepSettings& s) { s.skip_by_clearance = false; });
   expect_bitwise_equal(a, b);
 }
 
@@ -154,14 +159,10 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
 // relistings, starting and ending contacts, must be bitwise the
 // thread-per-pair run, on every backend.
 TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
-  auto run = [](GrainPairParallelism parallelism) {
-    Pile p = make_pile(7);
-    p.settings.parallelism = parallelism;
-    auto engine = make_polyhedral_step(p.scene, p.settings);
-    engine->advance(1500);
-    return host_state(*engine);
-  };
-  const HostState a = run(GrainPairParallelism::ThreadPerPair), b = run(GrainPairParallelism::TeamPerPair);
+  const HostState a =
+      collapse_pile([](PolyhedralStepSettings& s) { s.parallelism = GrainPairParallelism::ThreadPerPair; });
+  const HostState b =
+      collapse_pile([](PolyhedralStepSettings& s) { s.parallelism = GrainPairParallelism::TeamPerPair; });
   expect_bitwise_equal(a, b);
 }
 
