@@ -1,9 +1,18 @@
-// `talus analyze RUN`: run-out analysis of a finished (or interrupted) run.
-// Reads RUN/run.h5 — the resolved scene, the grains and every frame — takes
-// the column's cross-section from the scene's column generator, and writes
-// RUN/runout.json (all numbers), RUN/runout_directions.csv (one row per
-// measured direction) and, through app/plots/plot_runout.py, the PNG plots.
-// The deposit rule is app/analysis/runout.hpp's.
+// `talus analyze RUN [RUN ...]`: run-out analysis of a finished (or
+// interrupted) run. Reads RUN/run.h5 — the resolved scene, the grains and
+// every frame — takes the column's cross-section from the scene's column
+// generator, and writes RUN/runout.json (all numbers),
+// RUN/runout_directions.csv (one row per measured direction) and, through
+// app/plots/plot_runout.py, the PNG plots. The deposit rule is
+// app/analysis/runout.hpp's.
+//
+// Several RUNs are the pieces of one run, in order: each after the first
+// resumed (`talus run --resume CHECKPOINT --out NEW`) from a checkpoint of
+// the piece before it, as a run moved between machines is. Their frames are
+// joined into one series and the results written in the last piece's
+// directory. Pieces that do not join (another packing, a step the piece
+// before never reached) are refused.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -93,13 +102,93 @@ std::string JsonString(const std::string& text) {
   return s + "\"";
 }
 
+// One run.h5: the part of its frames the analysis reads.
+struct RunPiece {
+  fs::path path;
+  std::string scene_text;
+  bool complete = false;
+  std::int64_t resumed_at_step = -1;  // -1: the piece starts at the release
+  std::vector<std::int64_t> generator;
+  std::vector<double> volume;
+  std::vector<double> times;
+  std::vector<std::int64_t> steps;
+  std::vector<double> positions;  // [frame][grain][3]
+};
+
+RunPiece ReadPiece(const fs::path& h5_path) {
+  RunPiece p;
+  p.path = h5_path;
+  io::h5::Handle file = io::h5::open_file(h5_path.string(), false);
+  p.scene_text = io::h5::read_string_attribute(file.id(), "scene");
+  p.complete = io::h5::read_int_attribute(file.id(), "complete") != 0;
+  if (io::h5::has_attribute(file.id(), "resumed_at_step"))
+    p.resumed_at_step = io::h5::read_int_attribute(file.id(), "resumed_at_step");
+  p.generator = io::h5::read_dataset<std::int64_t>(file.id(), "grains/generator");
+  p.volume = io::h5::read_dataset<double>(file.id(), "grains/volume");
+  p.times = io::h5::read_dataset<double>(file.id(), "frames/time");
+  p.steps = io::h5::read_dataset<std::int64_t>(file.id(), "frames/step");
+  std::vector<hsize_t> dims;
+  p.positions = io::h5::read_dataset<double>(file.id(), "frames/position", &dims);
+  if (dims.size() != 3 || dims[0] != p.times.size() || dims[1] != p.generator.size() || dims[2] != 3 ||
+      p.steps.size() != p.times.size())
+    throw std::runtime_error("holds no frames of grain positions");
+  return p;
+}
+
+// The joined series: frame f is row `row[f]` of piece `piece[f]`.
+struct JoinedFrames {
+  std::vector<double> times;
+  std::vector<std::size_t> piece, row;
+};
+
+// A piece after the first must be the same packing and resume at a step the
+// piece before it has a frame of (where that piece's checkpoint was
+// written); the earlier piece's frames after that step were run again by the
+// later piece and are left out.
+JoinedFrames JoinPieces(const std::vector<RunPiece>& pieces) {
+  JoinedFrames j;
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const RunPiece& p = pieces[k];
+    if (k > 0) {
+      const RunPiece& before = pieces[k - 1];
+      const std::string join = p.path.string() + " does not continue " + before.path.string() + ": ";
+      if (p.generator != pieces.front().generator || p.volume != pieces.front().volume)
+        throw std::runtime_error(join + "its grains are another packing");
+      if (p.resumed_at_step < 0)
+        throw std::runtime_error(join + "it starts at the release (give the pieces of one run, in run order)");
+      const auto at = std::find(before.steps.begin(), before.steps.end(), p.resumed_at_step);
+      if (at == before.steps.end())
+        throw std::runtime_error(join + "it resumes at step " + std::to_string(p.resumed_at_step) +
+                                 ", where the earlier piece has no frame (its frames are steps " +
+                                 std::to_string(before.steps.front()) + " to " + std::to_string(before.steps.back()) +
+                                 "); a piece is missing between them, or they are out of order");
+      // Drop the earlier piece's frames after the join.
+      const std::size_t keep = static_cast<std::size_t>(at - before.steps.begin()) + 1;
+      while (!j.piece.empty() && j.piece.back() == k - 1 && j.row.back() >= keep) {
+        j.times.pop_back();
+        j.piece.pop_back();
+        j.row.pop_back();
+      }
+    }
+    for (std::size_t r = 0; r < p.times.size(); ++r) {
+      j.times.push_back(p.times[r]);
+      j.piece.push_back(k);
+      j.row.push_back(r);
+    }
+  }
+  return j;
+}
+
 }  // namespace
 
 CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args) {
   auto* cmd = app.add_subcommand(
       "analyze", "Run-out analysis of a run: R_inf per direction, Rn, Rt, alpha_eff, polar histograms, fronts "
                  "against time, deposit height map, plots");
-  cmd->add_option("run", args.run, "Output directory of `talus run` (or its run.h5)")->required();
+  cmd->add_option("run", args.runs,
+                  "Output directory of `talus run` (or its run.h5); several: the pieces of one run, each resumed "
+                  "into a new directory from the piece before it, in run order (results go to the last)")
+      ->required();
   cmd->add_option("--link-factor", args.link_factor,
                   "Grains closer than this times the sum of their radii belong to one cluster; the deposit is "
                   "the largest cluster")
@@ -112,19 +201,29 @@ CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args) {
 }
 
 int analyze_command(const AnalyzeArguments& args) {
-  const fs::path given(args.run);
-  const fs::path h5_path = fs::is_directory(given) ? given / "run.h5" : given;
-  const fs::path out_dir = h5_path.parent_path().empty() ? fs::path(".") : h5_path.parent_path();
-  if (!fs::exists(h5_path)) {
-    std::cerr << "talus analyze: " << h5_path.string() << " does not exist; give the output directory of "
-              << "`talus run` or its run.h5\n";
-    return kExitFailure;
+  std::vector<RunPiece> pieces;
+  for (const std::string& run : args.runs) {
+    const fs::path given(run);
+    const fs::path h5_path = fs::is_directory(given) ? given / "run.h5" : given;
+    if (!fs::exists(h5_path)) {
+      std::cerr << "talus analyze: " << h5_path.string() << " does not exist; give the output directory of "
+                << "`talus run` or its run.h5\n";
+      return kExitFailure;
+    }
+    try {
+      pieces.push_back(ReadPiece(h5_path));
+    } catch (const std::exception& e) {
+      std::cerr << "talus analyze: " << h5_path.string() << ": " << e.what() << "\n";
+      return kExitFailure;
+    }
   }
   try {
-    io::h5::Handle file = io::h5::open_file(h5_path.string(), false);
-    const std::string scene_text = io::h5::read_string_attribute(file.id(), "scene");
-    const bool complete = io::h5::read_int_attribute(file.id(), "complete") != 0;
-    const io::Scene scene = io::parse_scene_text(scene_text, h5_path.string() + " (resolved scene)");
+    const JoinedFrames joined = JoinPieces(pieces);
+    const RunPiece& first = pieces.front();
+    const fs::path h5_path = pieces.back().path;
+    const fs::path out_dir = h5_path.parent_path().empty() ? fs::path(".") : h5_path.parent_path();
+    const bool complete = pieces.back().complete;
+    const io::Scene scene = io::parse_scene_text(first.scene_text, first.path.string() + " (resolved scene)");
     if (scene.generators.size() != 1) {
       std::cerr << "talus analyze: the run's scene has " << scene.generators.size()
                 << " column generators; the run-out analysis needs exactly one column\n";
@@ -144,27 +243,29 @@ int analyze_command(const AnalyzeArguments& args) {
     scaling.mu_w = scene.materials.at(scene.material_index(scene.walls.front().material)).friction;
     if (args.alpha_c_inf) scaling.alpha_c_inf = *args.alpha_c_inf;
 
-    std::vector<hsize_t> dims;
-    const auto generator = io::h5::read_dataset<std::int64_t>(file.id(), "grains/generator");
-    const auto volume = io::h5::read_dataset<double>(file.id(), "grains/volume");
-    const auto times = io::h5::read_dataset<double>(file.id(), "frames/time");
-    const auto positions = io::h5::read_dataset<double>(file.id(), "frames/position", &dims);
-    const std::size_t n = generator.size();
-    if (times.empty() || dims.size() != 3 || dims[1] != n || dims[2] != 3) {
+    const std::vector<double>& times = joined.times;
+    const std::size_t n = first.generator.size();
+    if (times.empty()) {
       std::cerr << "talus analyze: " << h5_path.string() << " holds no frames of grain positions\n";
       return kExitFailure;
     }
+    if (first.resumed_at_step >= 0)
+      std::cerr << "talus analyze: note: " << first.path.string() << " starts at step " << first.resumed_at_step
+                << " (t = " << times.front() << " s), not at the release: the initial polar histogram and the "
+                << "fronts start there\n";
     // Grains of the column only; each by its volume-equivalent radius (the
     // bounding radius of a Voronoi grain overstates its extent).
     std::vector<std::size_t> members;
     for (std::size_t i = 0; i < n; ++i)
-      if (generator[i] == 0) members.push_back(i);
+      if (first.generator[i] == 0) members.push_back(i);
     auto frame_points = [&](std::size_t f) {
       std::vector<analysis::GrainPoint> pts;
       pts.reserve(members.size());
+      const std::vector<double>& positions = pieces[joined.piece[f]].positions;
+      const std::size_t row = joined.row[f];
       for (std::size_t i : members) {
-        const double* p = &positions[(f * n + i) * 3];
-        pts.push_back({p[0], p[1], p[2], std::cbrt(3.0 * volume[i] / (4.0 * kPi))});
+        const double* p = &positions[(row * n + i) * 3];
+        pts.push_back({p[0], p[1], p[2], std::cbrt(3.0 * first.volume[i] / (4.0 * kPi))});
       }
       return pts;
     };
@@ -197,7 +298,9 @@ int analyze_command(const AnalyzeArguments& args) {
 
     // runout.json, written under a temporary name and renamed.
     std::ostringstream json;
-    json << "{\n \"run\": " << JsonString(h5_path.string()) << ",\n \"complete\": " << (complete ? "true" : "false")
+    json << "{\n \"run\": " << JsonString(h5_path.string()) << ",\n \"pieces\": [";
+    for (std::size_t k = 0; k < pieces.size(); ++k) json << (k ? ", " : "") << JsonString(pieces[k].path.string());
+    json << "],\n \"complete\": " << (complete ? "true" : "false")
          << ",\n \"final_time\": " << JsonNumber(times.back())
          << ",\n \"cross_section\": {\"description\": " << JsonString(section.describe())
          << ", \"area\": " << JsonNumber(section.area()) << ", \"R_equiv\": " << JsonNumber(section.equivalent_radius())

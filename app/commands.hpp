@@ -42,7 +42,7 @@ CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args);
 int inspect_command(const InspectArguments& args);
 
 struct AnalyzeArguments {
-  std::string run;                     // output directory of `talus run`, or its run.h5
+  std::vector<std::string> runs;       // output directories of `talus run` (or their run.h5): one run's pieces, in order
   double link_factor = 1.2;            // deposit clusters: link when closer than this times r_a + r_b
   std::optional<double> alpha_c_inf;   // for the finite-size scaling axis
   bool no_plots = false;

@@ -18,3 +18,9 @@ talus_warnings(talus_polyhedra_column)
 #   KOKKOS_PROFILE_LIBRARY=<build>/bench/libtalus_kernel_timer.so talus ...
 add_library(talus_kernel_timer SHARED tools/kernel_timer.cpp)
 talus_warnings(talus_kernel_timer)
+
+# The frames of a run file without its shape tables (bench/tools/run_frames.cpp):
+# bench/gpu/paper_column.sh returns a long run's pieces so.
+add_executable(talus_run_frames tools/run_frames.cpp)
+target_link_libraries(talus_run_frames PRIVATE talus_io)
+talus_warnings(talus_run_frames)

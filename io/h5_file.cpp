@@ -204,6 +204,8 @@ void write_attribute(hid_t object, const std::string& name, std::int64_t value) 
   write_scalar_attribute(object, name, value);
 }
 
+bool has_attribute(hid_t object, const std::string& name) { return H5Aexists(object, name.c_str()) > 0; }
+
 std::string read_string_attribute(hid_t object, const std::string& name) {
   Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose, "open attribute " + name);
   Handle type(H5Aget_type(attribute.id()), H5Tclose, "get the type of " + name);

@@ -89,6 +89,7 @@ void write_attribute(hid_t object, const std::string& name, std::int64_t value);
 std::vector<std::string> member_names(hid_t group);
 void remove_link(hid_t parent, const std::string& name);
 
+bool has_attribute(hid_t object, const std::string& name);
 std::string read_string_attribute(hid_t object, const std::string& name);
 double read_double_attribute(hid_t object, const std::string& name);
 std::int64_t read_int_attribute(hid_t object, const std::string& name);

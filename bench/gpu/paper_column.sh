@@ -7,31 +7,36 @@
 # base, in pieces that each end with a clean checkpoint (--stop-after).
 #   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, measure, run the column for what is left
 #   bash bench/gpu/paper_column.sh more   [SECONDS]  resume the column for SECONDS
-#   bash bench/gpu/paper_column.sh finish [SECONDS]  resume, then analyse whatever has been run
 #   bash bench/gpu/paper_column.sh short  [SECONDS]  a short hold: rate, profile and companions, no column
 #   bash bench/gpu/paper_column.sh probe  [SECONDS]  rate and profile of both parallelisms, then the column
-# Each phase returns to $OUT the run directory of the column
-# (square_H10.tar.xz: run.h5, checkpoint.bin, scene.resolved.toml, run.xdmf)
-# and its logs. `more` and `finish` resume from the machine's own copy while
-# it stays warm, else from .carry/square_H10.tar.xz, or from the checkpoint
-# alone, .carry/square_H10.checkpoint.xz, into a new run directory (put the
-# returned file there). Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu)
-# and, for the OpenMP half of the comparison, .carry/openmp.tar.xz
-# (bench/gpu/pack.sh build/poly openmp).
+# Every call runs the column as a new piece (a probe from the start: two),
+# a run directory of its own (segments/seg_STEP, STEP the step it starts
+# at), resumed from the newest piece's checkpoint on this machine while it
+# stays warm, else from .carry/square_H10.checkpoint.xz, else from the
+# start. Each call returns to $OUT its last piece's checkpoint
+# (square_H10.checkpoint.xz: put it in .carry/ for the next call), the
+# frames of its run.h5 without the shape tables (seg_STEP_frames.h5.xz,
+# bench/tools/run_frames.cpp) and the logs; a file over 15 MB comes in parts
+# (.00, .01, ...: `cat` them). The pieces, kept in order, are analysed
+# together here: `talus analyze PIECE_0 PIECE_1 ...` (app/cmd_analyze.cpp).
+# Binaries come from .carry/gpu.tar.xz (bench/gpu/pack.sh build/gpu) and, for the OpenMP
+# half of the comparison, .carry/openmp.tar.xz (bench/gpu/pack.sh build/poly
+# openmp).
 set -uo pipefail
-phase=${1:?start, more or finish}
+phase=${1:?start, short, more or probe}
 budget=${2:-560}
 root=/tmp/talus-gpu
-run=$root/runs/square_H10
+segments=$root/segments
 log=$root/logs
 t0=$(date +%s)
 elapsed() { echo $(( $(date +%s) - t0 )); }
 mkdir -p "$log" "$root/runs"
+rm -f "$root/call_segments"
 talus=$root/bin/talus
 scene=configs/paper/square_5cm.toml
 paper_sets=(--set simulation.dt=4.5e-7 --set simulation.max_duration=1.0
             --set output.checkpoint_interval=0.02 --set simulation.feature_pairs_per_grain=1400
-            --set 'output.fields=["position","quaternion","velocity"]')
+            --set 'output.fields=["position","quaternion","velocity"]' --set output.surfaces=none)
 
 unpack() {
   [ -x "$talus" ] && return 0
@@ -42,38 +47,60 @@ unpack() {
 }
 export LD_LIBRARY_PATH=$root/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 
-collect() {
-  [ -n "${OUT:-}" ] || return 0
-  if [ -f "$run/checkpoint.bin" ]; then
-    tar -C "$run" -cf - run.h5 checkpoint.bin scene.resolved.toml run.xdmf 2>/dev/null | xz -T8 -3 > "$OUT/square_H10.tar.xz"
-    [ "$(stat -c %s "$OUT/square_H10.tar.xz")" -gt 16000000 ] && {
-      echo "square_H10.tar.xz over 16 MB: returning the checkpoint alone (square_H10.checkpoint.xz)"
-      xz -T8 -6 -c "$run/checkpoint.bin" > "$OUT/square_H10.checkpoint.xz"; rm "$OUT/square_H10.tar.xz"; }
-  fi
-  tar -C "$log" -czf "$OUT/logs.tar.gz" . 2>/dev/null
+# Files over 15 MB go back in parts NAME.00, NAME.01, ... (`cat` them).
+ship() {
+  local file=$1 name=$2
+  if [ "$(stat -c %s "$file")" -gt 15000000 ]; then split -b 15M -d "$file" "$OUT/$name."; else cp "$file" "$OUT/$name"; fi
 }
 
-# The column for `seconds`, fresh or from its checkpoint; returns at the stop.
-column() {
-  local seconds=$1 from=()
-  [ "$seconds" -ge 10 ] || { echo "[$(elapsed) s] column: no time left in this call"; return 0; }
-  if [ ! -f "$run/checkpoint.bin" ] && [ -f .carry/square_H10.tar.xz ]; then
-    mkdir -p "$run" && tar -C "$run" -xJf .carry/square_H10.tar.xz
+collect() {
+  [ -n "${OUT:-}" ] || return 0
+  local seg
+  seg=$(cat "$root/current_segment" 2>/dev/null)
+  if [ -n "$seg" ] && [ -f "$seg/checkpoint.bin" ]; then
+    xz -T8 -6 -c "$seg/checkpoint.bin" > "$root/checkpoint.xz" && ship "$root/checkpoint.xz" square_H10.checkpoint.xz
+    cp "$seg/scene.resolved.toml" "$log/" 2>/dev/null
   fi
-  if [ -f "$run/checkpoint.bin" ]; then
-    from=(--resume "$run/checkpoint.bin")  # in place: run.h5 goes on
+  # The frames of every piece this call ran, without the shape tables
+  # (about 43 MB a piece; the resolved scene regenerates them).
+  for seg in $(cat "$root/call_segments" 2>/dev/null); do
+    local h5=$seg/run.h5
+    [ -f "$h5" ] || h5=$seg/run.h5.part
+    [ -f "$h5" ] || continue
+    "$root/bin/talus_run_frames" "$h5" "$root/frames.h5" &&
+      xz -T8 -6 -c "$root/frames.h5" > "$root/frames.h5.xz" && ship "$root/frames.h5.xz" "$(basename "$seg")_frames.h5.xz"
+  done
+  tar -C "$log" -czf "$OUT/logs.tar.gz" . 2>/dev/null
+  ls -la "$OUT"
+}
+
+# The column for `seconds` as a new piece, from the newest checkpoint;
+# returns at the stop.
+column() {
+  local seconds=$1 stop_at=${2:-} from=() prev seg
+  [ "$seconds" -ge 10 ] || { echo "[$(elapsed) s] column: no time left in this call"; return 0; }
+  mkdir -p "$segments"
+  prev=$(ls -d "$segments"/seg_* 2>/dev/null | sort | tail -1)
+  if [ -n "$prev" ] && [ -f "$prev/checkpoint.bin" ]; then
+    from=(--resume "$prev/checkpoint.bin")
   elif [ -f .carry/square_H10.checkpoint.xz ]; then
-    # A checkpoint alone (its run.h5 was too large to return): resume into
-    # a new run directory, whose run.h5 starts at the checkpoint's step.
     mkdir -p "$root/carried" && xz -dc .carry/square_H10.checkpoint.xz > "$root/carried/checkpoint.bin"
     from=(--resume "$root/carried/checkpoint.bin")
   else
     from=(--force)
   fi
-  echo "[$(elapsed) s] column: ${from[*]} for $seconds s" | tee -a "$log/paper.log"
-  "$talus" run "$scene" "${paper_sets[@]}" --out "$run" "${from[@]}" --stop-after "$seconds" >> "$log/paper.log" 2>&1
+  # Pieces are numbered by the step they start at: they sort in run order
+  # however many machines they were run on.
+  local start_step=0
+  [ "${from[0]}" = --resume ] && start_step=$(python3 -c "import sys; sys.path.insert(0, 'bench/agreement'); import compare_states as c; print(int(c.read_checkpoint(sys.argv[1], False)['step'][0]))" "${from[1]}")
+  seg=$segments/seg_$(printf '%08d' "$start_step")
+  echo "$seg" > "$root/current_segment"
+  echo "$seg" >> "$root/call_segments"
+  echo "[$(elapsed) s] column: ${from[*]} into $seg for $seconds s" | tee -a "$log/paper.log"
+  "$talus" run "$scene" "${paper_sets[@]}" --out "$seg" "${from[@]}" --stop-after "$seconds" \
+    ${stop_at:+--stop-at "$stop_at"} >> "$log/paper.log" 2>&1
   local rc=$?
-  echo "[$(elapsed) s] column exit $rc (75: stopped, resumable): $(grep -a -E '^t = ' "$log/paper.log" | tail -1)" |
+  echo "[$(elapsed) s] column exit $rc (75: stopped, resumable; 0: at rest or at the 1 s cap): $(grep -a -E '^t = ' "$log/paper.log" | tail -1)" |
     tee -a "$log/paper.log"
 }
 
@@ -92,14 +119,15 @@ measure() {
 # Rate and kernel profile with a thread and with a team per grain pair
 # (GrainPairParallelism), on the 25k column's fresh packing.
 probe() {
-  timeout 90 "$root/bin/test_polyhedra_pile" 2>&1 | grep -E '^\[ +(OK|FAILED|PASSED) ' | tee "$log/probe_pile.log"
+  for t in test_polyhedra_pile test_polyhedra_history; do
+    timeout 90 "$root/bin/$t" 2>&1 | grep -E '^\[ +(OK|FAILED|PASSED) ' | tee "$log/probe_$t.log"
+  done
   for tp in 0 1; do
     timeout 60 "$root/bin/talus_polyhedra_column" settle=200 steps=200 team_per_pair=$tp 2>&1 | tee "$log/probe_rate_$tp.log"
     CUDA_LAUNCH_BLOCKING=1 KOKKOS_PROFILE_LIBRARY=$root/lib/libtalus_kernel_timer.so \
       timeout 60 "$root/bin/talus_polyhedra_column" settle=200 steps=200 team_per_pair=$tp > "$log/probe_profile_$tp.log" 2>&1
     grep -A 14 "^kernel timer" "$log/probe_profile_$tp.log"
   done
-  [ -n "${OUT:-}" ] && cp "$log"/probe_*.log "$OUT/"
 }
 
 companions() {
@@ -153,13 +181,22 @@ case "$phase" in
     tail -9 "$log/ensemble.log"
     ;;
   more) unpack; column $(( budget - $(elapsed) - 40 )) ;;
-  probe) unpack; probe; column $(( budget - $(elapsed) - 40 )) ;;
-  finish)
-    unpack; column $(( budget - $(elapsed) - 90 ))
-    "$talus" analyze "$run" > "$log/analyze.log" 2>&1; echo "analyze rc=$?"; tail -20 "$log/analyze.log"
-    [ -n "${OUT:-}" ] && tar -C "$run" -czf "$OUT/analysis.tar.gz" --exclude run.h5 --exclude '*.bin' --exclude '*.part' . 2>/dev/null
-    ;;
-  *) echo "unknown phase $phase: start, short, more or finish" >&2; exit 2 ;;
+  probe)
+    unpack; probe
+    # A fresh column is first run to the step of the earlier binaries'
+    # checkpoint (.carry/square_H10_reference.checkpoint.xz, if carried) and
+    # compared with it grain by grain; the rest of the call runs on.
+    ref=.carry/square_H10_reference.checkpoint.xz
+    if [ ! -f .carry/square_H10.checkpoint.xz ] && [ -f "$ref" ]; then
+      xz -dc "$ref" > "$root/reference.bin"
+      ref_time=$(python3 -c "import sys; sys.path.insert(0, 'bench/agreement'); import compare_states as c; k = c.read_checkpoint(sys.argv[1], False); print(repr(k['step'][0] * k['dt'][0]))" "$root/reference.bin")
+      column $(( budget - $(elapsed) - 40 )) "$ref_time"
+      python3 bench/agreement/compare_states.py "$root/reference.bin" "$(cat "$root/current_segment")/checkpoint.bin" \
+        --length 0.002 --no-checksum 2>&1 | tee "$log/reference_compare.txt"
+      cmp -s "$root/reference.bin" "$(cat "$root/current_segment")/checkpoint.bin" && echo "checkpoints: identical bytes"
+    fi
+    column $(( budget - $(elapsed) - 40 )) ;;
+  *) echo "unknown phase $phase: start, short, more or probe" >&2; exit 2 ;;
 esac
 collect
 echo "phase $phase done after $(elapsed) s"

@@ -816,4 +816,87 @@ frame_interval = 0.001
   EXPECT_EQ(resumed.code, 0) << resumed.output;
 }
 
+// `talus analyze A B`: a run stopped at a step (A) and resumed from its
+// checkpoint into a new directory (B), as a run moved between machines is,
+// analyses as the run done in one piece: the same run-out per direction, bit
+// for bit (the resume is). Pieces out of order, or a later piece alone, are
+// refused or flagged.
+TEST(Cli, AnalyzeJoinsTheResumedPiecesOfARun) {
+  const std::string column = R"([simulation]
+end = "duration"
+duration = 0.05
+safety_factor = 0.1
+seed = 3
+[[materials]]
+name = "grain"
+density = 2650
+normal_stiffness = 500
+restitution = 0.2
+friction = 0.4
+[[walls]]
+material = "grain"
+[[generators]]
+type = "column"
+cross_section = "square"
+side = 0.025
+height = 0.025
+cell_size = 0.008333
+sphero_radius = 0.0008333
+removal_fraction = 0.2
+material = "grain"
+[output]
+frame_interval = 0.01
+fields = ["position"]
+)";
+  const fs::path scene = write_file("pieces.toml", column);
+  const fs::path whole = work_dir() / "pieces_whole", a = work_dir() / "pieces_a", b = work_dir() / "pieces_b";
+  const Result one = talus("run '" + scene.string() + "' --out '" + whole.string() + "'");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result first = talus("run '" + scene.string() + "' --out '" + a.string() + "' --stop-at 0.025");
+  ASSERT_EQ(first.code, 75) << first.output;
+  const Result second = talus("run '" + scene.string() + "' --out '" + b.string() + "' --resume '" +
+                              (a / "checkpoint.bin").string() + "'");
+  ASSERT_EQ(second.code, 0) << second.output;
+
+  const Result whole_analysis = talus("analyze '" + whole.string() + "' --no-plots");
+  ASSERT_EQ(whole_analysis.code, 0) << whole_analysis.output;
+  const Result joined = talus("analyze '" + a.string() + "' '" + b.string() + "' --no-plots");
+  ASSERT_EQ(joined.code, 0) << joined.output;
+  EXPECT_EQ(joined.output.find("not at the release"), std::string::npos) << joined.output;
+  const std::string csv = read_file(whole / "runout_directions.csv");
+  ASSERT_NE(csv.find("edge"), std::string::npos) << csv;
+  EXPECT_EQ(read_file(b / "runout_directions.csv"), csv);
+  EXPECT_FALSE(fs::exists(a / "runout_directions.csv"));  // results go to the last piece
+
+  // The joined fronts: the whole run's frames (every 0.01 s) plus A's stop at
+  // 0.025 s; the deposit map of the last frame is the whole run's.
+  const std::string whole_json = read_file(whole / "runout.json"), joined_json = read_file(b / "runout.json");
+  auto section = [](const std::string& json, const std::string& key) {
+    const std::size_t at = json.find("\"" + key + "\"");
+    return at == std::string::npos ? std::string() : json.substr(at, json.find('\n', at) - at);
+  };
+  EXPECT_FALSE(section(whole_json, "height_map").empty());
+  EXPECT_EQ(section(joined_json, "height_map"), section(whole_json, "height_map"));
+  EXPECT_EQ(section(joined_json, "final"), section(whole_json, "final"));
+  EXPECT_EQ(section(joined_json, "initial"), section(whole_json, "initial"));
+  auto frame_count = [&](const std::string& json) {
+    const std::string fronts = section(json, "fronts");
+    const std::size_t open = fronts.find('['), close = fronts.find(']');
+    if (open == std::string::npos || close == std::string::npos) return std::ptrdiff_t{-1};
+    return std::count(fronts.begin() + open, fronts.begin() + close, ',') + 1;
+  };
+  EXPECT_EQ(frame_count(whole_json), 6);  // 0, 0.01, ..., 0.05 s
+  EXPECT_EQ(frame_count(joined_json), frame_count(whole_json) + 1) << section(joined_json, "fronts");
+  EXPECT_NE(joined_json.find("\"pieces\": [\"" + (a / "run.h5").string() + "\", \"" + (b / "run.h5").string()),
+            std::string::npos)
+      << joined_json;
+
+  const Result reversed = talus("analyze '" + b.string() + "' '" + a.string() + "' --no-plots");
+  EXPECT_NE(reversed.code, 0);
+  EXPECT_NE(reversed.output.find("does not continue"), std::string::npos) << reversed.output;
+  const Result later_alone = talus("analyze '" + b.string() + "' --no-plots");
+  EXPECT_EQ(later_alone.code, 0) << later_alone.output;
+  EXPECT_NE(later_alone.output.find("not at the release"), std::string::npos) << later_alone.output;
+}
+
 }  // namespace
