@@ -59,11 +59,13 @@ struct Fixture {
   PairList list;
   std::unique_ptr<PolyhedralContacts<Physics>> contacts;
 
-  explicit Fixture(PolyhedralScene sc, GrainPairParallelism parallelism = default_grain_pair_parallelism())
+  explicit Fixture(PolyhedralScene sc, GrainPairParallelism parallelism = default_grain_pair_parallelism(),
+                   bool skip_by_clearance = true)
       : scene(std::move(sc)), s(make_polyhedral_grain_state(scene)), table(scene.materials, {}),
         list(candidate_pairs(s, scene)) {
     PolyhedralSetup setup;
     setup.parallelism = parallelism;
+    setup.skip_by_clearance = skip_by_clearance;
     setup.shapes = make_shape_table(scene);
     setup.feature_pair_capacity = 2000;
     setup.margin = scene.skin;
@@ -191,6 +193,68 @@ TEST(FeatureHistory, ContactOpeningAtARelistingEndsInBothParallelisms) {
     ASSERT_GT(fp.count, 0);
     auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.xi);
     for (int m = 0; m < fp.count; ++m) expect_vec_eq(xi(m), Vec3{0, 0, 0}, 0);
+  }
+}
+
+// The grain pair's clearance must count the entries that the team scan left
+// off the exact list (ExactEvaluations::rest_clearance). A cube hangs over a
+// wide base, tilted so that its corners on one side (A) have a core gap of
+// 0.2 margin and those on the other (B) 0.26 margin. It turns to lift A and
+// lower B, and sinks. A's clearance runs out first; re-evaluated, A is
+// farther, and its renewed clearance (~0.445 margin of path) outlasts the
+// path at which B touches (~0.387 margin), all before any relisting. So a
+// pair clearance taken from the evaluated entries alone (A's) would skip the
+// grain pair through B's first contact steps. Each parallelism, skipping,
+// must touch at every step exactly where a run that skips nothing does.
+TEST(FeatureHistory, PairSkipWaitsForTheEntriesOffTheExactList) {
+  const double gap_a = 0.2 * kMargin, gap_b = 0.26 * kMargin;
+  const double base_edge = 0.03, lift = 1e-7;  // B's corners sink by `lift` a step from the turn
+  auto scene = [&] {
+    PolyhedralScene sc = open_scene();
+    sc.materials = {make_material(1e4, 0.5e4, 1, 0.5)};
+    sc.skin = kMargin;
+    add_cube(sc, base_edge, kR, {0, 0, 0});
+    // Tilted about x: the y = +h corners (A) lower than the y = -h ones (B).
+    const double tilt = std::asin((gap_b - gap_a) / (2 * kHalf));
+    const int cube = add_cube(sc, kEdge, kR, {0, 0, 0.03},
+                              Eigen::Quaterniond(Eigen::AngleAxisd(-tilt, Eigen::Vector3d::UnitX())));
+    double low = 1e300;
+    for (const auto& v : world_vertices(sc, cube)) low = std::min(low, v.z());
+    translate(sc, cube, Eigen::Vector3d(0, 0, base_edge / 2 - kR + 2 * kR + gap_a - low));
+    return sc;
+  }();
+  const double turn = lift / kHalf;  // rad a step: A rises and B sinks by `lift`
+  const Quat step_turn{std::cos(turn / 2), std::sin(turn / 2), 0, 0};
+  const Vec3 sink{0, 0, -0.5 * lift};
+  const int steps = 220;  // path ~2.23 lift a step: ~4.9e-5 < margin / 2, no relisting
+
+  // Slots of the touching entries at each step.
+  auto run = [&](GrainPairParallelism parallelism, bool skip) {
+    Fixture f(scene, parallelism, skip);
+    std::vector<std::vector<int>> touching;
+    for (int n = 0; n < steps; ++n) {
+      f.evaluate();
+      std::vector<int> slots;
+      for (const auto& t : f.touching()) slots.push_back(t.slot);
+      touching.push_back(slots);
+      f.move_grain(1, sink, step_turn);
+    }
+    EXPECT_EQ(f.contacts->relist_count(), 1) << "the scenario must stay within one listing";
+    return touching;
+  };
+  const auto reference = run(GrainPairParallelism::ThreadPerPair, false);
+  // The scenario: nothing touches at first, B's two corners touch at the end.
+  ASSERT_TRUE(reference.front().empty());
+  ASSERT_EQ(reference.back().size(), 2u);
+  int first_contact = 0;
+  while (first_contact < steps && reference[first_contact].empty()) ++first_contact;
+  EXPECT_GT(first_contact, steps / 2);
+  EXPECT_LT(first_contact, steps - 10);
+  for (const GrainPairParallelism parallelism :
+       {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
+    SCOPED_TRACE(parallelism == GrainPairParallelism::TeamPerPair ? "team per grain pair" : "thread per grain pair");
+    const auto skipping = run(parallelism, true);
+    for (int n = 0; n < steps; ++n) EXPECT_EQ(skipping[n], reference[n]) << "step " << n;
   }
 }
 
