@@ -44,6 +44,16 @@ fs::path work_dir() {
   return dir;
 }
 
+// The work directory goes when every test passed; a failure leaves it to look at.
+class RemoveWorkDirectoryOnSuccess : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed()) fs::remove_all(work_dir());
+  }
+};
+::testing::Environment* const kWorkDirectoryCleanup =
+    ::testing::AddGlobalTestEnvironment(new RemoveWorkDirectoryOnSuccess);
+
 fs::path write_file(const std::string& name, const std::string& text) {
   const fs::path path = work_dir() / name;
   std::ofstream(path) << text;
