@@ -250,9 +250,9 @@ int analyze_command(const AnalyzeArguments& args) {
       return kExitFailure;
     }
     if (first.resumed_at_step >= 0)
-      std::cerr << "talus analyze: note: " << first.path.string() << " starts at step " << first.resumed_at_step
-                << " (t = " << times.front() << " s), not at the release: the initial polar histogram and the "
-                << "fronts start there\n";
+      std::cerr << "talus analyze: note: " << first.path.string() << " was resumed at step " << first.resumed_at_step
+                << ", not at the release: the initial polar histogram and the fronts start at its first frame, t = "
+                << times.front() << " s (give the earlier pieces first)\n";
     // Grains of the column only; each by its volume-equivalent radius (the
     // bounding radius of a Voronoi grain overstates its extent).
     std::vector<std::size_t> members;
