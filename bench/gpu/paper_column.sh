@@ -47,6 +47,12 @@ unpack() {
 }
 export LD_LIBRARY_PATH=$root/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 
+# A value of a talus checkpoint (step, time, ...), read by
+# bench/agreement/compare_states.py.
+checkpoint_value() {
+  python3 -c "import sys; sys.path.insert(0, 'bench/agreement'); import compare_states as c; print(repr(c.read_checkpoint(sys.argv[1], False)[sys.argv[2]][0]))" "$1" "$2"
+}
+
 # Files over 15 MB go back in parts NAME.00, NAME.01, ... (`cat` them).
 ship() {
   local file=$1 name=$2
@@ -92,7 +98,7 @@ column() {
   # Pieces are numbered by the step they start at: they sort in run order
   # however many machines they were run on.
   local start_step=0
-  [ "${from[0]}" = --resume ] && start_step=$(python3 -c "import sys; sys.path.insert(0, 'bench/agreement'); import compare_states as c; print(int(c.read_checkpoint(sys.argv[1], False)['step'][0]))" "${from[1]}")
+  [ "${from[0]}" = --resume ] && start_step=$(checkpoint_value "${from[1]}" step)
   seg=$segments/seg_$(printf '%08d' "$start_step")
   echo "$seg" > "$root/current_segment"
   echo "$seg" >> "$root/call_segments"
@@ -189,7 +195,7 @@ case "$phase" in
     ref=.carry/square_H10_reference.checkpoint.xz
     if [ ! -f .carry/square_H10.checkpoint.xz ] && [ -f "$ref" ]; then
       xz -dc "$ref" > "$root/reference.bin"
-      ref_time=$(python3 -c "import sys; sys.path.insert(0, 'bench/agreement'); import compare_states as c; k = c.read_checkpoint(sys.argv[1], False); print(repr(k['step'][0] * k['dt'][0]))" "$root/reference.bin")
+      ref_time=$(checkpoint_value "$root/reference.bin" time)
       column $(( budget - $(elapsed) - 40 )) "$ref_time"
       python3 bench/agreement/compare_states.py "$root/reference.bin" "$(cat "$root/current_segment")/checkpoint.bin" \
         --length 0.002 --no-checksum 2>&1 | tee "$log/reference_compare.txt"
