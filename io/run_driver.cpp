@@ -148,7 +148,7 @@ void check_resumable(const Checkpoint& c, const std::string& path, const std::st
     // host backend --threads sets the count; a GPU's is its concurrency.
     const std::string written = c.text("backend"), threads = std::to_string(c.integer("threads"));
     const bool host = written == "OpenMP" || written == "Serial" || written == "Threads";
-    const std::string fix = c.text("backend") != options.backend
+    const std::string fix = written != options.backend
                                 ? "resume it with a talus built for " + written +
                                       (host ? " and --threads " + threads : " on a device of " + threads + " threads")
                                 : (host ? "use --threads " + threads

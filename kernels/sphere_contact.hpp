@@ -177,9 +177,9 @@ class SphereContacts {
     }
   }
 
-  // The pair list was rebuilt from `old_list` into `new_list`.
   ContactWork work() const { return {}; }  // no feature pairs
 
+  // The pair list was rebuilt from `old_list` into `new_list`.
   HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
     if constexpr (Physics::friction) {
       const HistoryStatus st = carry_history(old_list, history_[current_], new_list, history_[1 - current_]);
