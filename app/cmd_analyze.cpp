@@ -12,6 +12,7 @@
 // joined into one series and the results written in the last piece's
 // directory. Pieces that do not join (another packing, a step the piece
 // before never reached) are refused.
+#include <kernels/constants.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -34,14 +35,13 @@ namespace talus::app {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
 
 struct NamedDirection {
   double theta;
   std::string kind;  // "edge", "vertex", "long edge", "short edge", "any"
 };
 
-core::CrossSection CrossSectionOf(const io::ColumnGenerator& g) {
+core::CrossSection cross_section_of(const io::ColumnGenerator& g) {
   core::CrossSection c = [&] {
     switch (g.cross_section) {
       case io::CrossSection::Square: return core::CrossSection::square(g.side);
@@ -58,7 +58,7 @@ core::CrossSection CrossSectionOf(const io::ColumnGenerator& g) {
   return c;
 }
 
-std::vector<NamedDirection> MeasuredDirections(const core::CrossSection& c) {
+std::vector<NamedDirection> measured_directions(const core::CrossSection& c) {
   std::vector<NamedDirection> out;
   if (c.kind() == core::CrossSection::Kind::Circle) {
     for (int k = 0; k < 8; ++k) out.push_back({k * kPi / 4, "any"});
@@ -80,20 +80,20 @@ std::vector<NamedDirection> MeasuredDirections(const core::CrossSection& c) {
   return out;
 }
 
-std::string JsonNumber(double v) {
+std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   std::ostringstream s;
   s << std::setprecision(10) << v;
   return s.str();
 }
 
-std::string JsonArray(const std::vector<double>& values) {
+std::string json_array(const std::vector<double>& values) {
   std::string s = "[";
-  for (std::size_t k = 0; k < values.size(); ++k) s += (k ? "," : "") + JsonNumber(values[k]);
+  for (std::size_t k = 0; k < values.size(); ++k) s += (k ? "," : "") + json_number(values[k]);
   return s + "]";
 }
 
-std::string JsonString(const std::string& text) {
+std::string json_string(const std::string& text) {
   std::string s = "\"";
   for (char ch : text) {
     if (ch == '"' || ch == '\\') s += '\\';
@@ -115,7 +115,7 @@ struct RunPiece {
   std::vector<double> positions;  // [frame][grain][3]
 };
 
-RunPiece ReadPiece(const fs::path& h5_path) {
+RunPiece read_piece(const fs::path& h5_path) {
   RunPiece p;
   p.path = h5_path;
   io::h5::Handle file = io::h5::open_file(h5_path.string(), false);
@@ -145,7 +145,7 @@ struct JoinedFrames {
 // piece before it has a frame of (where that piece's checkpoint was
 // written); the earlier piece's frames after that step were run again by the
 // later piece and are left out.
-JoinedFrames JoinPieces(const std::vector<RunPiece>& pieces) {
+JoinedFrames join_pieces(const std::vector<RunPiece>& pieces) {
   JoinedFrames j;
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     const RunPiece& p = pieces[k];
@@ -211,26 +211,26 @@ int analyze_command(const AnalyzeArguments& args) {
       return kExitFailure;
     }
     try {
-      pieces.push_back(ReadPiece(h5_path));
+      pieces.push_back(read_piece(h5_path));
     } catch (const std::exception& e) {
       std::cerr << "talus analyze: " << h5_path.string() << ": " << e.what() << "\n";
       return kExitFailure;
     }
   }
   try {
-    const JoinedFrames joined = JoinPieces(pieces);
+    const JoinedFrames joined = join_pieces(pieces);
     const RunPiece& first = pieces.front();
     const fs::path h5_path = pieces.back().path;
     const fs::path out_dir = h5_path.parent_path().empty() ? fs::path(".") : h5_path.parent_path();
     const bool complete = pieces.back().complete;
-    const io::Scene scene = io::parse_scene_text(first.scene_text, first.path.string() + " (resolved scene)");
+    const io::Scene scene = io::parse_recorded_scene_text(first.scene_text, first.path.string() + " (resolved scene)");
     if (scene.generators.size() != 1) {
       std::cerr << "talus analyze: the run's scene has " << scene.generators.size()
                 << " column generators; the run-out analysis needs exactly one column\n";
       return kExitFailure;
     }
     const io::ColumnGenerator& column = scene.generators.front();
-    const core::CrossSection section = CrossSectionOf(column);
+    const core::CrossSection section = cross_section_of(column);
     const double axis_x = column.center[0], axis_y = column.center[1];
 
     // Friction of the base (the wall the column stands on: the first wall) and between grains.
@@ -272,77 +272,77 @@ int analyze_command(const AnalyzeArguments& args) {
 
     analysis::DepositRule rule;
     rule.link_factor = args.link_factor;
-    const auto directions = MeasuredDirections(section);
+    const auto directions = measured_directions(section);
 
     // Fronts against time: the same rule on every frame.
     std::vector<std::vector<double>> fronts(directions.size());
     for (std::size_t f = 0; f < times.size(); ++f) {
       const auto pts = frame_points(f);
-      const auto member = analysis::DepositMembership(pts, rule);
+      const auto member = analysis::deposit_membership(pts, rule);
       for (std::size_t k = 0; k < directions.size(); ++k)
-        fronts[k].push_back(analysis::RunoutAlong(pts, member, axis_x, axis_y, directions[k].theta));
+        fronts[k].push_back(analysis::runout_along(pts, member, axis_x, axis_y, directions[k].theta));
     }
     const auto initial = frame_points(0);
     const auto final_pts = frame_points(times.size() - 1);
-    const auto final_member = analysis::DepositMembership(final_pts, rule);
-    const auto map = analysis::DepositHeightMap(final_pts, final_member, column.cell_size);
+    const auto final_member = analysis::deposit_membership(final_pts, rule);
+    const auto map = analysis::deposit_height_map(final_pts, final_member, column.cell_size);
     std::size_t excluded = 0;
     for (auto m : final_member) excluded += m ? 0 : 1;
 
     std::vector<analysis::DirectionMeasures> measures;
     for (std::size_t k = 0; k < directions.size(); ++k) {
       const double R_i = section.radius_along(directions[k].theta);
-      measures.push_back(analysis::MeasureDirection(directions[k].theta, R_i, fronts[k].back(), column.height,
-                                                    section.equivalent_radius(), column.cell_size, scaling));
+      measures.push_back(analysis::measure_direction(directions[k].theta, R_i, fronts[k].back(), column.height,
+                                                     section.equivalent_radius(), column.cell_size, scaling));
     }
 
     // runout.json, written under a temporary name and renamed.
     std::ostringstream json;
-    json << "{\n \"run\": " << JsonString(h5_path.string()) << ",\n \"pieces\": [";
-    for (std::size_t k = 0; k < pieces.size(); ++k) json << (k ? ", " : "") << JsonString(pieces[k].path.string());
+    json << "{\n \"run\": " << json_string(h5_path.string()) << ",\n \"pieces\": [";
+    for (std::size_t k = 0; k < pieces.size(); ++k) json << (k ? ", " : "") << json_string(pieces[k].path.string());
     json << "],\n \"complete\": " << (complete ? "true" : "false")
-         << ",\n \"final_time\": " << JsonNumber(times.back())
-         << ",\n \"cross_section\": {\"description\": " << JsonString(section.describe())
-         << ", \"area\": " << JsonNumber(section.area()) << ", \"R_equiv\": " << JsonNumber(section.equivalent_radius())
+         << ",\n \"final_time\": " << json_number(times.back())
+         << ",\n \"cross_section\": {\"description\": " << json_string(section.describe())
+         << ", \"area\": " << json_number(section.area()) << ", \"R_equiv\": " << json_number(section.equivalent_radius())
          << ", \"vertices\": [";
     for (std::size_t k = 0; k < section.vertices().size(); ++k)
-      json << (k ? "," : "") << "[" << JsonNumber(section.vertices()[k].x() + axis_x) << ","
-           << JsonNumber(section.vertices()[k].y() + axis_y) << "]";
-    json << "]},\n \"height\": " << JsonNumber(column.height) << ",\n \"grain_size\": " << JsonNumber(column.cell_size)
-         << ",\n \"mu_w\": " << JsonNumber(scaling.mu_w) << ", \"mu_p\": " << JsonNumber(scaling.mu_p)
-         << ",\n \"rule\": {\"link_factor\": " << JsonNumber(rule.link_factor)
+      json << (k ? "," : "") << "[" << json_number(section.vertices()[k].x() + axis_x) << ","
+           << json_number(section.vertices()[k].y() + axis_y) << "]";
+    json << "]},\n \"height\": " << json_number(column.height) << ",\n \"grain_size\": " << json_number(column.cell_size)
+         << ",\n \"mu_w\": " << json_number(scaling.mu_w) << ", \"mu_p\": " << json_number(scaling.mu_p)
+         << ",\n \"rule\": {\"link_factor\": " << json_number(rule.link_factor)
          << ", \"runout\": \"farthest point of the ray in a deposit grain's plan-view disc\""
          << ", \"grain_radius\": \"volume-equivalent\"}"
          << ",\n \"grains\": " << members.size() << ", \"excluded_from_deposit\": " << excluded
          << ",\n \"directions\": [\n";
     for (std::size_t k = 0; k < measures.size(); ++k) {
       const auto& m = measures[k];
-      json << "  {\"theta_deg\": " << JsonNumber(m.theta * 180 / kPi) << ", \"kind\": " << JsonString(directions[k].kind)
-           << ", \"R_i\": " << JsonNumber(m.R_i) << ", \"R_inf\": " << JsonNumber(m.R_inf)
-           << ", \"alpha\": " << JsonNumber(m.alpha) << ", \"alpha_eff\": " << JsonNumber(m.alpha_eff)
-           << ", \"Rn\": " << JsonNumber(m.Rn) << ", \"Rt\": " << JsonNumber(m.Rt) << ", \"fss_y\": " << JsonNumber(m.fss_y)
-           << ", \"fss_x\": " << (m.fss_x ? JsonNumber(*m.fss_x) : "null") << "}"
+      json << "  {\"theta_deg\": " << json_number(m.theta * 180 / kPi) << ", \"kind\": " << json_string(directions[k].kind)
+           << ", \"R_i\": " << json_number(m.R_i) << ", \"R_inf\": " << json_number(m.R_inf)
+           << ", \"alpha\": " << json_number(m.alpha) << ", \"alpha_eff\": " << json_number(m.alpha_eff)
+           << ", \"Rn\": " << json_number(m.Rn) << ", \"Rt\": " << json_number(m.Rt) << ", \"fss_y\": " << json_number(m.fss_y)
+           << ", \"fss_x\": " << (m.fss_x ? json_number(*m.fss_x) : "null") << "}"
            << (k + 1 < measures.size() ? ",\n" : "\n");
     }
-    json << " ],\n \"polar_histogram\": {\"initial\": " << JsonArray(analysis::PolarHistogram(initial, axis_x, axis_y))
-         << ",\n  \"final\": " << JsonArray(analysis::PolarHistogram(final_pts, axis_x, axis_y)) << "},\n";
-    json << " \"fronts\": {\"time\": " << JsonArray(times) << ", \"theta_deg\": [";
-    for (std::size_t k = 0; k < directions.size(); ++k) json << (k ? "," : "") << JsonNumber(directions[k].theta * 180 / kPi);
+    json << " ],\n \"polar_histogram\": {\"initial\": " << json_array(analysis::polar_histogram(initial, axis_x, axis_y))
+         << ",\n  \"final\": " << json_array(analysis::polar_histogram(final_pts, axis_x, axis_y)) << "},\n";
+    json << " \"fronts\": {\"time\": " << json_array(times) << ", \"theta_deg\": [";
+    for (std::size_t k = 0; k < directions.size(); ++k) json << (k ? "," : "") << json_number(directions[k].theta * 180 / kPi);
     json << "], \"front\": [";
-    for (std::size_t k = 0; k < fronts.size(); ++k) json << (k ? "," : "") << JsonArray(fronts[k]);
-    json << "]},\n \"height_map\": {\"x0\": " << JsonNumber(map.x0) << ", \"y0\": " << JsonNumber(map.y0)
-         << ", \"cell\": " << JsonNumber(map.cell) << ", \"nx\": " << map.nx << ", \"ny\": " << map.ny
-         << ", \"top\": " << JsonArray(map.top) << "}\n}\n";
+    for (std::size_t k = 0; k < fronts.size(); ++k) json << (k ? "," : "") << json_array(fronts[k]);
+    json << "]},\n \"height_map\": {\"x0\": " << json_number(map.x0) << ", \"y0\": " << json_number(map.y0)
+         << ", \"cell\": " << json_number(map.cell) << ", \"nx\": " << map.nx << ", \"ny\": " << map.ny
+         << ", \"top\": " << json_array(map.top) << "}\n}\n";
     io::write_text_atomically((out_dir / "runout.json").string(), json.str());
 
     std::ostringstream csv;
     csv << "theta_deg,kind,R_i_m,R_inf_m,alpha,alpha_eff,Rn,Rt,fss_y,fss_x\n";
     for (std::size_t k = 0; k < measures.size(); ++k) {
       const auto& m = measures[k];
-      csv << JsonNumber(m.theta * 180 / kPi) << "," << directions[k].kind << "," << JsonNumber(m.R_i) << ","
-          << JsonNumber(m.R_inf) << "," << JsonNumber(m.alpha) << "," << JsonNumber(m.alpha_eff) << ","
-          << JsonNumber(m.Rn) << "," << JsonNumber(m.Rt) << "," << JsonNumber(m.fss_y) << ","
-          << (m.fss_x ? JsonNumber(*m.fss_x) : "") << "\n";
+      csv << json_number(m.theta * 180 / kPi) << "," << directions[k].kind << "," << json_number(m.R_i) << ","
+          << json_number(m.R_inf) << "," << json_number(m.alpha) << "," << json_number(m.alpha_eff) << ","
+          << json_number(m.Rn) << "," << json_number(m.Rt) << "," << json_number(m.fss_y) << ","
+          << (m.fss_x ? json_number(*m.fss_x) : "") << "\n";
     }
     io::write_text_atomically((out_dir / "runout_directions.csv").string(), csv.str());
 

@@ -11,7 +11,7 @@ target_link_libraries(talus_sphere_bed_bench PRIVATE talus_core benchmark::bench
 talus_warnings(talus_sphere_bed_bench)
 
 add_executable(talus_polyhedra_column polyhedra_column.cpp)
-target_link_libraries(talus_polyhedra_column PRIVATE talus_polyhedra)
+target_link_libraries(talus_polyhedra_column PRIVATE talus_core)
 talus_warnings(talus_polyhedra_column)
 
 # Kokkos Tools library timing every kernel by name (bench/tools/kernel_timer.cpp):

@@ -8,14 +8,15 @@
 // The column: square cross-section `side`, height `height`, cells of size d
 // (r = 0.1 d, 20 % removed), rho = 2650 kg/m^3, on a base with mu_w = 0.4;
 // grains mu_p = 0.4, e = 0.2, Kt = Kn / 2 and Kn = stiffness_ratio rho g d^2
-// (1e6 is DESIGN.md's paper-equivalent value), dt = 0.035 sqrt(m_mean / Kn);
-// the pair list skin and feature listing margin is `skin` x d (0.1: DESIGN.md's
-// 2 alpha).
+// (1e6 is the paper-equivalent value, docs/contact_model.md), dt = 0.035
+// sqrt(m_mean / Kn); the pair list skin and feature listing margin is `skin` x d
+// (0.1: the reference model's 2 alpha).
 // team_per_pair: 0 a thread per grain pair, 1 a team per grain pair
-// (GrainPairParallelism, kernels/README.md), -1 the backend's choice.
+// (GrainPairParallelism, docs/polyhedral_step.md), -1 the backend's choice.
 // `settle` steps run untimed first (the first list build and the start of the
 // collapse), then `steps` steps are timed.
 #include "core/polyhedral_grains.hpp"
+#include "core/simulation.hpp"
 #include "core/voronoi_packing.hpp"
 
 #include <chrono>
@@ -63,8 +64,8 @@ int main(int argc, char** argv) {
     const double t_pack = seconds_since(t0);
 
     const double kn = o.at("stiffness_ratio") * rho * g * d * d;
-    talus::Material grain{kn, 0.5 * kn, 0.2, 0.4};
-    talus::PolyhedralScene scene;
+    const talus::Material grain{kn, 0.5 * kn, talus::damping_ratio_from_restitution(0.2), 0.4};
+    talus::SceneDescription scene;
     scene.materials = {grain};
     talus::WallDescription base;
     base.material = grain;
@@ -73,18 +74,18 @@ int main(int argc, char** argv) {
     const double reach = o.at("side") * 3 + o.at("height") * 2;
     scene.domain_lo = {-reach, -reach, -0.01};
     scene.domain_hi = {reach, reach, o.at("height") * 1.5};
-    scene.skin = o.at("skin") * d;  // 0.1 d = 2 alpha, alpha = 0.05 d (DESIGN.md)
+    scene.skin = o.at("skin") * d;  // 0.1 d = 2 alpha, alpha = 0.05 d (docs/contact_model.md)
     double m_mean = 0;
     for (const auto& gr : scene.grains) m_mean += gr.mass;
     m_mean /= scene.grains.size();
-    talus::PolyhedralStepSettings settings;
+    talus::SimulationSettings settings;
     settings.time_step = 0.035 * std::sqrt(m_mean / kn);
     settings.track_energy = false;
     if (o.at("team_per_pair") >= 0)
       settings.parallelism = o.at("team_per_pair") > 0 ? talus::GrainPairParallelism::TeamPerPair
                                                        : talus::GrainPairParallelism::ThreadPerPair;
     t0 = std::chrono::steady_clock::now();
-    auto engine = talus::make_polyhedral_step(scene, settings);
+    auto engine = talus::make_step_engine(scene, settings).engine;
     const double t_build = seconds_since(t0);
     const long n = static_cast<long>(scene.grains.size());
     std::printf("grains %ld  packing %.2f s  step build %.2f s  dt %.3e s  Kn %.4g N/m  threads %d  %s per grain pair\n",

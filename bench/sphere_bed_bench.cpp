@@ -1,7 +1,7 @@
 // Particle-steps per second of the sphere step on a settled bed (default 1e5
 // spheres of 2 mm on a frictional base inside four walls, skin 0.1 d: the
-// set-up of DESIGN.md's LAMMPS reference). The bed is poured from a loose
-// lattice and settled first (not timed), then whole steps are timed.
+// set-up of the LAMMPS reference in bench/README.md). The bed is poured from
+// a loose lattice and settled first (not timed), then whole steps are timed.
 //
 //   OMP_NUM_THREADS=2 OMP_PROC_BIND=false build/<dir>/bench/talus_sphere_bed_bench
 //   TALUS_BENCH_GRAINS=20000 ... for a smaller bed
@@ -41,7 +41,7 @@ SceneDescription settled_bed_scene(int n) {
   // few steps; the cost of a step does not depend on Kn.
   m.normal_stiffness = 100;
   m.tangential_stiffness = 2.0 / 7.0 * m.normal_stiffness;
-  m.restitution = 0.2;
+  m.damping_ratio = damping_ratio_from_restitution(0.2);
   m.friction = 0.4;
   spec.grain_material = m;
   spec.wall_material = m;
@@ -72,7 +72,7 @@ std::vector<GrainDescription>& settled_grains(SceneDescription& scene) {
   return grains;
 }
 
-void BM_SettledBedStep(benchmark::State& state, bool track_energy) {
+void settled_bed_step(benchmark::State& state, bool track_energy) {
   static SceneDescription scene = settled_bed_scene(grain_count_from_environment());
   SceneDescription settled = scene;
   settled.grains = settled_grains(scene);
@@ -99,11 +99,11 @@ void BM_SettledBedStep(benchmark::State& state, bool track_energy) {
 
 int main(int argc, char** argv) {
   Kokkos::ScopeGuard kokkos(argc, argv);
-  benchmark::RegisterBenchmark("SettledBed/step", BM_SettledBedStep, false)
+  benchmark::RegisterBenchmark("SettledBed/step", settled_bed_step, false)
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime()
       ->MinTime(3.0);
-  benchmark::RegisterBenchmark("SettledBed/step_with_energy_tracking", BM_SettledBedStep, true)
+  benchmark::RegisterBenchmark("SettledBed/step_with_energy_tracking", settled_bed_step, true)
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime()
       ->MinTime(3.0);

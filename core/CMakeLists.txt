@@ -15,18 +15,16 @@ target_include_directories(talus_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_geometry PUBLIC Eigen3::Eigen talus_voro)
 talus_warnings(talus_geometry)
 
-# talus_core: the time loop that drives the kernels, and everything above.
-# One source per line.
+# talus_core: the scene description, the one pipeline from it to the step
+# (core/simulation.hpp), each shape family's step variants in its own source,
+# and the time loop. One source per line.
 add_library(talus_core STATIC
+  scene_description.cpp
   simulation.cpp
+  sphere_step.cpp
+  polyhedral_step.cpp
+  polyhedral_grains.cpp
   sphere_bed.cpp
 )
 target_link_libraries(talus_core PUBLIC talus_geometry talus_kernels)
 talus_warnings(talus_core)
-
-# talus_polyhedra: the polyhedral step's host side (shape tables from core
-# shapes, Voronoi packings as grain state, the step variants). Its own target
-# so that talus_core users do not compile the polyhedral kernels.
-add_library(talus_polyhedra STATIC polyhedral_grains.cpp)
-target_link_libraries(talus_polyhedra PUBLIC talus_core)
-talus_warnings(talus_polyhedra)

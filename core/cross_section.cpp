@@ -1,5 +1,7 @@
 #include "core/cross_section.hpp"
 
+#include <kernels/constants.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -8,7 +10,6 @@
 namespace talus::core {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_angle(double a) {
   a = std::fmod(a, 2.0 * kPi);

@@ -1,5 +1,7 @@
 #include "core/mass_properties.hpp"
 
+#include <kernels/constants.hpp>
+
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 namespace talus::core {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Matrix3d outer(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a * b.transpose(); }
 

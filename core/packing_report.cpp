@@ -1,5 +1,7 @@
 #include "core/packing_report.hpp"
 
+#include <kernels/constants.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,7 +9,6 @@
 namespace talus::core {
 
 PackingReport make_packing_report(const Packing& packing) {
-  constexpr double kPi = 3.14159265358979323846;
   PackingReport r;
   r.cell_count = packing.cell_count;
   r.rejected_count = static_cast<int>(packing.rejected.size());

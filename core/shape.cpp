@@ -36,6 +36,24 @@ Shape make_box_shape(double a, double b, double c, double sphero_radius) {
   return make_polyhedron_shape(std::move(vertices), loops, sphero_radius);
 }
 
+double bounding_radius(const Shape& shape) {
+  double r = 0.0;
+  for (const auto& v : shape.vertices) r = std::max(r, v.norm());
+  return r + shape.sphero_radius;
+}
+
+bool all_spheres(const std::vector<Shape>& shapes) {
+  return std::all_of(shapes.begin(), shapes.end(), [](const Shape& s) { return s.is_sphere(); });
+}
+
+double default_skin(const std::vector<Shape>& shapes) {
+  double largest = 0.0;
+  for (const Shape& s : shapes) largest = std::max(largest, bounding_radius(s));
+  return (all_spheres(shapes) ? 0.2 : 0.1) * largest;
+}
+
+int default_pairs_per_grain(const std::vector<Shape>& shapes) { return all_spheres(shapes) ? 8 : 16; }
+
 Shape make_sphere_shape(double sphero_radius, const Eigen::Vector3d& centre) {
   if (!(sphero_radius > 0.0) || !std::isfinite(sphero_radius))
     throw std::invalid_argument("make_sphere_shape: radius must be finite and > 0");

@@ -43,6 +43,23 @@ struct Shape {
   bool is_sphere() const { return vertices.size() == 1 && faces.empty(); }
 };
 
+// The radius of the dilated core about the body origin: the farthest core
+// vertex plus the sphero-radius (a grain's bounding sphere, centred on its
+// centre of mass).
+double bounding_radius(const Shape& shape);
+
+// The shape family a scene of these shapes runs on: spheres when every shape
+// is a sphere, else sphero-polyhedra (a sphere is then a point core).
+bool all_spheres(const std::vector<Shape>& shapes);
+
+// Defaults of the step for these shapes (docs/time_step.md, "Skin"): the
+// pair list skin (and feature listing margin) is 0.1 of the largest grain
+// diameter for spheres and 0.1 of the largest bounding radius for
+// sphero-polyhedra, whose listing cost grows with the margin; candidate pair
+// slots per grain are 8 for spheres and 16 for sphero-polyhedra.
+double default_skin(const std::vector<Shape>& shapes);
+int default_pairs_per_grain(const std::vector<Shape>& shapes);
+
 // Rounded box: core box of edge lengths (a, b, c) centred at the origin,
 // axis-aligned, dilated by r. Throws std::invalid_argument unless a, b, c > 0
 // and r >= 0.

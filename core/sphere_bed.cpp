@@ -39,7 +39,7 @@ SceneDescription make_poured_sphere_bed(const SphereBedSpec& spec) {
     const int layer = n / per_layer, in_layer = n % per_layer;
     const int ix = in_layer % spec.grains_across, iy = in_layer / spec.grains_across;
     const Array3 centre{(ix + 0.5) * a + offset(rng), (iy + 0.5) * a + offset(rng), r + layer * a + (a - d) + offset(rng)};
-    scene.grains.push_back(make_sphere(centre, r, spec.density, 0));
+    add_sphere(scene, centre, r, spec.density, 0);
   }
   return scene;
 }

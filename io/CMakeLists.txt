@@ -27,5 +27,5 @@ add_library(talus_io STATIC
   run_engine.cpp
   run_driver.cpp
 )
-target_link_libraries(talus_io PUBLIC talus_scene talus_polyhedra)
+target_link_libraries(talus_io PUBLIC talus_scene talus_core)
 talus_warnings(talus_io)

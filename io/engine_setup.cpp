@@ -12,8 +12,6 @@ namespace talus::io {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string short_number(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", v);
@@ -26,29 +24,23 @@ std::string short_number(double v) {
   ::talus::Material out;
   out.normal_stiffness = m.normal_stiffness;
   out.tangential_stiffness = m.tangential_stiffness;
-  if (m.restitution) {
-    out.restitution = *m.restitution;
-  } else {
-    const double zeta = m.damping_ratio.value_or(0.0);
-    out.restitution = std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
-  }
+  out.damping_ratio = damping_ratio_of(m);
   out.friction = m.friction;
   return out;
 }
 
-
 ::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built) {
   ::talus::SceneDescription d;
+  d.shapes = built.shapes;
   for (const BuiltGrain& g : built.grains) {
     GrainDescription e;
+    e.shape_id = g.shape;
     e.position = g.position;
     e.velocity = g.velocity;
     e.angular_velocity = g.angular_velocity;
     e.orientation = g.orientation;
     e.mass = g.mass;
     e.principal_inertia = g.principal_inertia;
-    e.bounding_radius = g.bounding_radius;
-    e.shape_id = 0;  // the sphere path's only shape family (polyhedral scenes go to io/run_engine.cpp)
     e.material_id = g.material;
     d.grains.push_back(e);
   }
@@ -71,23 +63,20 @@ std::string short_number(double v) {
   ::talus::SimulationSettings s;
   s.time_step = built.time_step.dt;
   s.time_step_safety = scene.simulation.safety_factor;
-  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(8));
+  s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(0));
+  s.feature_pairs_per_grain = static_cast<int>(scene.simulation.feature_pairs_per_grain);
   s.track_energy = true;
   return s;
 }
 
 void choose_time_step(const Scene& scene, BuiltScene& built) {
-  const double inf = std::numeric_limits<double>::infinity();
   // Time step: from the lightest grain and the stiffest material in use.
-  const ::talus::SceneDescription description = engine_scene(scene, built);
+  const TimeStepBounds bounds = time_step_bounds(engine_scene(scene, built));
   TimeStepChoice& t = built.time_step;
-  t.lightest_mass = inf;
-  for (const BuiltGrain& g : built.grains) t.lightest_mass = std::min(t.lightest_mass, g.mass);
-  t.stiffest = 0.0;
-  for (const auto& m : description.materials) t.stiffest = std::max(t.stiffest, m.normal_stiffness);
-  for (const auto& w : description.walls) t.stiffest = std::max(t.stiffest, w.material.normal_stiffness);
-  t.time_scale = contact_time_scale(description);
-  t.stability_limit = stability_limit(description);
+  t.lightest_mass = bounds.lightest_mass;
+  t.stiffest = bounds.stiffest;
+  t.time_scale = bounds.time_scale;
+  t.stability_limit = bounds.stability_limit;
   const std::string scale_text = "sqrt(m_min / Kn_max) = sqrt(" + short_number(t.lightest_mass) + " kg / " +
                                  short_number(t.stiffest) + " N/m) = " + short_number(t.time_scale) + " s";
   if (scene.simulation.dt) {

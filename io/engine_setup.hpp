@@ -1,6 +1,6 @@
 #pragma once
-// What the engines take from a built scene (core/simulation.hpp's
-// descriptions), and the time step: chosen from the lightest grain and the
+// What the engine takes from a built scene (core/scene_description.hpp), and
+// the time step: chosen from the lightest grain and the
 // stiffest material, or checked when the scene gives one. Kokkos side of
 // talus_io (the scene itself is host code in talus_scene).
 #include "core/simulation.hpp"
@@ -20,9 +20,9 @@ void choose_time_step(const Scene& scene, BuiltScene& built);
 // build_scene, then choose_time_step: a scene ready to run or inspect.
 BuiltScene prepare_scene(Scene& scene);
 
-// The sphere time loop's input (talus:: names: the engine's types, not the
-// scene file's of the same name). Materials given by a damping ratio become
-// the equivalent restitution.
+// The engine's input for every shape family (talus:: names: the engine's
+// types, not the scene file's of the same name). Materials given by a
+// restitution coefficient take the equivalent damping ratio.
 ::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built);
 ::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built);
 ::talus::Material engine_material(const Material& material);

@@ -1,12 +1,14 @@
 #pragma once
-// The time loop behind a run, whichever shape family the scene needs: a
-// scene of spheres only takes the sphere path (core/simulation.hpp), any
-// sphero-polyhedron puts every grain on the polyhedral step
-// (core/polyhedral_grains.hpp; a sphere is a single-vertex core there).
+// The time loop behind a run: the scene file's built scene through
+// io/engine_setup.hpp into core's one pipeline (core/simulation.hpp), which
+// picks the shape family; the run driver steps it, samples it and
+// checkpoints it through this class.
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "core/simulation.hpp"
 #include "io/h5_writer.hpp"
 #include "io/scene.hpp"
 #include "io/scene_builder.hpp"
@@ -17,28 +19,29 @@ namespace talus::io {
 
 class RunEngine {
  public:
-  virtual ~RunEngine() = default;
-  virtual double time_step() const = 0;
-  virtual std::int64_t step_count() const = 0;
-  double time() const { return static_cast<double>(step_count()) * time_step(); }
-  virtual void run_steps(std::int64_t steps) = 0;
-  virtual EnergyReport energy() const = 0;
-  virtual GrainFrame frame() const = 0;  // host copy, angular velocity in the world frame
-  virtual std::string physics_name() const = 0;
+  // Throws std::invalid_argument (from the engine) when it refuses the scene.
+  RunEngine(const Scene& scene, const BuiltScene& built);
+
+  double time_step() const { return sim_.time_step(); }
+  std::int64_t step_count() const { return sim_.step_count(); }
+  double time() const { return sim_.time(); }
+  void run_steps(std::int64_t steps) { sim_.run_steps(static_cast<long>(steps)); }
+  EnergyReport energy() const { return sim_.energy(); }
+  GrainFrame frame() const;  // host copy, angular velocity in the world frame
+  std::string physics_name() const { return sim_.physics_name(); }
 
   // Checkpoints (kernels/step.hpp's StepEngine): a forced rebuild of the
   // lists, the state the next step reads, and its import at a step count.
-  virtual void rebuild_now() = 0;
-  virtual EngineState export_state() const = 0;
-  virtual void import_state(const EngineState& state, std::int64_t step) = 0;
+  void rebuild_now() { sim_.step_engine().rebuild_now(); }
+  EngineState export_state() const { return sim_.step_engine().export_state(); }
+  void import_state(const EngineState& state, std::int64_t step);
   // Touching grain pairs and the force on j from i (before any rebuild_now).
-  virtual std::vector<PairForceRecord> touching_pair_forces() const = 0;
+  std::vector<PairForceRecord> touching_pair_forces() const { return sim_.step_engine().touching_pair_forces(); }
+
+ private:
+  ::talus::Simulation sim_;
 };
 
-// True if the scene needs the polyhedral step.
-bool needs_polyhedral_step(const BuiltScene& built);
-
-// Throws std::invalid_argument (from the engine) when it refuses the scene.
 std::unique_ptr<RunEngine> make_run_engine(const Scene& scene, const BuiltScene& built);
 
 }  // namespace talus::io

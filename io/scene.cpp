@@ -1,5 +1,7 @@
 #include "io/scene.hpp"
 
+#include <kernels/restitution.hpp>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -13,11 +15,7 @@ std::size_t Scene::material_index(const std::string& name) const {
 
 double damping_ratio_of(const Material& material) {
   if (material.damping_ratio) return *material.damping_ratio;
-  const double e = material.restitution.value_or(1.0);
-  if (e >= 1.0) return 0.0;
-  const double pi = 3.14159265358979323846;
-  const double log_e = std::log(e);
-  return -log_e / std::sqrt(pi * pi + log_e * log_e);
+  return ::talus::damping_ratio_from_restitution(material.restitution.value_or(1.0));
 }
 
 const char* to_string(EndCondition value) {

@@ -27,7 +27,6 @@ struct SimulationSettings {
   double duration = 0.0;                   // s; the end time when end == Duration
   double rest_kinetic_energy_ratio = 1e-6;  // rest when E_kin < ratio * peak E_kin (end == Rest)
   double max_duration = 10.0;               // s; a run until rest stops here at the latest
-  std::string precision = "double";
   std::int64_t seed = 1;
   // Pair list margin (m); none: the engine's default for the scene's shape
   // family, made explicit when the scene is built.
@@ -45,7 +44,7 @@ struct DomainSettings {
   std::optional<Vector3> hi;
 };
 
-// A contact material. Pair values follow DESIGN.md ("reference values").
+// A contact material. How two materials combine into a pair: docs/contact_model.md (Materials).
 struct Material {
   std::string name;
   double density = 0.0;               // kg/m^3
@@ -67,7 +66,7 @@ struct Wall {
 
 enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };
 
-// A column of rounded Voronoi cells standing on z = base_z (DESIGN.md "Column scene").
+// A column of rounded Voronoi cells standing on z = base_z (docs/runout_analysis.md, the column scene).
 struct ColumnGenerator {
   std::string name;
   CrossSection cross_section = CrossSection::Square;

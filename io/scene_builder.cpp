@@ -10,22 +10,15 @@
 #include "core/voronoi_packing.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_schema.hpp"
+#include <kernels/constants.hpp>
 
 namespace talus::io {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 Vector3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Quaternion to_array(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 Eigen::Quaterniond to_eigen(const Quaternion& q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
-
-double bounding_radius_of(const core::Shape& shape) {
-  double r = 0.0;
-  for (const auto& v : shape.vertices) r = std::max(r, v.norm());
-  return r + shape.sphero_radius;
-}
 
 core::CrossSection cross_section_of(const ColumnGenerator& g) {
   switch (g.cross_section) {
@@ -57,7 +50,7 @@ BuiltGrain place(BuiltScene& built, const core::Shape& shape, const Eigen::Vecto
   g.volume = body.mass.volume;
   g.mass = density * body.mass.volume;
   g.principal_inertia = to_array(density * body.mass.principal_moments);
-  g.bounding_radius = bounding_radius_of(body.shape);
+  g.bounding_radius = core::bounding_radius(body.shape);
   return g;
 }
 
@@ -141,7 +134,7 @@ void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
     g.volume = grain.mass.volume;
     g.mass = material.density * grain.mass.volume;
     g.principal_inertia = to_array(material.density * grain.mass.principal_moments);
-    g.bounding_radius = bounding_radius_of(grain.shape);
+    g.bounding_radius = core::bounding_radius(grain.shape);
     g.material = static_cast<int>(scene.material_index(c.material));
     g.generator = static_cast<int>(index);
     built.grains.push_back(g);
@@ -159,7 +152,6 @@ BuiltScene build_scene(Scene& scene) {
   const double inf = std::numeric_limits<double>::infinity();
   built.lo = {inf, inf, inf};
   built.hi = {-inf, -inf, -inf};
-  double largest_radius = 0.0;
   for (const BuiltGrain& g : built.grains) {
     // The true extent: world core vertices grown by the sphero-radius.
     const core::Shape& shape = built.shapes[static_cast<std::size_t>(g.shape)];
@@ -172,16 +164,13 @@ BuiltScene build_scene(Scene& scene) {
         built.hi[a] = std::max(built.hi[a], p[a] + shape.sphero_radius);
       }
     }
-    largest_radius = std::max(largest_radius, g.bounding_radius);
     built.solid_volume += g.volume;
     built.total_mass += g.mass;
   }
 
-  // The engines' own defaults, made explicit (core/simulation, core/polyhedral_grains).
-  const bool polyhedra = std::any_of(built.shapes.begin(), built.shapes.end(),
-                                     [](const core::Shape& s) { return !s.is_sphere(); });
-  if (!scene.simulation.skin) scene.simulation.skin = (polyhedra ? 0.1 : 0.2) * largest_radius;
-  if (!scene.simulation.pairs_per_grain) scene.simulation.pairs_per_grain = polyhedra ? 16 : 8;
+  // The engine's own defaults, made explicit (core/shape.hpp).
+  if (!scene.simulation.skin) scene.simulation.skin = core::default_skin(built.shapes);
+  if (!scene.simulation.pairs_per_grain) scene.simulation.pairs_per_grain = core::default_pairs_per_grain(built.shapes);
   if (!scene.domain.lo) {
     const double ex = built.hi[0] - built.lo[0], ey = built.hi[1] - built.lo[1], ez = built.hi[2] - built.lo[2];
     const double side = 2.0 * ez + std::max(ex, ey);

@@ -63,6 +63,24 @@ std::string default_element_name(const std::string& table, std::size_t index) {
   return "";
 }
 
+// Keys an earlier talus accepted and this one does not: a scene that sets one
+// is told why and what to do; a scene recorded by an earlier talus (a run
+// file's) is read without them.
+struct RetiredKey {
+  const char* table;
+  const char* key;
+  const char* why;
+};
+constexpr RetiredKey kRetiredKeys[] = {
+    {"simulation", "precision", "talus computes in double precision only"},
+};
+
+const RetiredKey* retired_key(const std::string& table, const std::string& key) {
+  for (const RetiredKey& r : kRetiredKeys)
+    if (table == r.table && key == r.key) return &r;
+  return nullptr;
+}
+
 class SceneReader {
  public:
   SceneReader(std::string source, Diagnostics& diagnostics) : source_(std::move(source)), diagnostics_(diagnostics) {}
@@ -255,9 +273,13 @@ void SceneReader::read_element(const TableSpec& table, const toml::table* node, 
       if (!table.find(name)) {
         // A key added by --set has no source of its own; its value has.
         const auto& source = key.source().path ? key.source() : value.source();
-        diagnostics_.error(place_of(source, source_), path + "." + name,
-                           "unknown key (did you mean '" + schema::nearest(name, table.key_names()) +
-                               "'?). Accepted keys: " + list_of(table.key_names()));
+        if (const RetiredKey* retired = retired_key(table.name, name))
+          diagnostics_.error(place_of(source, source_), path + "." + name,
+                             std::string("this key was removed (") + retired->why + "): delete it");
+        else
+          diagnostics_.error(place_of(source, source_), path + "." + name,
+                             "unknown key (did you mean '" + schema::nearest(name, table.key_names()) +
+                                 "'?). Accepted keys: " + list_of(table.key_names()));
         continue;
       }
       given.insert(name);
@@ -476,6 +498,19 @@ Scene parse_scene_text(const std::string& text, const std::string& source_name,
     throw SceneError({place.text() + ": not valid TOML: " + std::string(error.description())});
   }
   return parse_with_overrides(std::move(root), source_name, overrides);
+}
+
+Scene parse_recorded_scene_text(const std::string& text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    Place place = place_of(error.source(), source_name);
+    throw SceneError({place.text() + ": not valid TOML: " + std::string(error.description())});
+  }
+  for (const RetiredKey& r : kRetiredKeys)
+    if (toml::table* t = root[r.table].as_table()) t->erase(r.key);
+  return parse_with_overrides(std::move(root), source_name, {});
 }
 
 Scene parse_scene_file(const std::string& path, const std::vector<std::string>& overrides) {

@@ -33,6 +33,11 @@ Scene parse_scene_file(const std::string& path, const std::vector<std::string>& 
 Scene parse_scene_text(const std::string& text, const std::string& source_name,
                        const std::vector<std::string>& overrides = {});
 
+// A scene recorded by a run (run.h5's resolved scene), possibly by an
+// earlier talus: keys since retired are dropped, everything else is held to
+// the rules of parse_scene_text.
+Scene parse_recorded_scene_text(const std::string& text, const std::string& source_name);
+
 // The scene as TOML with every default written out, in the reference's
 // order. Parsing it gives back the same Scene.
 std::string resolved_scene_toml(const Scene& scene);

@@ -1,5 +1,5 @@
 // io/scene_reference.md, generated from the key table so the page cannot drift
-// from the parser (tests/io/scene_reference_test.cpp compares the two).
+// from the parser (tests/io/scene_parser_test.cpp, SceneReference, compares the two).
 #include <sstream>
 
 #include "io/scene_parser.hpp"

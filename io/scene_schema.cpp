@@ -584,10 +584,6 @@ std::vector<TableSpec> build_tables() {
                          .by_default(make(10.0))
                          .positive()
                          .when("end", {"rest"}));
-    t.keys.push_back(field(simulation_at, &SimulationSettings::precision, ValueKind::String, "precision",
-                           "Floating-point precision of the state (talus is built with double).")
-                         .by_default(make(std::string("double")))
-                         .choices({"double"}));
     t.keys.push_back(field(simulation_at, &SimulationSettings::seed, ValueKind::Integer, "seed",
                            "Seed of every random choice of the scene (generators derive theirs from it).")
                          .unit("-")
@@ -644,7 +640,7 @@ std::vector<TableSpec> build_tables() {
   {
     TableSpec t = array_table("materials", &Scene::materials,
                               "Contact materials. A pair of grains uses the two stiffnesses in series and the larger "
-                              "friction; a grain against a wall uses the wall's friction (DESIGN.md, reference values).");
+                              "friction; a grain against a wall uses the wall's friction (docs/contact_model.md, Materials).");
     t.resolve = resolve_material;
     t.keys.push_back(field(material_at, &Material::name, ValueKind::String, "name",
                            "Name that walls, generators and grains refer to."));
@@ -693,7 +689,7 @@ std::vector<TableSpec> build_tables() {
     TableSpec t = array_table("generators", &Scene::generators,
                               "Grain generators. A column: Voronoi cells of random seed points in a vertical prism "
                               "standing on z = base_z, each eroded and dilated by the sphero-radius, a random "
-                              "fraction removed (DESIGN.md, column scene).");
+                              "fraction removed (docs/runout_analysis.md, the column scene).");
     t.resolve = resolve_generator;
     Key type;
     type.spec.key = "type";

@@ -95,7 +95,7 @@ inline int bin_grains(const DeviceView<Vec3*>& position, CellBins& bins) {
 
   int first_outside = n;
   Kokkos::parallel_reduce(
-      "talus::bin_coverage", Policy(0, n),
+      "talus::binning::coverage", Policy(0, n),
       KOKKOS_LAMBDA(const int i, int& lowest) {
         if (!g.contains(position(i)) && i < lowest) lowest = i;
       },
@@ -104,7 +104,7 @@ inline int bin_grains(const DeviceView<Vec3*>& position, CellBins& bins) {
 
   Kokkos::deep_copy(cell_fill, 0);
   Kokkos::parallel_for(
-      "talus::bin_count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
+      "talus::binning::count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
         const Vec3 p = position(i);
         const int c = g.cell_index(GridSpec::axis_cell(p.x, g.lo.x, g.cell_size.x, g.nx),
                                    GridSpec::axis_cell(p.y, g.lo.y, g.cell_size.y, g.ny),
@@ -113,17 +113,17 @@ inline int bin_grains(const DeviceView<Vec3*>& position, CellBins& bins) {
         slot_in_cell(i) = Kokkos::atomic_fetch_add(&cell_fill(c), 1);  // integer: order fixed below
       });
   Kokkos::parallel_scan(
-      "talus::bin_scan", Policy(0, ncell + 1), KOKKOS_LAMBDA(const int c, int& running, const bool final) {
+      "talus::binning::scan", Policy(0, ncell + 1), KOKKOS_LAMBDA(const int c, int& running, const bool final) {
         const int here = c < ncell ? cell_fill(c) : 0;
         if (final) cell_start(c) = running;
         running += here;
       });
   Kokkos::parallel_for(
-      "talus::bin_place", Policy(0, n),
+      "talus::binning::place", Policy(0, n),
       KOKKOS_LAMBDA(const int i) { sorted_grain(cell_start(grain_cell(i)) + slot_in_cell(i)) = i; });
   // Insertion sort inside each cell: cells hold a handful of grains.
   Kokkos::parallel_for(
-      "talus::bin_sort_cells", Policy(0, ncell), KOKKOS_LAMBDA(const int c) {
+      "talus::binning::sort_cells", Policy(0, ncell), KOKKOS_LAMBDA(const int c) {
         const int begin = cell_start(c), end = cell_start(c + 1);
         for (int a = begin + 1; a < end; ++a) {
           const int key = sorted_grain(a);

@@ -49,19 +49,11 @@ inline HistoryStatus carry_history(const PairList& old_list, const ContactHistor
   auto new_xi = new_history.tangential_displacement;
   const bool have_old = old_list.pair_count > 0;
   Kokkos::parallel_for(
-      "talus::carry_history", Kokkos::RangePolicy<ExecSpace>(0, new_list.pair_count), KOKKOS_LAMBDA(const int k) {
+      "talus::sphere::history::carry", Kokkos::RangePolicy<ExecSpace>(0, new_list.pair_count), KOKKOS_LAMBDA(const int k) {
         Vec3 xi{0, 0, 0};
         if (have_old) {
-          const int i = new_first(k), j = new_second(k);
-          int lo = old_offset(i), hi = old_offset(i + 1);  // search [lo, hi)
-          while (lo < hi) {
-            const int mid = (lo + hi) / 2;
-            if (old_second(mid) < j)
-              lo = mid + 1;
-            else
-              hi = mid;
-          }
-          if (lo < old_offset(i + 1) && old_second(lo) == j) xi = old_xi(lo);
+          const int slot = find_pair_slot(old_offset, old_second, new_first(k), new_second(k));
+          if (slot >= 0) xi = old_xi(slot);
         }
         new_xi(k) = xi;
       });

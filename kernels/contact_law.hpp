@@ -1,34 +1,19 @@
 #pragma once
-// The contact law of DESIGN.md for one contact, shared by every shape family
-// and by walls: Hookean normal spring with viscous damping, tangential spring
-// on the accumulated tangential displacement xi (history), Coulomb cap.
+// The contact law for one contact, shared by every shape family and by walls
+// (docs/contact_model.md, "Contact law" and "Energy bookkeeping"): Hookean
+// normal spring with a viscous dashpot, tangential spring on the accumulated
+// tangential displacement xi (the history), Coulomb cap; no tangential
+// damping.
 //
 // Convention: a contact has a first and a second side; n is the unit normal
-// pointing from the first side to the second; v_rel is the velocity of the
-// second side's material point at the contact minus the first side's. The
-// result is the force on the second side (the first gets its opposite).
+// from the first side to the second; v_rel is the velocity of the second
+// side's material point at the contact minus the first side's. The result is
+// the force on the second side (the first gets its opposite).
 //
-// Normal: F_n = (Kn delta - c v_n) n, c from the damping ratio and the reduced
-// mass. v_n is the normal relative velocity at the time the force acts
-// (t + dt): the caller predicts it from the half-step velocities and the last
-// accelerations (v + a dt/2), which keeps the dashpot second order; the
-// half-step velocity alone lags by a dt/2 and biases e by O(dt). The dashpot is not clipped at zero force: that
-// is the linear spring-dashpot whose restitution is
-// e = exp(-pi zeta / sqrt(1 - zeta^2)) and whose contact lasts
-// pi / sqrt(Kn/m - (c/2m)^2), the values the scene's e stands for.
-// Tangential (MechSys reference): xi += v_t dt with the half-step (midpoint)
-// velocity, then its normal component is
-// removed, then |xi| <= mu Kn delta / Kt (rescaled on slip); F_t = -Kt xi. No
-// tangential damping.
-//
-// Energy bookkeeping (TrackEnergy): damping dissipates c v_n^2 dt per step;
-// friction dissipates the work of the spring force, taken at the middle of the
-// step, minus what the spring stored:
-//   Kt (xi_old + xi_new)/2 . v_t dt - Kt (|xi_new|^2 - |xi_old|^2) / 2,
-// exactly 0 while the contact sticks and mu Kn delta |v_t| dt while it slides
-// (the slip work, even when one step's slip exceeds the spring's elastic
-// range), plus what the re-projection removes; and the energy left in the
-// spring when a contact ends.
+// The dashpot takes the normal velocity at the time the force acts, which the
+// caller predicts (contact_kinematics.hpp): the half-step velocity alone lags
+// by dt/2 and biases e by O(dt). It is not clipped at zero force, so the
+// contact is the linear spring-dashpot the scene's e stands for.
 #include <kernels/materials.hpp>
 #include <kernels/vec3.hpp>
 
@@ -37,6 +22,15 @@ namespace talus {
 struct ContactDissipation {
   Real damping;
   Real friction;
+};
+
+// The sum of a grain pair's contact forces, as the pair's slot holds it: the
+// first grain receives -force_on_second. Each pair writes only its own
+// record, and grains gather them in pair order (step.hpp): no atomics.
+struct PairForce {
+  Vec3 force_on_second;
+  Vec3 torque_on_first;
+  Vec3 torque_on_second;
 };
 
 template <bool Friction, bool Damping, bool TrackEnergy>

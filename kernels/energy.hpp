@@ -44,21 +44,21 @@ inline void measure_grain_energy(const GrainState& s, const Vec3 gravity, Energy
   auto inertia = s.principal_inertia;
   using Policy = Kokkos::RangePolicy<ExecSpace>;
   Kokkos::parallel_reduce(
-      "talus::energy_translation", Policy(0, s.count),
+      "talus::energy::translation", Policy(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& e) { e += Real(0.5) * mass(i) * norm2(velocity(i)); }, r.translational_kinetic);
   Kokkos::parallel_reduce(
-      "talus::energy_rotation", Policy(0, s.count),
+      "talus::energy::rotation", Policy(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& e) {
         const Vec3 w = angular_velocity(i), I = inertia(i);
         e += Real(0.5) * (I.x * w.x * w.x + I.y * w.y * w.y + I.z * w.z * w.z);
       },
       r.rotational_kinetic);
   Kokkos::parallel_reduce(
-      "talus::energy_potential", Policy(0, s.count),
+      "talus::energy::potential", Policy(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& e) { e -= mass(i) * dot(gravity, position(i)); }, r.gravitational_potential);
   Real max_speed2 = 0;
   Kokkos::parallel_reduce(
-      "talus::max_speed", Policy(0, s.count),
+      "talus::energy::max_speed", Policy(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& m) {
         const Real v2 = norm2(velocity(i));
         if (v2 > m) m = v2;
@@ -72,10 +72,10 @@ inline void measure_dissipation(const DeviceView<ContactDissipation*>& grain_los
   using Policy = Kokkos::RangePolicy<ExecSpace>;
   const int n = static_cast<int>(grain_lost.extent(0));
   Kokkos::parallel_reduce(
-      "talus::dissipated_damping", Policy(0, n), KOKKOS_LAMBDA(const int i, Real& e) { e += grain_lost(i).damping; },
+      "talus::energy::dissipated_damping", Policy(0, n), KOKKOS_LAMBDA(const int i, Real& e) { e += grain_lost(i).damping; },
       r.dissipated_damping);
   Kokkos::parallel_reduce(
-      "talus::dissipated_friction", Policy(0, n),
+      "talus::energy::dissipated_friction", Policy(0, n),
       KOKKOS_LAMBDA(const int i, Real& e) { e += grain_lost(i).friction; }, r.dissipated_friction);
 }
 

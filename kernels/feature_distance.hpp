@@ -131,20 +131,6 @@ KOKKOS_INLINE_FUNCTION FeatureDistance point_segment_distance(const Vec3& p, con
   return point_point_distance(p, a + t * w, fallback);
 }
 
-// Vertex–wall: signed height of p over the plane dot(n, x) = offset, n unit
-// outward (towards the side the grains live on). p_j is the foot of p; the
-// normal from the vertex to the plane is -n.
-KOKKOS_INLINE_FUNCTION FeatureDistance point_plane_distance(const Vec3& p, const Vec3& n, Real offset) {
-  FeatureDistance r;
-  const Real h = dot(n, p) - offset;
-  r.p_i = p;
-  r.p_j = p - h * n;
-  r.distance = h;
-  r.normal = -n;
-  r.valid = norm2(n) > Real(0);
-  return r;
-}
-
 // Point to convex polygon. loop_vertex(k), k in [0, n), gives the polygon's
 // vertices counter-clockwise seen along -normal (from outside); normal is the
 // face's outward unit normal.

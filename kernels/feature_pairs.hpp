@@ -1,102 +1,18 @@
 #pragma once
-// Feature pairs of one pair of sphero-polyhedral grains: listing (at a pair
-// list rebuild) and evaluation (every step), device functions.
+// Feature pairs of one pair of sphero-polyhedral grains, device functions:
+// the listing walk (for_each_feature_pair: every feature pair whose closed
+// features are within r_i + r_j + margin, after bounding-sphere culls, in a
+// fixed order) and the evaluation of one listed pair under the exclusive
+// rules (evaluate_feature_pair). The rules, normals, ties and limits are
+// docs/narrow_phase.md.
 //
-// LISTING. A feature pair is listed when the exact distance between the two
-// CLOSED features (vertex, segment, convex polygon) is at most
-// r_i + r_j + margin; the margin is the Verlet margin (DESIGN.md: 2 alpha).
-// Listing uses no region rule, so a pair that becomes the owner of a contact
-// while the grains move within the margin is already in the list. Before any
-// exact distance, bounding spheres cull: the two cores' spheres (core_radius),
-// each feature's sphere (vertex: radius 0, edge: half its length around its
-// midpoint, face: face_radius around face_centre) against the other core's
-// sphere, then feature sphere against feature sphere. Listing order is fixed
-// (kinds in FeatureKind order, then feature index on i, then on j), so a count
-// pass and a fill pass agree and the list is the same on every backend.
-//
-// EVALUATION: the exclusive rules. Each contact region belongs to exactly one
-// feature pair. For a vertex v and the other grain's core the space around
-// that core is split into closed face prisms, open edge wedges and vertex
-// cones (the core's Voronoi regions), each decided by the SAME predicate call
-// on both sides of a shared boundary, so the split is exact in floating point:
-//  V–F (vertex v of i, face f of j): v's projection on f's plane lies in the
-//      closed polygon (every polygon_side >= 0), and v is not deeper behind the
-//      plane than half the core's depth behind f (face_depth / 2). No condition
-//      on v's own edges: all four corners of a tilted cube over a face are
-//      contacts, as the dilated vertices all overlap the face.
-//  V–E (vertex v of i, edge e of j): v projects strictly inside e
-//      (projects_past false at both ends), v is strictly outside the prism of
-//      each face adjacent to e (polygon_side < 0 for that side: the complement
-//      of V–F), and no edge of i at v owns a crossing with e (crossing_owns()
-//      false for each edge at v: the complement of the E–E rule, the same
-//      call, so a vertex hands over to its edge, or back, with the same
-//      contact point). An edge at v that approaches e but whose crossing with
-//      e lies beyond either edge does not take the contact: both ends of an
-//      edge tilted over another keep theirs, as both ends of an edge tilted
-//      over a face do.
-//  V–V (vertex v of i, vertex w of j): v lies in w's cone (projects_past true
-//      along every edge at w: the complement of V–E), w lies in v's cone, and
-//      neither vertex lies in the closed corner of a face at the other vertex
-//      (both polygon_side of the face's sides at that vertex >= 0 gives it to
-//      V–F). Spheres (point cores) fall here with no condition, and so do two
-//      coincident ends of parallel edges.
-//  E–E: the crossing rule crossing_owns(): the edges are not parallel
-//      (edges_parallel, relative tolerance kParallelSine) and the closest
-//      points of their lines are strictly inside both edges (approaches() true
-//      at all four endpoints, beyond the tie tolerance).
-//  Parallel and nearly parallel edges: a parallel pair never owns a contact
-//      as E–E; the ends of the overlap of the two edges carry it, as the two
-//      ends of an edge lying on a face do. Each end of the overlap is a vertex
-//      of one edge inside the other's span: V–E or E–V in the other edge's
-//      wedge, V–F or F–V over one of its faces; where an end of each edge
-//      coincide (within the tie tolerance), V–V. Nearly parallel edges
-//      (beyond kParallelSine) whose crossing rule does not hold give the same
-//      two ends: count, overlaps and points are continuous across the
-//      tolerance (tested: twists, tilts and general turns of 0 .. 1e-5 rad
-//      either side of the tolerance, tilts and general turns to 1e-2 rad).
-//  F–V, E–V: the mirror images of V–F and V–E.
-//  Tie: where a vertex of each grain projects exactly onto the other's
-//      corner (two aligned cubes stacked without offset), V–F and F–V would
-//      both hold at one point; the V–F (vertex on grain i) keeps it.
-// Consequence on a flat face-to-face contact: the contacts are the corners of
-// the overlap polygon of the two faces (vertices of either face inside the
-// other, and crossings of their edges), each once; for an edge on an edge,
-// the two ends of their overlap.
-// Normals (from i to j): V–F uses -n_f and F–V +n_f (signed, outward); E–E uses
-// the common perpendicular u x w (p_j - p_i for parallel edges, whose E–E
-// pair is listed but never a contact); V–E and V–V use p_j - p_i.
-// Where the latter two are oriented, the sign is chosen so that n points out of
-// grain i at p_i and into grain j at p_j (dot with (p_i - c_i) - (p_j - c_j)
-// positive), and distance = dot(p_j - p_i, n) is signed: a deep contact that
-// pushed the cores through each other keeps its direction instead of flipping.
-// Ties: every region predicate snaps values within kTieTolerance (relative to
-// the feature size) to the boundary, and the tie conventions above (closed
-// face prisms, open edge wedges, V–F over F–V at coincident corners) decide;
-// so an exact tie stays exclusive after any rigid rotation of the pair
-// (tested on 600 rotated aligned-cube contacts).
-// Known limit, the line-to-point hand-over of edges twisted about their
-// common normal: they cross at a fixed distance whatever the angle, so the
-// crossing E–E has the full overlap at every angle, and the crossing point is
-// undefined for parallel edges: no exclusive rule with one full-overlap
-// contact per feature pair brings it in continuously. It takes over from the
-// two ends where its four approaches() tests clear the tie tolerance,
-// theta^2 d > kTieTolerance L (d the distance of an endpoint from the
-// crossing, L the other edge's length): about 2e-5 rad for unit edges. There
-// the count goes from 2 to 1 and the total normal force halves (tested). A
-// tilt that lifts one end, or a general turn, moves the crossing off the
-// edges and keeps the two ends, whose overlaps then change continuously.
-// Known limit, inherent in vertex–face / edge–edge decompositions (MechSys
-// has it too): F–V at a vertex b of j near a side e of face f of i decides
-// with the projection along f's normal, the E–E crossing of e with an edge at
-// b decides with the common perpendicular of the two edges. For parallel faces
-// these are the same; for faces tilted by theta they differ in a band of width
-// about h tan(theta) around the side (h the core gap, at most r_i + r_j), in
-// which a corner of the overlap is carried twice (or, tilted the other way,
-// not at all). Measured: tilt 0.02 rad, gap 0.035, a corner 1e-4 inside the
-// side: 6 contacts instead of 4. Outside that band the count is exact.
-// A compiler that contracts one expression into FMAs differently at two
-// inlined call sites could break a bitwise complement; the tie snapping makes
-// that matter only within roundoff of the tie tolerance.
+// Invariants the code keeps: each contact region belongs to exactly one
+// feature pair, because every boundary between two regions is decided by the
+// same predicate call on both of its sides, with values within kTieTolerance
+// snapped to the boundary; the listing order (kinds in FeatureKind order,
+// then feature on i, then on j) is the same on every backend, so ids ascend
+// within a grain pair and a count and a fill pass agree.
+
 #include <cstdint>
 
 #include <kernels/config.hpp>
@@ -129,7 +45,7 @@ KOKKOS_INLINE_FUNCTION int feature_pair_j(FeaturePairId id) { return static_cast
 
 // A grain's pose: centre of mass, body-to-world rotation, shape index, and
 // optionally this step's world-frame copies of its core vertices and face
-// normals (polyhedron_family.hpp's WorldFrameCache: vertex v of the shape is
+// normals (polyhedral/world_frame.hpp's WorldFrameCache: vertex v of the shape is
 // world_vertices[v + vertex_shift], face f's normal world_normals[f +
 // face_shift]). Without them (null) every access rotates the body-frame value;
 // the cache holds bitwise the same expression, computed once per step.
@@ -418,15 +334,6 @@ struct FeaturePairCounter {
   KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId, const FeaturePairGeometry&) { ++listed; }
 };
 
-// Writes the listed ids to ids(begin), ids(begin + 1), ... (fill pass).
-template <class IdView>
-struct FeaturePairWriter {
-  IdView ids;
-  int next;
-  KOKKOS_INLINE_FUNCTION void exact_test() {}
-  KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry&) { ids(next++) = id; }
-};
-
 // Lists the feature pairs of grains i and j within r_i + r_j + margin, calling
 // visit(id, geometry) in the fixed listing order and visit.exact_test() once
 // per exact feature distance computed.
@@ -526,33 +433,6 @@ KOKKOS_INLINE_FUNCTION FeaturePairCounter count_feature_pairs(const ShapeTable& 
   FeaturePairCounter counter;
   for_each_feature_pair(t, gi, gj, margin, counter);
   return counter;
-}
-
-// Fill pass: writes the pairs counted by count_feature_pairs to
-// ids(begin) ... ids(begin + listed - 1), same order. Returns the end index.
-template <class IdView>
-KOKKOS_INLINE_FUNCTION int fill_feature_pairs(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
-                                              Real margin, const IdView& ids, int begin) {
-  FeaturePairWriter<IdView> writer{ids, begin};
-  for_each_feature_pair(t, gi, gj, margin, writer);
-  return writer.next;
-}
-
-// Vertex–plane (walls): every core vertex of grain g whose signed height over
-// the plane dot(n, x) = offset is at most r + margin, in vertex order:
-// visit(local vertex index, FeatureDistance from vertex (i) to plane (j)).
-// Edges and faces need no test of their own against a plane: the lowest
-// points of a convex core over a plane are among its vertices.
-template <class Visitor>
-KOKKOS_INLINE_FUNCTION void for_each_vertex_plane_pair(const ShapeTable& t, const GrainPose& g, const Vec3& n,
-                                                       Real offset, Real margin, Visitor& visit) {
-  const Real cutoff = t.sphero_radius(g.shape) + margin;
-  if (dot(n, g.position) - offset > t.core_radius(g.shape) + cutoff) return;
-  const int v0 = t.vertex_begin(g.shape), v1 = t.vertex_begin(g.shape + 1);
-  for (int v = v0; v < v1; ++v) {
-    const FeatureDistance d = point_plane_distance(narrow::world_vertex(t, g, v), n, offset);
-    if (d.distance <= cutoff) visit(v - v0, d);
-  }
 }
 
 }  // namespace talus

@@ -1,13 +1,14 @@
 #pragma once
 // Velocity Verlet in kick-drift-kick form. Translation: v += (F/m + g) dt/2,
 // x += v dt, forces at the new positions, v += (F/m + g) dt/2: second order.
-// Rotation in the body frame: Euler's equations I dw/dt = T_b - w x (I w) for
-// the half kicks, and the orientation advanced by the exact rotation of the
+// Rotation in the body frame: Euler's equations (rigid_body.hpp) for the half
+// kicks, and the orientation advanced by the exact rotation of the
 // half-step angular velocity, q <- q * exp(w dt / 2), renormalised. For a
 // sphere (isotropic I) the gyroscopic term vanishes and the rotation is exact;
 // for anisotropic bodies the explicit gyroscopic term makes the kicks first
-// order in that term only.
+// order in that term only (docs/time_step.md).
 #include <kernels/pair_list.hpp>
+#include <kernels/rigid_body.hpp>
 #include <kernels/state.hpp>
 
 namespace talus {
@@ -15,10 +16,7 @@ namespace talus {
 KOKKOS_INLINE_FUNCTION void half_kick(const Real h, const Real m, const Vec3& inertia, const Quat& q, const Vec3& force,
                                       const Vec3& torque_world, const Vec3& gravity, Vec3& v, Vec3& w_body) {
   v += h * (force / m + gravity);
-  const Vec3 tb = rotate_inverse(q, torque_world);
-  const Vec3 iw{inertia.x * w_body.x, inertia.y * w_body.y, inertia.z * w_body.z};
-  const Vec3 rhs = tb - cross(w_body, iw);
-  w_body += h * Vec3{rhs.x / inertia.x, rhs.y / inertia.y, rhs.z / inertia.z};
+  w_body += h * body_angular_acceleration(inertia, w_body, rotate_inverse(q, torque_world));
 }
 
 // q * exp(w dt / 2): rotation by |w| dt about w (body frame), exact for constant w.
@@ -45,7 +43,7 @@ inline Real kick_drift(const GrainState& s, const DeviceView<Vec3*>& reference, 
   const Real h = Real(0.5) * dt;
   Real max_d2 = 0;
   Kokkos::parallel_reduce(
-      "talus::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      "talus::integrate::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& m) {
         Vec3 v = velocity(i);
         Vec3 w = angular_velocity(i);

@@ -1,15 +1,16 @@
 #pragma once
 // Contact parameters of a pair, combined from the two sides' materials as the
-// reference model of DESIGN.md (MechSys): stiffnesses in series, friction the
-// larger of the two grains' (against a wall: the wall's own), normal damping
-// from a restitution coefficient scaled by the reduced mass.
+// reference model (docs/contact_model.md, "Materials"): stiffnesses in
+// series, friction the larger of the two grains' (against a wall: the
+// wall's own), normal damping from a damping ratio scaled by the reduced mass.
 //
-// Choices DESIGN.md leaves open, fixed here: a grain pair of two different
-// materials takes the smaller restitution (the more dissipative side sets the
-// damping); a grain-wall pair takes the wall's restitution, like its friction.
-// Identical materials are unaffected by either choice.
+// Choices the reference leaves open, fixed here: a grain pair of two
+// different materials takes the larger damping ratio (the more dissipative
+// side sets the damping); a grain-wall pair takes the wall's, like its
+// friction. Identical materials are unaffected by either choice.
 #include <kernels/config.hpp>
 #include <kernels/compat.hpp>
+#include <kernels/restitution.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -18,11 +19,12 @@
 
 namespace talus {
 
-// One material as given by a scene (grain or wall).
+// One material as given by a scene (grain or wall). A scene may give the
+// damping as a restitution coefficient e: damping_ratio_from_restitution(e).
 struct Material {
   Real normal_stiffness = 0;      // Kn, N/m (the grain's value; a pair takes two in series)
   Real tangential_stiffness = 0;  // Kt, N/m
-  Real restitution = 1;           // e in (0, 1]: 1 is undamped
+  Real damping_ratio = 0;         // zeta in [0, 1): 0 is undamped
   Real friction = 0;              // Coulomb coefficient mu >= 0
 };
 
@@ -39,15 +41,7 @@ struct PairLaw {
 KOKKOS_INLINE_FUNCTION Real in_series(Real a, Real b) { return (a + b > 0) ? a * b / (a + b) : Real(0); }
 KOKKOS_INLINE_FUNCTION Real reduced_mass(Real m1, Real m2) { return m1 * m2 / (m1 + m2); }
 
-// Linear spring-dashpot: e = exp(-pi zeta / sqrt(1 - zeta^2)), inverted.
-inline Real damping_ratio_from_restitution(Real e) {
-  if (!(e > 0 && e <= 1))
-    throw std::invalid_argument("restitution " + std::to_string(e) + " is outside (0, 1]; give 1 for no damping");
-  const Real ln_e = std::log(e);
-  return std::fabs(ln_e) / std::sqrt(M_PI * M_PI + ln_e * ln_e);
-}
-
-// c = 2 sqrt(Kn m_red) |ln e| / sqrt(pi^2 + ln^2 e)
+// c = 2 zeta sqrt(Kn m_red)
 KOKKOS_INLINE_FUNCTION Real damping_coefficient(const PairLaw& law, Real m_red) {
   return Real(2) * law.damping_ratio * compat::sqrt(law.normal_stiffness * m_red);
 }
@@ -60,19 +54,21 @@ inline void validate_material(const Material& m, const std::string& what) {
                                 std::to_string(m.tangential_stiffness) + " N/m)");
   if (!(m.friction >= 0))
     throw std::invalid_argument(what + ": friction must be >= 0 (got " + std::to_string(m.friction) + ")");
-  damping_ratio_from_restitution(m.restitution);  // throws with its own message
+  if (!(m.damping_ratio >= 0 && m.damping_ratio < 1))
+    throw std::invalid_argument(what + ": damping ratio must be in [0, 1) (got " + std::to_string(m.damping_ratio) +
+                                "); give 0 for no damping");
 }
 
 inline PairLaw combine_grain_grain(const Material& a, const Material& b) {
   return {in_series(a.normal_stiffness, b.normal_stiffness), in_series(a.tangential_stiffness, b.tangential_stiffness),
-          damping_ratio_from_restitution(a.restitution < b.restitution ? a.restitution : b.restitution),
+          a.damping_ratio > b.damping_ratio ? a.damping_ratio : b.damping_ratio,
           a.friction > b.friction ? a.friction : b.friction};
 }
 
 inline PairLaw combine_wall_grain(const Material& wall, const Material& grain) {
   return {in_series(wall.normal_stiffness, grain.normal_stiffness),
           in_series(wall.tangential_stiffness, grain.tangential_stiffness),
-          damping_ratio_from_restitution(wall.restitution), wall.friction};
+          wall.damping_ratio, wall.friction};
 }
 
 // Pair laws of every (grain material, grain material) and (wall, grain

@@ -79,7 +79,7 @@ KOKKOS_INLINE_FUNCTION void sort_run(const DeviceView<int*>& v, const int begin,
 // Exclusive scan of counts[0..n) into offsets[0..n]; returns the total.
 inline int exclusive_scan(const DeviceView<int*>& counts, const DeviceView<int*>& offsets, const int n) {
   Kokkos::parallel_scan(
-      "talus::pair_scan", Kokkos::RangePolicy<ExecSpace>(0, n + 1),
+      "talus::pair_list::scan", Kokkos::RangePolicy<ExecSpace>(0, n + 1),
       KOKKOS_LAMBDA(const int i, int& running, const bool final) {
         const int here = i < n ? counts(i) : 0;
         if (final) offsets(i) = running;
@@ -90,6 +90,28 @@ inline int exclusive_scan(const DeviceView<int*>& counts, const DeviceView<int*>
   return total;
 }
 }  // namespace detail
+
+// First index in [lo, hi) of sorted v whose value is >= key.
+template <class View, class Key>
+KOKKOS_INLINE_FUNCTION int lower_bound(const View& v, int lo, int hi, const Key& key) {
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (v(mid) < key)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+// The slot of grain pair (i, j), i < j, in a list given by its row offsets
+// and second grains (rows sorted by second grain), or -1 if it is not listed.
+KOKKOS_INLINE_FUNCTION int find_pair_slot(const DeviceView<int*>& row_offset, const DeviceView<int*>& second,
+                                          const int i, const int j) {
+  const int row_end = row_offset(i + 1);
+  const int slot = lower_bound(second, row_offset(i), row_end, j);
+  return slot < row_end && second(slot) == j ? slot : -1;
+}
 
 // Builds the candidate pairs at the current positions from freshly binned
 // grains. Returns the number of pairs found; when it exceeds list.capacity the
@@ -106,7 +128,7 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
   using Policy = Kokkos::RangePolicy<ExecSpace>;
 
   Kokkos::parallel_for(
-      "talus::pair_count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
+      "talus::pair_list::count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
         int count = 0;
         detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin,
                                    [&](const int) { ++count; });
@@ -119,7 +141,7 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
   auto first = list.first;
   auto second = list.second;
   Kokkos::parallel_for(
-      "talus::pair_fill", Policy(0, n), KOKKOS_LAMBDA(const int i) {
+      "talus::pair_list::fill", Policy(0, n), KOKKOS_LAMBDA(const int i) {
         int k = row_offset(i);
         detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin, [&](const int j) {
           first(k) = i;
@@ -135,17 +157,17 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
   auto as_second_pair = list.as_second_pair;
   Kokkos::deep_copy(row_count, 0);
   Kokkos::parallel_for(
-      "talus::pair_count_second", Policy(0, total),
+      "talus::pair_list::count_second", Policy(0, total),
       KOKKOS_LAMBDA(const int k) { Kokkos::atomic_fetch_add(&row_count(second(k)), 1); });
   detail::exclusive_scan(row_count, as_second_offset, n);
   Kokkos::deep_copy(row_count, 0);
   Kokkos::parallel_for(
-      "talus::pair_place_second", Policy(0, total), KOKKOS_LAMBDA(const int k) {
+      "talus::pair_list::place_second", Policy(0, total), KOKKOS_LAMBDA(const int k) {
         const int j = second(k);
         as_second_pair(as_second_offset(j) + Kokkos::atomic_fetch_add(&row_count(j), 1)) = k;
       });
   Kokkos::parallel_for(
-      "talus::pair_sort_second", Policy(0, n),
+      "talus::pair_list::sort_second", Policy(0, n),
       KOKKOS_LAMBDA(const int j) { detail::sort_run(as_second_pair, as_second_offset(j), as_second_offset(j + 1)); });
 
   Kokkos::deep_copy(list.reference_position, position);
@@ -158,7 +180,7 @@ inline Real max_displacement_squared(const DeviceView<Vec3*>& position, const Pa
   auto reference = list.reference_position;
   Real result = 0;
   Kokkos::parallel_reduce(
-      "talus::max_displacement", Kokkos::RangePolicy<ExecSpace>(0, list.grain_count),
+      "talus::pair_list::max_displacement", Kokkos::RangePolicy<ExecSpace>(0, list.grain_count),
       KOKKOS_LAMBDA(const int i, Real& m) {
         const Real d2 = norm2(position(i) - reference(i));
         if (d2 > m) m = d2;

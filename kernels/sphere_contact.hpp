@@ -1,23 +1,21 @@
 #pragma once
-// Sphere-sphere narrow phase and contact evaluation over the candidate pairs.
+// The sphere family (docs/contact_model.md): sphere-sphere geometry and the
+// contact evaluation over the candidate pairs, sphere-plane walls, and the
+// family's contact model SphereContacts.
 // Each pair writes its own record (force on the second grain, torques on both)
 // into its slot; grains gather their records afterwards (step.hpp), so no
 // floating-point atomics are needed and the sums are in a fixed order.
 #include <kernels/contact_history.hpp>
+#include <kernels/contact_kinematics.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/state.hpp>
 
 namespace talus {
 
-struct PairForce {
-  Vec3 force_on_second;  // the first grain receives -force_on_second
-  Vec3 torque_on_first;
-  Vec3 torque_on_second;
-};
-
 // Geometry of two overlapping spheres. n from i to j; the contact point lies
-// on the centre line at (ri^2 - rj^2 + d^2) / (2 d) from i's centre (DESIGN.md,
-// the midpoint of the overlap for equal radii). Coincident centres (d = 0)
+// on the centre line at (ri^2 - rj^2 + d^2) / (2 d) from i's centre (the
+// MechSys rule, docs/narrow_phase.md; the midpoint of the overlap for equal
+// radii). Coincident centres (d = 0)
 // take n = +z so the force stays finite.
 struct SphereSphereGeometry {
   Vec3 normal;
@@ -64,7 +62,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
   auto laws = table.grain_grain;
   auto xi_view = history.tangential_displacement;
   Kokkos::parallel_for(
-      "talus::sphere_pairs", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+      "talus::sphere::pairs::evaluate", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
         // nvcc: a capture first used inside `if constexpr` is an error; name them here.
         (void)xi_view;
         (void)force;
@@ -84,10 +82,11 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
           const Vec3 wj = rotate(orientation(j), angular_velocity(j));
           const Real mi = mass(i), mj = mass(j);
           const Vec3 vi = velocity(i), vj = velocity(j);
-          const Vec3 v_rel = (vj + cross(wj, arm_j)) - (vi + cross(wi, arm_i));
+          const Vec3 v_rel = relative_contact_velocity(vi, wi, arm_i, vj, wj, arm_j);
           Real vn_predicted = 0;
           if constexpr (Damping)
-            vn_predicted = dot(vj - vi + prediction_dt * (force(j) / mj - force(i) / mi), g.normal);
+            vn_predicted =
+                dot(predicted_relative_centre_velocity(vi, force(i), mi, vj, force(j), mj, prediction_dt), g.normal);
           const Vec3 f = contact_force<Friction, Damping, TrackEnergy>(law, reduced_mass(mi, mj), g.normal, g.overlap,
                                                                        v_rel, vn_predicted, history_dt, xi, lost);
           rec.force_on_second = f;
@@ -138,7 +137,7 @@ struct SphereWallContacts {
     const Vec3 x = position(i);
     const Vec3 v = velocity(i);
     Vec3 v_predicted = v;
-    if constexpr (Physics::damping) v_predicted = v + prediction_dt * (last_force(i) / mass(i) + gravity);
+    if constexpr (Physics::damping) v_predicted = predicted_centre_velocity(v, last_force(i), mass(i), gravity, prediction_dt);
     const Vec3 w = rotate(orientation(i), angular_velocity(i));
     const Real r = radius(i), m = mass(i);
     const int mat = material(i);
@@ -152,6 +151,9 @@ struct SphereWallContacts {
   }
 };
 
+// Spheres need nothing beyond the step's own arguments.
+struct SphereSetup {};
+
 // The sphere family's contact model: sphere-sphere pairs and sphere-plane
 // walls, with their histories. A shape family provides the same members:
 // on_rebuild, evaluate, wall_contacts, measure, forces, pair_lost.
@@ -161,7 +163,7 @@ class SphereContacts {
   DeviceView<PairForce*> forces;               // one record per candidate pair
   DeviceView<ContactDissipation*> pair_lost;   // this step, per pair (TrackEnergy only)
 
-  SphereContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls)
+  SphereContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls, const SphereSetup&)
       : forces("pair_forces", pair_capacity), wall_count_(static_cast<int>(walls.size())) {
     if constexpr (Physics::friction) {
       history_[0] = ContactHistory(pair_capacity);
@@ -169,10 +171,7 @@ class SphereContacts {
     }
     if constexpr (Physics::track_energy) pair_lost = DeviceView<ContactDissipation*>("pair_lost", pair_capacity);
     if constexpr (Physics::walls) {
-      walls_ = DeviceView<PlaneWall*>("walls", walls.size());
-      auto host = Kokkos::create_mirror_view(walls_);
-      for (std::size_t k = 0; k < walls.size(); ++k) host(k) = walls[k];
-      Kokkos::deep_copy(walls_, host);
+      walls_ = upload_walls(walls);
       if constexpr (Physics::friction) wall_history_ = DeviceView<Vec3**>("wall_history", s.count, walls.size());
     }
   }
@@ -217,7 +216,7 @@ class SphereContacts {
     Real elastic = 0, max_overlap = 0;
     int contacts = 0;
     Kokkos::parallel_reduce(
-        "talus::pair_elastic", Policy(0, np),
+        "talus::sphere::measure::pair_elastic", Policy(0, np),
         KOKKOS_LAMBDA(const int k, Real& e) {
           (void)xi_view;  // nvcc: not first captured inside `if constexpr`
           const int i = first(k), j = second(k);
@@ -230,14 +229,14 @@ class SphereContacts {
         },
         elastic);
     Kokkos::parallel_reduce(
-        "talus::pair_count_touching", Policy(0, np),
+        "talus::sphere::measure::pair_touching", Policy(0, np),
         KOKKOS_LAMBDA(const int k, int& c) {
           const int i = first(k), j = second(k);
           if (radius(i) + radius(j) - norm(position(j) - position(i)) > 0) ++c;
         },
         contacts);
     Kokkos::parallel_reduce(
-        "talus::pair_max_overlap", Policy(0, np),
+        "talus::sphere::measure::pair_max_overlap", Policy(0, np),
         KOKKOS_LAMBDA(const int k, Real& m) {
           const int i = first(k), j = second(k);
           const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
@@ -255,7 +254,7 @@ class SphereContacts {
       Real wall_elastic = 0, wall_max = 0;
       int wall_contacts = 0;
       Kokkos::parallel_reduce(
-          "talus::wall_elastic", Policy(0, s.count),
+          "talus::sphere::measure::wall_elastic", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, Real& e) {
             (void)wall_history;  // nvcc: not first captured inside `if constexpr`
             for (int k = 0; k < nw; ++k) {
@@ -269,14 +268,14 @@ class SphereContacts {
           },
           wall_elastic);
       Kokkos::parallel_reduce(
-          "talus::wall_count_touching", Policy(0, s.count),
+          "talus::sphere::measure::wall_touching", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, int& c) {
             for (int k = 0; k < nw; ++k)
               if (sphere_plane_overlap(walls(k), position(i), radius(i)) > 0) ++c;
           },
           wall_contacts);
       Kokkos::parallel_reduce(
-          "talus::wall_max_overlap", Policy(0, s.count),
+          "talus::sphere::measure::wall_max_overlap", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, Real& m) {
             for (int k = 0; k < nw; ++k) {
               const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
@@ -355,6 +354,13 @@ class SphereContacts {
   ContactHistory history_[2];
   DeviceView<PlaneWall*> walls_;
   DeviceView<Vec3**> wall_history_;
+};
+
+struct SphereFamily {
+  template <class Physics>
+  using Contacts = SphereContacts<Physics>;
+  using Setup = SphereSetup;
+  static constexpr const char* name = "spheres";
 };
 
 }  // namespace talus

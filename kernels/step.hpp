@@ -3,9 +3,9 @@
 // use is compiled out: without friction there is no history buffer and no
 // tangential code, without damping no dashpot term, without walls no wall
 // loop or wall history, without energy tracking no dissipation records. The
-// shape family supplies the narrow phase and contact model (sphere-sphere
-// here; polyhedra plug in a different Contacts type) over the same state,
-// binning, pair list, gather and integration.
+// shape family (spheres or sphero-polyhedra) supplies the narrow phase and
+// contact model over the same state, binning, pair list, gather and
+// integration.
 //
 // One step (velocity Verlet, kick-drift-kick):
 //   1. kick + drift of every grain, max displacement since the last list build;
@@ -20,7 +20,9 @@
 #include <kernels/engine_state.hpp>
 #include <kernels/integrate.hpp>
 #include <kernels/pair_list.hpp>
-#include <kernels/sphere_contact.hpp>
+#include <kernels/contact_history.hpp>
+#include <kernels/contact_law.hpp>
+#include <kernels/plane_wall.hpp>
 #include <kernels/state.hpp>
 
 #include <memory>
@@ -32,13 +34,9 @@
 
 namespace talus {
 
-// Shape families. Each names its contact model.
-struct SphereFamily {
-  template <class Physics>
-  using Contacts = SphereContacts<Physics>;
-  static constexpr const char* name = "spheres";
-};
-
+// A shape family (SphereFamily in sphere_contact.hpp, PolyhedronFamily in
+// polyhedral/polyhedral_contacts.hpp) names its contact model, the setup
+// that model takes beyond the step's arguments, and its name.
 template <bool Friction, bool Damping, bool Walls, bool TrackEnergy, class ShapeFamily>
 struct PhysicsPolicy {
   static constexpr bool friction = Friction;
@@ -111,17 +109,7 @@ void gather_forces(const GrainState& s, const PairList& list, const DeviceView<P
   auto inertia = s.principal_inertia;
   const Real h = Real(0.5) * dt;
   Kokkos::parallel_for(
-      "talus::gather_kick", Kokkos::RangePolicy<ExecSpace>(0, s.count), KOKKOS_LAMBDA(const int i) {
-        // nvcc: a capture first used inside `if constexpr` is an error; name them here.
-        (void)pair_lost;
-        (void)grain_lost;
-        (void)grain_lost_last;
-        (void)walls;
-        (void)velocity;
-        (void)angular_velocity;
-        (void)orientation;
-        (void)mass;
-        (void)inertia;
+      "talus::step::gather_kick", Kokkos::RangePolicy<ExecSpace>(0, s.count), KOKKOS_LAMBDA(const int i) {
         // nvcc: a capture first used inside `if constexpr` is an error; name them here.
         (void)pair_lost;
         (void)walls;
@@ -185,7 +173,7 @@ inline Real max_bounding_radius(const GrainState& s) {
   Real r_max = 0;
   auto radius = s.bounding_radius;
   Kokkos::parallel_reduce(
-      "talus::max_radius", Kokkos::RangePolicy<ExecSpace>(0, s.count),
+      "talus::step::max_radius", Kokkos::RangePolicy<ExecSpace>(0, s.count),
       KOKKOS_LAMBDA(const int i, Real& m) {
         if (radius(i) > m) m = radius(i);
       },
@@ -197,15 +185,17 @@ template <class Physics>
 class Step final : public StepEngine {
  public:
   using Contacts = typename Physics::Family::template Contacts<Physics>;
+  using Setup = typename Physics::Family::Setup;
 
-  Step(GrainState state, const std::vector<PlaneWall>& walls, MaterialTable table, const StepSettings& settings)
+  Step(GrainState state, const std::vector<PlaneWall>& walls, MaterialTable table, const StepSettings& settings,
+       const Setup& setup)
       : s_(std::move(state)),
         table_(std::move(table)),
         settings_(settings),
         bins_(make_grid_spec(settings.domain_lo, settings.domain_hi, 2 * max_bounding_radius(s_) + settings.skin),
               s_.count),
         lists_{PairList(s_.count, settings.pair_capacity), PairList(s_.count, settings.pair_capacity)},
-        contacts_(s_, settings.pair_capacity, walls) {
+        contacts_(s_, settings.pair_capacity, walls, setup) {
     if (!(settings.dt > 0)) throw std::invalid_argument("Step: time step must be > 0");
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())

@@ -19,18 +19,18 @@ struct PhysicsSwitches {
 namespace detail {
 template <class Family, bool Friction, bool Damping, bool Walls, bool TrackEnergy>
 std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<PlaneWall>& walls, MaterialTable table,
-                                      const StepSettings& settings) {
+                                      const StepSettings& settings, const typename Family::Setup& setup) {
   using Physics = PhysicsPolicy<Friction, Damping, Walls, TrackEnergy, Family>;
-  return std::make_unique<Step<Physics>>(std::move(s), walls, std::move(table), settings);
+  return std::make_unique<Step<Physics>>(std::move(s), walls, std::move(table), settings, setup);
 }
 }  // namespace detail
 
 template <class Family>
 std::unique_ptr<StepEngine> make_step_variant(const PhysicsSwitches& p, GrainState s,
                                               const std::vector<PlaneWall>& walls, MaterialTable table,
-                                              const StepSettings& settings) {
+                                              const StepSettings& settings, const typename Family::Setup& setup) {
   using Factory = std::unique_ptr<StepEngine> (*)(GrainState, const std::vector<PlaneWall>&, MaterialTable,
-                                                  const StepSettings&);
+                                                  const StepSettings&, const typename Family::Setup&);
   // Indexed friction*8 + damping*4 + walls*2 + energy.
   static const Factory factories[16] = {
       detail::make_step<Family, false, false, false, false>, detail::make_step<Family, false, false, false, true>,
@@ -42,7 +42,7 @@ std::unique_ptr<StepEngine> make_step_variant(const PhysicsSwitches& p, GrainSta
       detail::make_step<Family, true, true, false, false>,   detail::make_step<Family, true, true, false, true>,
       detail::make_step<Family, true, true, true, false>,    detail::make_step<Family, true, true, true, true>};
   const int index = (p.friction ? 8 : 0) + (p.damping ? 4 : 0) + (p.walls ? 2 : 0) + (p.track_energy ? 1 : 0);
-  return factories[index](std::move(s), walls, std::move(table), settings);
+  return factories[index](std::move(s), walls, std::move(table), settings, setup);
 }
 
 }  // namespace talus

@@ -1,4 +1,5 @@
 // Run-out analysis against deposits whose answer is known by construction.
+#include <kernels/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,20 +9,20 @@
 
 namespace {
 
-using talus::analysis::DepositHeightMap;
-using talus::analysis::DepositMembership;
+using talus::analysis::deposit_height_map;
+using talus::analysis::deposit_membership;
 using talus::analysis::DepositRule;
 using talus::analysis::GrainPoint;
-using talus::analysis::MeasureDirection;
-using talus::analysis::PolarHistogram;
-using talus::analysis::RunoutAlong;
+using talus::analysis::measure_direction;
+using talus::analysis::polar_histogram;
+using talus::analysis::runout_along;
 using talus::analysis::ScalingParameters;
 
-constexpr double kPi = 3.14159265358979323846;
+using talus::kPi;
 
 // One layer of touching grains (spacing 2 r) filling a square of half-side h
 // centred at (cx, cy).
-std::vector<GrainPoint> SquareLayer(double h, double r, double cx, double cy) {
+std::vector<GrainPoint> square_layer(double h, double r, double cx, double cy) {
   std::vector<GrainPoint> grains;
   const int n = static_cast<int>(std::round(h / r));
   for (int i = -n; i <= n; ++i)
@@ -31,32 +32,32 @@ std::vector<GrainPoint> SquareLayer(double h, double r, double cx, double cy) {
 
 TEST(Runout, SquareDepositGivesEdgeAndVertexRadii) {
   const double h = 0.05, r = 0.001;  // half-side 5 cm, grains of 2 mm at 1 mm pitch (overlapping: linked)
-  auto grains = SquareLayer(h, r, 0.3, -0.2);
+  auto grains = square_layer(h, r, 0.3, -0.2);
   DepositRule rule;
-  const auto member = DepositMembership(grains, rule);
+  const auto member = deposit_membership(grains, rule);
   ASSERT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(grains.size()));
   // Edge direction: the ray along +x runs through the centre of the edge grain (h, 0).
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, 0.0), h + r, 1e-12);
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 2), h + r, 1e-12);
+  EXPECT_NEAR(runout_along(grains, member, 0.3, -0.2, 0.0), h + r, 1e-12);
+  EXPECT_NEAR(runout_along(grains, member, 0.3, -0.2, kPi / 2), h + r, 1e-12);
   // Vertex direction: through the corner grain's centre (h, h).
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
-  EXPECT_NEAR(RunoutAlong(grains, member, 0.3, -0.2, -3 * kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
+  EXPECT_NEAR(runout_along(grains, member, 0.3, -0.2, kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
+  EXPECT_NEAR(runout_along(grains, member, 0.3, -0.2, -3 * kPi / 4), std::sqrt(2.0) * h + r, 1e-12);
 }
 
 TEST(Runout, IsolatedGrainsDoNotCount) {
   const double h = 0.02, r = 0.001;
-  auto grains = SquareLayer(h, r, 0.0, 0.0);
+  auto grains = square_layer(h, r, 0.0, 0.0);
   const std::size_t body = grains.size();
   const std::vector<unsigned char> all_body(body, 1);
-  const double body_runout = RunoutAlong(grains, all_body, 0.0, 0.0, 0.0);
+  const double body_runout = runout_along(grains, all_body, 0.0, 0.0, 0.0);
   EXPECT_NEAR(body_runout, h + r, 1e-12);
   grains.push_back({0.1, 0.0, r, r});  // a ballistic grain far out along +x
   grains.push_back({0.1 + 1.5 * r, 0.0, r, r});  // and its partner: a pair is still not the deposit
-  const auto member = DepositMembership(grains, DepositRule{});
+  const auto member = deposit_membership(grains, DepositRule{});
   EXPECT_EQ(std::accumulate(member.begin(), member.end(), 0), static_cast<int>(body));
   EXPECT_EQ(member[body], 0);
   EXPECT_EQ(member[body + 1], 0);
-  EXPECT_EQ(RunoutAlong(grains, member, 0.0, 0.0, 0.0), body_runout);
+  EXPECT_EQ(runout_along(grains, member, 0.0, 0.0, 0.0), body_runout);
 }
 
 TEST(Runout, RayMeetsTheDiscOffItsCentre) {
@@ -65,19 +66,19 @@ TEST(Runout, RayMeetsTheDiscOffItsCentre) {
   const double r = 0.001;
   std::vector<GrainPoint> grains{{0.02, 0.0006, 0.0, r}};
   const std::vector<unsigned char> all(1, 1);
-  EXPECT_NEAR(RunoutAlong(grains, all, 0.0, 0.0, 0.0), 0.02 + 0.8 * r, 1e-15);
+  EXPECT_NEAR(runout_along(grains, all, 0.0, 0.0, 0.0), 0.02 + 0.8 * r, 1e-15);
 }
 
 TEST(Runout, RayThatMeetsNoGrainHasNoRunout) {
   std::vector<GrainPoint> grains{{0.01, 0.0, 0.0, 0.001}, {0.011, 0.0, 0.0, 0.001}};
-  const auto member = DepositMembership(grains, DepositRule{});
-  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi / 2)));
-  EXPECT_TRUE(std::isnan(RunoutAlong(grains, member, 0.0, 0.0, kPi)));  // behind the axis
+  const auto member = deposit_membership(grains, DepositRule{});
+  EXPECT_TRUE(std::isnan(runout_along(grains, member, 0.0, 0.0, kPi / 2)));
+  EXPECT_TRUE(std::isnan(runout_along(grains, member, 0.0, 0.0, kPi)));  // behind the axis
 }
 
 TEST(Runout, NonFiniteGrainIsAnError) {
   std::vector<GrainPoint> grains{{std::nan(""), 0.0, 0.0, 0.001}};
-  EXPECT_THROW(DepositMembership(grains, DepositRule{}), std::invalid_argument);
+  EXPECT_THROW(deposit_membership(grains, DepositRule{}), std::invalid_argument);
 }
 
 TEST(PolarHistogramTest, UniformRingFillsEveryBinEqually) {
@@ -88,7 +89,7 @@ TEST(PolarHistogramTest, UniformRingFillsEveryBinEqually) {
       const double phi = (k + 0.05 + 0.09 * m) * 2 * kPi / 100;
       grains.push_back({1.0 + std::cos(phi), 2.0 + std::sin(phi), 0.0, 0.001});
     }
-  const auto fraction = PolarHistogram(grains, 1.0, 2.0, 100);
+  const auto fraction = polar_histogram(grains, 1.0, 2.0, 100);
   ASSERT_EQ(fraction.size(), 100u);
   for (double f : fraction) EXPECT_NEAR(f, 0.01, 1e-15);
   EXPECT_NEAR(std::accumulate(fraction.begin(), fraction.end(), 0.0), 1.0, 1e-12);
@@ -98,7 +99,7 @@ TEST(PolarHistogramTest, BinsAreOpenBelowAndClosedAbove) {
   // A grain exactly at 3.6° belongs to (0°, 3.6°], bin 0; one at 0° to (356.4°, 360°], bin 99.
   const double w = 2 * kPi / 100;
   std::vector<GrainPoint> grains{{std::cos(w), std::sin(w), 0.0, 0.001}, {1.0, 0.0, 0.0, 0.001}};
-  const auto fraction = PolarHistogram(grains, 0.0, 0.0, 100);
+  const auto fraction = polar_histogram(grains, 0.0, 0.0, 100);
   EXPECT_DOUBLE_EQ(fraction[0], 0.5);
   EXPECT_DOUBLE_EQ(fraction[99], 0.5);
 }
@@ -112,7 +113,7 @@ TEST(HeightMapTest, HoldsTheHighestTopPerCell) {
       grains.push_back({x, y, 0.01 - std::hypot(x, y), 0.0005});
     }
   const std::vector<unsigned char> all(grains.size(), 1);
-  const auto map = DepositHeightMap(grains, all, 0.001);
+  const auto map = deposit_height_map(grains, all, 0.001);
   ASSERT_EQ(map.nx, 21);
   ASSERT_EQ(map.ny, 21);
   EXPECT_NEAR(map.x0, -0.010, 1e-15);
@@ -124,11 +125,11 @@ TEST(HeightMapTest, HoldsTheHighestTopPerCell) {
   // A grain above another in the same cell: the higher top wins; cells without grains are NaN.
   grains.push_back({0.0005, 0.0005, 0.02, 0.0005});
   grains.push_back({0.0305, 0.0005, 0.0, 0.0005});
-  const auto with_stack = DepositHeightMap(grains, std::vector<unsigned char>(grains.size(), 1), 0.001);
+  const auto with_stack = deposit_height_map(grains, std::vector<unsigned char>(grains.size(), 1), 0.001);
   EXPECT_DOUBLE_EQ(with_stack.top[10 * with_stack.nx + 10], 0.0205);
   EXPECT_TRUE(std::isnan(with_stack.top[10 * with_stack.nx + 25]));
-  EXPECT_THROW(DepositHeightMap(grains, std::vector<unsigned char>(grains.size(), 1), 0.0), std::invalid_argument);
-  EXPECT_THROW(DepositHeightMap(grains, all, 0.001), std::invalid_argument);  // flags of the wrong length
+  EXPECT_THROW(deposit_height_map(grains, std::vector<unsigned char>(grains.size(), 1), 0.0), std::invalid_argument);
+  EXPECT_THROW(deposit_height_map(grains, all, 0.001), std::invalid_argument);  // flags of the wrong length
 }
 
 TEST(MeasureDirectionTest, MatchesTheDefinitions) {
@@ -138,7 +139,7 @@ TEST(MeasureDirectionTest, MatchesTheDefinitions) {
   s.alpha_c_inf = 1.0;
   // Square of side 5 cm, edge direction: R_i = 2.5 cm; H = 10 cm; d = 2 mm.
   const double R_i = 0.025, R_equiv = std::sqrt(0.05 * 0.05 / kPi), H = 0.10, d = 0.002;
-  const auto m = MeasureDirection(0.0, R_i, 0.07, H, R_equiv, d, s);
+  const auto m = measure_direction(0.0, R_i, 0.07, H, R_equiv, d, s);
   EXPECT_DOUBLE_EQ(m.alpha, 4.0);
   EXPECT_NEAR(m.alpha_eff, 4.0 / std::sqrt(0.8), 1e-14);
   EXPECT_NEAR(m.Rn, (0.07 - 0.025) / 0.025, 1e-14);
@@ -147,8 +148,8 @@ TEST(MeasureDirectionTest, MatchesTheDefinitions) {
   ASSERT_TRUE(m.fss_x.has_value());
   EXPECT_NEAR(*m.fss_x, (m.alpha_eff - 1.0) * std::pow(12.5, 1.0 / 1.39), 1e-12);
   s.alpha_c_inf.reset();
-  EXPECT_FALSE(MeasureDirection(0.0, R_i, 0.07, H, R_equiv, d, s).fss_x.has_value());
-  EXPECT_THROW(MeasureDirection(0.0, 0.0, 0.07, H, R_equiv, d, s), std::invalid_argument);
+  EXPECT_FALSE(measure_direction(0.0, R_i, 0.07, H, R_equiv, d, s).fss_x.has_value());
+  EXPECT_THROW(measure_direction(0.0, 0.0, 0.07, H, R_equiv, d, s), std::invalid_argument);
 }
 
 }  // namespace

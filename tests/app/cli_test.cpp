@@ -4,6 +4,7 @@
 // run leaves a closed file marked incomplete and a checkpoint, and resuming
 // from it ends bit for bit where the uninterrupted run ends; inspect's
 // numbers are the packing's.
+#include <kernels/constants.hpp>
 #include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -257,7 +258,7 @@ TEST(Cli, TinyRunWritesFramesEnergiesAndTheResolvedScene) {
 
   // Energies: at t = 0 the kinetic energy is the scene's (grain 1 moving at 1 cm/s,
   // grain 2 spinning at 10 rad/s), and the potential is m g z summed.
-  const double pi = 3.14159265358979323846;
+  const double pi = talus::kPi;
   const double m1 = 2500 * 4.0 / 3.0 * pi * 1e-9, m2 = 2500 * 4.0 / 3.0 * pi * std::pow(0.0012, 3);
   const auto kinetic = dataset(h5_path, "series/kinetic_translational");
   const auto spin = dataset(h5_path, "series/kinetic_rotational");

@@ -1,4 +1,5 @@
 // Cross-section geometry against the paper's quoted radii and angles.
+#include <kernels/constants.hpp>
 #include "core/cross_section.hpp"
 
 #include <gtest/gtest.h>
@@ -8,7 +9,7 @@
 using talus::core::CrossSection;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using talus::kPi;
 constexpr double kDeg = kPi / 180.0;
 
 void expect_angles(const std::vector<double>& got, const std::vector<double>& degrees) {

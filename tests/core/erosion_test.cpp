@@ -1,4 +1,5 @@
 // Erosion by r then dilation by r: outer size kept, too-small cells rejected.
+#include <kernels/constants.hpp>
 #include "core/erosion.hpp"
 
 #include "core/mass_properties.hpp"
@@ -38,7 +39,7 @@ TEST(Erosion, BoxKeepsItsOuterSize) {
   }
   for (const auto& f : cell.faces) EXPECT_NEAR(support(g, f.normal), f.offset, 1e-14);
   // Volume: rounded box with core (a-2r)(b-2r)(c-2r).
-  const double pi = 3.14159265358979323846;
+  const double pi = talus::kPi;
   const double A = a - 2 * r, B = b - 2 * r, C = c - 2 * r;
   const double v = A * B * C + 2 * r * (A * B + B * C + C * A) + pi * r * r * (A + B + C) + 4.0 / 3.0 * pi * r * r * r;
   EXPECT_NEAR(talus::core::compute_mass_properties(g).volume, v, 1e-12 * v);

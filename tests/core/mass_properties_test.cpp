@@ -1,5 +1,6 @@
 // Mass properties of dilated solids: closed forms (sphere, rounded box),
 // rotation/translation covariance, Monte-Carlo check for general cores.
+#include <kernels/constants.hpp>
 #include "core/mass_properties.hpp"
 
 #include "point_distance.hpp"
@@ -14,7 +15,7 @@ using talus::core::Shape;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using talus::kPi;
 
 double rounded_box_volume(double a, double b, double c, double r) {
   return a * b * c + 2 * r * (a * b + b * c + c * a) + kPi * r * r * (a + b + c) + 4.0 / 3.0 * kPi * r * r * r;

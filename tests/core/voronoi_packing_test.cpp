@@ -1,5 +1,6 @@
 // Voronoi prism packings: tiling, counts, solid fraction, reproducibility,
 // grain validity and placement.
+#include <kernels/constants.hpp>
 #include "core/voronoi_packing.hpp"
 
 #include "core/erosion.hpp"
@@ -92,7 +93,7 @@ TEST(VoronoiPacking, SmallSquareColumnCountAndSolidFraction) {
   EXPECT_GT(r_full.solid_fraction, 0.90);
   EXPECT_LT(r_full.solid_fraction, 1.0);
   EXPECT_NEAR(r_kept.solid_fraction / r_full.solid_fraction, 0.8, 0.01);
-  EXPECT_NEAR(r_kept.equivalent_diameter_mean, std::cbrt(6.0 / 3.14159265358979 * r_full.solid_fraction) * p.cell_size,
+  EXPECT_NEAR(r_kept.equivalent_diameter_mean, std::cbrt(6.0 / talus::kPi * r_full.solid_fraction) * p.cell_size,
               0.05 * p.cell_size);
   std::printf("solid fraction before removal %.4f\n%s", r_full.solid_fraction,
               talus::core::format_packing_report(r_kept).c_str());

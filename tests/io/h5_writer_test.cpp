@@ -2,6 +2,7 @@
 // written under a temporary name and renamed; an unfinished writer leaves a
 // valid closed file marked complete = 0; surfaces are closed meshes on the
 // true rounded surface.
+#include <kernels/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -214,7 +215,7 @@ TEST(SurfaceMesh, RoundedBoxIsClosedAndOnTheTrueSurface) {
     };
     volume += point(mesh.triangles[t]).dot(point(mesh.triangles[t + 1]).cross(point(mesh.triangles[t + 2]))) / 6.0;
   }
-  const double a = 2 * h.x(), b = 2 * h.y(), c = 2 * h.z(), pi = 3.14159265358979323846;
+  const double a = 2 * h.x(), b = 2 * h.y(), c = 2 * h.z(), pi = talus::kPi;
   const double rounded = a * b * c + 2 * r * (a * b + b * c + c * a) + pi * r * r * (a + b + c) + 4.0 / 3.0 * pi * r * r * r;
   const double slabs = a * b * c + 2 * r * (a * b + b * c + c * a);
   EXPECT_GT(volume, slabs);

@@ -11,7 +11,9 @@
 
 namespace {
 
+using talus::io::parse_recorded_scene_text;
 using talus::io::parse_scene_text;
+using talus::io::Scene;
 using talus::io::SceneError;
 
 const char* kSphereScene = R"(
@@ -70,6 +72,23 @@ TEST(SceneParser, UnknownKeySuggestsTheNearest) {
   EXPECT_NE(message.find("scene.toml:12: materials[0].frictoin: unknown key (did you mean 'friction'?)"),
             std::string::npos)
       << message;
+}
+
+// `simulation.precision` was removed (the state is double): a scene that
+// sets it is told so and how to fix it; a scene recorded by an earlier talus
+// with it is still read (talus analyze of an older run).
+TEST(SceneParser, RemovedPrecisionKeyIsNamedAndRecordedScenesStillRead) {
+  std::string text = kSphereScene;
+  text.insert(text.find("duration = 0.01") + 15, "\nprecision = \"double\"");
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("scene.toml:6: simulation.precision: this key was removed (talus computes in double "
+                         "precision only): delete it"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(error_of(kSphereScene, {"simulation.precision=double"}).find("simulation.precision: this key was removed"),
+            std::string::npos);
+  const Scene recorded = parse_recorded_scene_text(text, "run.h5 (resolved scene)");
+  EXPECT_EQ(recorded.grains.size(), parse_scene_text(kSphereScene, "scene.toml").grains.size());
 }
 
 TEST(SceneParser, UnknownTopLevelTableSuggestsTheNearest) {

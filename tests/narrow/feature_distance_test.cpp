@@ -1,7 +1,7 @@
 // Feature distances against hand-computed closest points, run on the device:
 // vertex–face inside and outside the face, edge–edge crossing, skew, parallel
 // overlapping and disjoint, nearly parallel, colinear, zero-length edge,
-// vertex–vertex, vertex–plane, and the zero-length normal guard.
+// vertex–vertex, and the zero-length normal guard.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,14 +58,6 @@ FeatureDistance point_point_on_device(Vec3 p, Vec3 q, Vec3 fallback) {
   Kokkos::parallel_for(
       "vv", Kokkos::RangePolicy<talus::ExecSpace>(0, 1),
       KOKKOS_LAMBDA(const int) { out(0) = talus::point_point_distance(p, q, fallback); });
-  return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), out)(0);
-}
-
-FeatureDistance point_plane_on_device(Vec3 p, Vec3 n, Real offset) {
-  talus::DeviceView<FeatureDistance[1]> out("out");
-  Kokkos::parallel_for(
-      "vp", Kokkos::RangePolicy<talus::ExecSpace>(0, 1),
-      KOKKOS_LAMBDA(const int) { out(0) = talus::point_plane_distance(p, n, offset); });
   return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), out)(0);
 }
 
@@ -220,17 +212,6 @@ TEST(PointPoint, DistanceAndNormalWithGuard) {
   EXPECT_TRUE(same.valid);
   expect_near(same.normal, {1, 0, 0}, kTol);
   EXPECT_FALSE(point_point_on_device({1, 2, 3}, {1, 2, 3}, {0, 0, 0}).valid);
-}
-
-TEST(PointPlane, SignedHeightAndFoot) {
-  // Plane z = 0.5 with outward normal +z.
-  const FeatureDistance above = point_plane_on_device({0.2, 0.3, 0.8}, {0, 0, 1}, 0.5);
-  EXPECT_NEAR(above.distance, 0.3, kTol);
-  expect_near(above.p_j, {0.2, 0.3, 0.5}, kTol);
-  expect_near(above.normal, {0, 0, -1}, kTol);
-  const FeatureDistance below = point_plane_on_device({0.2, 0.3, 0.4}, {0, 0, 1}, 0.5);
-  EXPECT_NEAR(below.distance, -0.1, kTol);
-  expect_near(below.normal, {0, 0, -1}, kTol);  // no flip behind the plane
 }
 
 }  // namespace

@@ -526,16 +526,6 @@ TEST_F(FeaturePairs, SphereRollingOverAnEdgeHandsOverWithoutGapOrDoubleCount) {
   EXPECT_EQ(seen.size(), 2u);  // faces and the edge
 }
 
-TEST_F(FeaturePairs, CubeOnAPlaneTouchesWithItsFourBottomVertices) {
-  const GrainPose g{{0.3, -0.2, 0.5 + 0.04}, axis_angle({0, 0, 1}, 0.3), 0};
-  const std::vector<std::pair<int, Real>> hits = vertex_plane_on_device(table, g, {0, 0, 1}, 0, kMargin);
-  ASSERT_EQ(hits.size(), 4u);
-  for (int k = 0; k < 4; ++k) {
-    EXPECT_EQ(hits[k].first, k);  // vertices 0..3 are the z = -1/2 ones
-    EXPECT_NEAR(hits[k].second, 0.04, 1e-12);
-  }
-}
-
 int full_product(const talus::ShapeCoreInput& a, const talus::ShapeCoreInput& b) {
   const int va = static_cast<int>(a.vertices.size()), ea = static_cast<int>(a.edges.size()),
             fa = static_cast<int>(a.faces.size());
@@ -613,10 +603,14 @@ MultiPairListing list_all_pairs(const talus::ShapeTable& t, const std::vector<Gr
       });
   auto offset_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), offset);
   talus::DeviceView<talus::FeaturePairId*> ids("ids", offset_h(npairs));
+  talus::DeviceView<int*> pair_of("pair_of", offset_h(npairs));
+  talus::DeviceView<Real*> clearance("clearance", offset_h(npairs));
   talus::DeviceView<int*> ends("ends", npairs);
   Kokkos::parallel_for(
       "fill", Kokkos::RangePolicy<talus::ExecSpace>(0, npairs), KOKKOS_LAMBDA(const int p) {
-        ends(p) = talus::fill_feature_pairs(t, poses(pairs(p, 0)), poses(pairs(p, 1)), margin, ids, offset(p));
+        talus::polyhedral::FeaturePairListWriter writer{ids, pair_of, clearance, p, 0, offset(p)};
+        talus::for_each_feature_pair(t, poses(pairs(p, 0)), poses(pairs(p, 1)), margin, writer);
+        ends(p) = writer.next;
       });
   auto ids_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ids);
   auto ends_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ends);
@@ -648,7 +642,7 @@ TEST_F(FeaturePairs, CountScanFillOverManyPairsMatchesOnePairAtATime) {
   EXPECT_GT(total, 0u);
 }
 
-TEST(PolyhedralContact, ContactPointFollowsTheRadiiAndWrenchBalances) {
+TEST(PolyhedralContact, ContactPointFollowsTheRadii) {
   // Unequal radii: a = (r1^2 - r2^2 + d^2) / (2 d).
   EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.12), (0.01 - 0.0025 + 0.0144) / 0.24, kTol);
   EXPECT_NEAR(contact_point_offset_on_device(0.05, 0.05, 0.06), 0.03, kTol);
@@ -660,20 +654,6 @@ TEST(PolyhedralContact, ContactPointFollowsTheRadiiAndWrenchBalances) {
   EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.05 + 1e-12), 0.1, 1e-9);
   EXPECT_NEAR(contact_point_offset_on_device(0.1, 0.05, 0.01), 0.1, kTol);
   EXPECT_NEAR(contact_point_offset_on_device(0.05, 0.1, 0.01), 0.01 - 0.1, kTol);
-  // Wrench: force F = 2 n + (0.5, 0, 0) on j at x = (0.1, 0.2, 0.53).
-  const talus::ContactWrench w =
-      wrench_on_device(2.0, {0.5, 0, 0}, {0, 0, 1}, {0.1, 0.2, 0.53}, {0, 0, 0}, {0.3, 0.2, 1.06});
-  EXPECT_NEAR(w.force_j.x, 0.5, kTol);
-  EXPECT_NEAR(w.force_j.z, 2.0, kTol);
-  EXPECT_NEAR(w.force_i.x + w.force_j.x, 0, kTol);
-  // torque_i = (x - c_i) x (-F) = (0.1, 0.2, 0.53) x (-0.5, 0, -2)
-  EXPECT_NEAR(w.torque_i.x, 0.2 * -2.0 - 0.53 * 0, kTol);
-  EXPECT_NEAR(w.torque_i.y, 0.53 * -0.5 - 0.1 * -2.0, kTol);
-  EXPECT_NEAR(w.torque_i.z, 0.1 * 0 - 0.2 * -0.5, kTol);
-  // torque_j = (x - c_j) x F = (-0.2, 0, -0.53) x (0.5, 0, 2)
-  EXPECT_NEAR(w.torque_j.x, 0 * 2 - (-0.53) * 0, kTol);
-  EXPECT_NEAR(w.torque_j.y, -0.53 * 0.5 - (-0.2) * 2, kTol);
-  EXPECT_NEAR(w.torque_j.z, -0.2 * 0 - 0 * 0.5, kTol);
 }
 
 }  // namespace

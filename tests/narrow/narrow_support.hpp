@@ -2,12 +2,14 @@
 // Shapes and device launchers shared by the narrow-phase suites. Every kernel
 // runs on the default execution space (free functions: nvcc refuses device
 // lambdas in TEST bodies).
+#include <kernels/constants.hpp>
 #include <cmath>
 #include <utility>
 #include <vector>
 
 #include <kernels/config.hpp>
 #include <kernels/feature_pairs.hpp>
+#include <kernels/polyhedral/listing.hpp>
 #include <kernels/polyhedral_contact.hpp>
 #include <kernels/shape_table.hpp>
 #include <kernels/vec3.hpp>
@@ -47,7 +49,7 @@ inline Quat axis_angle(Vec3 axis, Real angle) {
 }
 
 inline const Quat kIdentity{1, 0, 0, 0};
-inline constexpr Real kPi = 3.14159265358979323846;
+using talus::kPi;
 
 struct ListedPair {
   talus::FeaturePairId id;
@@ -75,9 +77,13 @@ inline Listing list_on_device(const talus::ShapeTable& table, const talus::Grain
   talus::DeviceView<talus::FeaturePairId*> ids("ids", n);
   talus::DeviceView<talus::FeaturePairGeometry*> geometry("geometry", n);
   talus::DeviceView<talus::PolyhedralContactGeometry*> contact("contact", n);
+  talus::DeviceView<int*> pair_of("pair_of", n);
+  talus::DeviceView<Real*> clearance("clearance", n);
   Kokkos::parallel_for(
-      "narrow.fill", Kokkos::RangePolicy<talus::ExecSpace>(0, 1),
-      KOKKOS_LAMBDA(const int) { talus::fill_feature_pairs(table, gi, gj, margin, ids, 0); });
+      "narrow.fill", Kokkos::RangePolicy<talus::ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
+        talus::polyhedral::FeaturePairListWriter writer{ids, pair_of, clearance, 0, 0, 0};
+        talus::for_each_feature_pair(table, gi, gj, margin, writer);
+      });
   Kokkos::parallel_for(
       "narrow.evaluate", Kokkos::RangePolicy<talus::ExecSpace>(0, n),
       KOKKOS_LAMBDA(const int k) {
@@ -105,53 +111,6 @@ inline std::vector<Contact> active_contacts(const Listing& listing) {
   for (const ListedPair& p : listing.pairs)
     if (p.geometry.contact.valid && p.contact.overlap > 0) out.push_back({p.id, p.contact});
   return out;
-}
-
-// Records vertex–plane pairs into views (at most their extent).
-struct VertexPlaneRecord {
-  talus::DeviceView<int*> vertex;
-  talus::DeviceView<Real*> height;
-  int count;
-  KOKKOS_INLINE_FUNCTION void operator()(int v, const talus::FeatureDistance& d) {
-    if (count < static_cast<int>(vertex.extent(0))) {
-      vertex(count) = v;
-      height(count) = d.distance;
-    }
-    ++count;
-  }
-};
-
-// Vertex–plane listing of one grain on the device: (local vertex, height).
-inline std::vector<std::pair<int, Real>> vertex_plane_on_device(const talus::ShapeTable& table,
-                                                                const talus::GrainPose& g, Vec3 n, Real offset,
-                                                                Real margin) {
-  const int capacity = 64;
-  talus::DeviceView<int*> vertex("vertex", capacity);
-  talus::DeviceView<Real*> height("height", capacity);
-  talus::DeviceView<int[1]> count("count");
-  Kokkos::parallel_for(
-      "narrow.vertex_plane", Kokkos::RangePolicy<talus::ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
-        VertexPlaneRecord record{vertex, height, 0};
-        talus::for_each_vertex_plane_pair(table, g, n, offset, margin, record);
-        count(0) = record.count;
-      });
-  auto count_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), count);
-  auto vertex_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vertex);
-  auto height_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), height);
-  std::vector<std::pair<int, Real>> out;
-  for (int k = 0; k < count_h(0) && k < capacity; ++k) out.emplace_back(vertex_h(k), height_h(k));
-  return out;
-}
-
-// Contact wrench on the device.
-inline talus::ContactWrench wrench_on_device(Real normal_force, Vec3 tangential, Vec3 normal, Vec3 point, Vec3 c_i,
-                                             Vec3 c_j) {
-  talus::DeviceView<talus::ContactWrench[1]> out("wrench");
-  Kokkos::parallel_for(
-      "narrow.wrench", Kokkos::RangePolicy<talus::ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
-        out(0) = talus::contact_wrench(normal_force, tangential, normal, point, c_i, c_j);
-      });
-  return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), out)(0);
 }
 
 // contact_point_offset on the device.

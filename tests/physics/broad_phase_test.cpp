@@ -190,7 +190,7 @@ TEST(Simulation, CapacityOverflowIsAnErrorNamingTheNeed) {
 TEST(Simulation, GrainLeavingTheDomainIsAnError) {
   SceneDescription scene = open_scene();
   scene.materials = {make_material(kStiffness, 0, 1, 0)};
-  scene.grains = {make_sphere({0.019, 0, 0}, kRadius, kDensity, 0, {5, 0, 0})};
+  add_sphere(scene, {0.019, 0, 0}, kRadius, kDensity, 0, {5, 0, 0});
   Simulation sim(scene);
   try {
     sim.run_for(1e-3);
@@ -204,7 +204,7 @@ TEST(Simulation, TimeStepAutomaticAndRefusedAboveStability) {
   SceneDescription scene = open_scene();
   const double e = 0.5;
   scene.materials = {make_material(kStiffness, 0, e, 0)};
-  scene.grains = {make_sphere({0, 0, 0}, kRadius, kDensity, 0)};
+  add_sphere(scene, {0, 0, 0}, kRadius, kDensity, 0);
   Simulation automatic(scene);
   const double m = scene.grains[0].mass;
   EXPECT_DOUBLE_EQ(automatic.time_step(), 0.05 * std::sqrt(m / kStiffness));
@@ -237,7 +237,7 @@ TEST(Materials, CombinedAsReferenceValues) {
   const double m_red = 1e-5;
   EXPECT_NEAR(damping_coefficient(aa, m_red),
               2 * std::sqrt(aa.normal_stiffness * m_red) * std::fabs(std::log(0.5)) /
-                  std::sqrt(M_PI * M_PI + std::log(0.5) * std::log(0.5)),
+                  std::sqrt(kPi * kPi + std::log(0.5) * std::log(0.5)),
               1e-15);
   EXPECT_THROW(damping_ratio_from_restitution(0), std::invalid_argument);
   EXPECT_THROW(damping_ratio_from_restitution(1.2), std::invalid_argument);

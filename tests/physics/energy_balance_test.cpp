@@ -16,8 +16,8 @@ TEST(EnergyBalance, DampedFrictionalCollision) {
   scene.materials = {make_material(kStiffness, 2.0 / 7.0 * kStiffness, 0.5, 0.3)};
   // Off-centre approach with spin on one grain: normal and tangential loading,
   // stick then slip.
-  scene.grains = {make_sphere({-1.1 * kRadius, -0.4 * kRadius, 0}, kRadius, kDensity, 0, {0.4, 0.05, 0}, {0, 0, 3000}),
-                  make_sphere({1.1 * kRadius, 0.4 * kRadius, 0}, kRadius, kDensity, 0, {-0.4, 0, 0.02})};
+  add_sphere(scene, {-1.1 * kRadius, -0.4 * kRadius, 0}, kRadius, kDensity, 0, {0.4, 0.05, 0}, {0, 0, 3000});
+  add_sphere(scene, {1.1 * kRadius, 0.4 * kRadius, 0}, kRadius, kDensity, 0, {-0.4, 0, 0.02});
   Simulation sim(scene);
   const EnergyReport start = sim.energy();
   double worst = 0;

@@ -15,7 +15,7 @@ inline Material make_material(double kn, double kt, double e, double mu) {
   Material m;
   m.normal_stiffness = kn;
   m.tangential_stiffness = kt;
-  m.restitution = e;
+  m.damping_ratio = damping_ratio_from_restitution(e);
   m.friction = mu;
   return m;
 }
@@ -32,7 +32,7 @@ inline SceneDescription open_scene(const Array3& gravity = {0, 0, 0}) {
 // duration pi / omega_d, omega_d = sqrt(k/m - (c/2m)^2), c = 2 zeta sqrt(k m).
 inline double analytic_contact_duration(double k, double m_red, double zeta) {
   const double c = 2 * zeta * std::sqrt(k * m_red);
-  return M_PI / std::sqrt(k / m_red - (c / (2 * m_red)) * (c / (2 * m_red)));
+  return kPi / std::sqrt(k / m_red - (c / (2 * m_red)) * (c / (2 * m_red)));
 }
 
 // An impact seen through one overlap signal: start and end times of the

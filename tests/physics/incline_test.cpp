@@ -49,9 +49,8 @@ Motion roll_down(double theta, double mu) {
   WallDescription base;
   base.material = m;
   scene.walls = {base};
-  GrainDescription g = make_sphere({0, 0, kRadius}, kRadius, kDensity, 0);
+  GrainDescription& g = scene.grains[add_sphere(scene, {0, 0, kRadius}, kRadius, kDensity, 0)];
   g.position[2] = kRadius - g.mass * kG * std::cos(theta) / (0.5 * kn);  // static overlap of the series stiffness
-  scene.grains = {g};
   Simulation sim(scene);
   std::vector<double> t, x;
   const AnalysisHook sample{20, [&](const Simulation& s) {
@@ -66,7 +65,7 @@ Motion roll_down(double theta, double mu) {
 TEST(Incline, RollsWithoutSlipBelowThreshold) {
   const double mu = 0.5;
   for (double deg : {10.0, 25.0, 45.0}) {
-    const double theta = deg * M_PI / 180;
+    const double theta = deg * kPi / 180;
     ASSERT_LT(std::tan(theta), 3.5 * mu);
     const Motion m = roll_down(theta, mu);
     const double a = 5.0 / 7.0 * kG * std::sin(theta);
@@ -80,7 +79,7 @@ TEST(Incline, RollsWithoutSlipBelowThreshold) {
 TEST(Incline, SlidesAboveThreshold) {
   const double mu = 0.1;
   for (double deg : {25.0, 35.0, 50.0}) {
-    const double theta = deg * M_PI / 180;
+    const double theta = deg * kPi / 180;
     ASSERT_GT(std::tan(theta), 3.5 * mu);
     const Motion m = roll_down(theta, mu);
     const double a = kG * (std::sin(theta) - mu * std::cos(theta));

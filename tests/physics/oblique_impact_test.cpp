@@ -35,7 +35,7 @@ Rebound oblique_impact(double vt) {
   WallDescription base;
   base.material = m;
   scene.walls = {base};
-  scene.grains = {make_sphere({0, 0, kR * 1.001}, kR, kRho, 0, {vt, 0, -kVn})};
+  add_sphere(scene, {0, 0, kR * 1.001}, kR, kRho, 0, {vt, 0, -kVn});
   Simulation sim(scene);
   EXPECT_TRUE(sim.physics().friction && sim.physics().damping && sim.physics().walls);
   auto overlap = [](const Simulation& s) { return kR - s.grains()[0].position[2]; };

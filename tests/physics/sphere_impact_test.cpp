@@ -19,8 +19,8 @@ struct SphereSphere {
     scene = open_scene();
     scene.materials = {make_material(kStiffness, 0, e, 0)};
     const double x = kRadius + 0.5 * gap;
-    scene.grains = {make_sphere({-x, 0, 0}, kRadius, kDensity, 0, {0.5 * v, 0, 0}),
-                    make_sphere({x, 0, 0}, kRadius, kDensity, 0, {-0.5 * v, 0, 0})};
+    add_sphere(scene, {-x, 0, 0}, kRadius, kDensity, 0, {0.5 * v, 0, 0});
+    add_sphere(scene, {x, 0, 0}, kRadius, kDensity, 0, {-0.5 * v, 0, 0});
   }
   static double overlap(const Simulation& sim) {
     const auto g = sim.grains();
@@ -42,7 +42,7 @@ struct SphereWall {
     WallDescription base;
     base.material = make_material(kStiffness, 0, e, 0);
     scene.walls = {base};
-    scene.grains = {make_sphere({0, 0, kRadius + gap}, kRadius, kDensity, 0, {0, 0, -v})};
+    add_sphere(scene, {0, 0, kRadius + gap}, kRadius, kDensity, 0, {0, 0, -v});
   }
   static double overlap(const Simulation& sim) { return kRadius - sim.grains()[0].position[2]; }
   static double separation_rate(const Simulation& sim) { return sim.grains()[0].velocity[2]; }

@@ -24,15 +24,15 @@ constexpr double kMu = 0.4;
 
 Material grain_material(double mu) { return make_material(kGrainStiffness, 0.5 * kGrainStiffness, 0.2, mu); }
 
-PolyhedralStepSettings settings() {
-  PolyhedralStepSettings s;
+SimulationSettings settings() {
+  SimulationSettings s;
   s.time_step = kDt;
   return s;
 }
 
 // A cube resting on the base with its faces axis-aligned; the core's lowest
 // face is at z = r (touching, no overlap).
-int add_resting_cube(PolyhedralScene& scene, double edge, double z_bottom = 0) {
+int add_resting_cube(SceneDescription& scene, double edge, double z_bottom = 0) {
   return add_cube(scene, edge, kR, {0, 0, z_bottom + edge / 2});
 }
 
@@ -41,12 +41,12 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
 }
 
 TEST(CubePhysics, RestsFaceDownWithWeightOnFourVertices) {
-  PolyhedralScene scene = open_scene({0, 0, -kG});
+  SceneDescription scene = open_scene({0, 0, -kG});
   scene.materials = {grain_material(kMu)};
   scene.walls = {base_wall(grain_material(kMu))};
   add_resting_cube(scene, kEdge);
   const double m = scene.grains[0].mass;
-  auto engine = make_polyhedral_step(scene, settings());
+  auto engine = make_step_engine(scene, settings()).engine;
   engine->advance(5000);  // 0.05 s: about 20 contact periods, damped
   const HostState settled = host_state(*engine);
   EXPECT_NEAR(settled.force[0].z(), m * kG, 1e-6 * m * kG);
@@ -71,11 +71,11 @@ struct InclineRun {
 };
 
 InclineRun run_incline(double theta) {
-  PolyhedralScene scene = open_scene({kG * std::sin(theta), 0, -kG * std::cos(theta)});
+  SceneDescription scene = open_scene({kG * std::sin(theta), 0, -kG * std::cos(theta)});
   scene.materials = {grain_material(kMu)};
   scene.walls = {base_wall(grain_material(kMu))};
   add_resting_cube(scene, kEdge);
-  auto engine = make_polyhedral_step(scene, settings());
+  auto engine = make_step_engine(scene, settings()).engine;
   InclineRun run;
   const long n1 = 3000, n2 = 13000;  // t1 = 0.03 s (normal transient damped), t2 = 0.13 s
   engine->advance(n1);
@@ -92,7 +92,7 @@ InclineRun run_incline(double theta) {
 }
 
 TEST(CubePhysics, SticksOnInclineBelowFrictionAngle) {
-  const double theta = 15 * M_PI / 180;  // tan = 0.268 < mu = 0.4
+  const double theta = 15 * kPi / 180;  // tan = 0.268 < mu = 0.4
   const InclineRun run = run_incline(theta);
   // Stuck: once the normal transient has loaded the contacts (t1; while the
   // normal force builds up from zero the cone is narrow and it slips by a few
@@ -102,7 +102,7 @@ TEST(CubePhysics, SticksOnInclineBelowFrictionAngle) {
   // than 2 x_el; sliding at g (sin - mu cos) would cover about 7 mm.
   const double kt_pair = 0.5 * (0.5 * kGrainStiffness);
   const double mass = 2650 * (std::pow(kEdge - 2 * kR, 3) + 6 * std::pow(kEdge - 2 * kR, 2) * kR +
-                              3 * M_PI * kR * kR * (kEdge - 2 * kR) + 4.0 / 3 * M_PI * std::pow(kR, 3));
+                              3 * kPi * kR * kR * (kEdge - 2 * kR) + 4.0 / 3 * kPi * std::pow(kR, 3));
   const double x_el = mass * kG * std::sin(theta) / (4 * kt_pair);
   EXPECT_LT(std::fabs(run.x_end - run.x_settled), 2 * x_el);
   EXPECT_LT(std::fabs(run.x_end), 5e-6);
@@ -110,7 +110,7 @@ TEST(CubePhysics, SticksOnInclineBelowFrictionAngle) {
 }
 
 TEST(CubePhysics, SlidesOnInclineAboveFrictionAngle) {
-  const double theta = 30 * M_PI / 180;  // tan = 0.577 > mu = 0.4
+  const double theta = 30 * kPi / 180;  // tan = 0.577 > mu = 0.4
   const InclineRun run = run_incline(theta);
   const double expected = kG * (std::sin(theta) - kMu * std::cos(theta));
   const double measured = (run.v2 - run.v1) / (run.t2 - run.t1);
@@ -132,13 +132,13 @@ struct StackRun {
 };
 
 StackRun run_stack(double lower_edge, double upper_edge, double upper_density) {
-  PolyhedralScene scene = open_scene({0, 0, -kG});
+  SceneDescription scene = open_scene({0, 0, -kG});
   scene.materials = {grain_material(kMu)};
   scene.walls = {base_wall(grain_material(kMu))};
   const int lower = add_resting_cube(scene, lower_edge);
   const int upper = add_cube(scene, upper_edge, kR, {0, 0, lower_edge + upper_edge / 2},
                              Eigen::Quaterniond::Identity(), 0, upper_density);
-  auto engine = make_polyhedral_step(scene, settings());
+  auto engine = make_step_engine(scene, settings()).engine;
   const double half_lower = lower_edge / 2 - kR, half_upper = upper_edge / 2 - kR;
   auto overlap = [&](const HostState& h) {
     const double gap = h.position[upper].z() - h.position[lower].z() - half_lower - half_upper;

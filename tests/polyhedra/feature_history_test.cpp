@@ -11,6 +11,7 @@
 #include "polyhedra_helpers.hpp"
 
 #include <kernels/binning.hpp>
+#include <kernels/polyhedral/polyhedral_contacts.hpp>
 #include <kernels/pair_list.hpp>
 
 #include <gtest/gtest.h>
@@ -29,8 +30,8 @@ Eigen::Quaterniond corner_down() {
          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(0, 0, -1));
 }
 
-PolyhedralScene corner_on_face(double x, double y) {
-  PolyhedralScene scene = open_scene();
+SceneDescription corner_on_face(double x, double y) {
+  SceneDescription scene = open_scene();
   const double kn = 1e4;
   scene.materials = {make_material(kn, 0.5 * kn, 1, 0.5)};
   scene.skin = kMargin;
@@ -43,7 +44,7 @@ PolyhedralScene corner_on_face(double x, double y) {
   return scene;
 }
 
-PairList candidate_pairs(const GrainState& s, const PolyhedralScene& scene) {
+PairList candidate_pairs(const GrainState& s, const SceneDescription& scene) {
   CellBins bins(make_grid_spec({-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 0.03), s.count);
   EXPECT_LT(bin_grains(s.position, bins), 0);
   PairList list(s.count, 4);
@@ -53,15 +54,15 @@ PairList candidate_pairs(const GrainState& s, const PolyhedralScene& scene) {
 
 // The system under test with its inputs.
 struct Fixture {
-  PolyhedralScene scene;
+  SceneDescription scene;
   GrainState s;
   MaterialTable table;
   PairList list;
   std::unique_ptr<PolyhedralContacts<Physics>> contacts;
 
-  explicit Fixture(PolyhedralScene sc, GrainPairParallelism parallelism = default_grain_pair_parallelism(),
+  explicit Fixture(SceneDescription sc, GrainPairParallelism parallelism = default_grain_pair_parallelism(),
                    bool skip_by_clearance = true)
-      : scene(std::move(sc)), s(make_polyhedral_grain_state(scene)), table(scene.materials, {}),
+      : scene(std::move(sc)), s(make_grain_state(scene)), table(scene.materials, {}),
         list(candidate_pairs(s, scene)) {
     PolyhedralSetup setup;
     setup.parallelism = parallelism;
@@ -69,8 +70,7 @@ struct Fixture {
     setup.shapes = make_shape_table(scene);
     setup.feature_pair_capacity = 2000;
     setup.margin = scene.skin;
-    const PolyhedralSetupScope scope(setup);
-    contacts = std::make_unique<PolyhedralContacts<Physics>>(s, 4, std::vector<PlaneWall>{});
+    contacts = std::make_unique<PolyhedralContacts<Physics>>(s, 4, std::vector<PlaneWall>{}, setup);
     const PairList none(s.count, 4);
     EXPECT_TRUE(contacts->on_rebuild(none, list).ok);
   }
@@ -210,7 +210,7 @@ TEST(FeatureHistory, PairSkipWaitsForTheEntriesOffTheExactList) {
   const double gap_a = 0.2 * kMargin, gap_b = 0.26 * kMargin;
   const double base_edge = 0.03, lift = 1e-7;  // B's corners sink by `lift` a step from the turn
   auto scene = [&] {
-    PolyhedralScene sc = open_scene();
+    SceneDescription sc = open_scene();
     sc.materials = {make_material(1e4, 0.5e4, 1, 0.5)};
     sc.skin = kMargin;
     add_cube(sc, base_edge, kR, {0, 0, 0});
@@ -277,18 +277,18 @@ TEST(FeatureHistory, KeptAcrossACandidatePairRebuild) {
 TEST(FeatureHistory, FullBufferIsAnErrorWithTheSizeNeeded) {
   // Two cubes face to face list many feature pairs (corners on faces, edges
   // on edges).
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {make_material(1e4, 5e3, 1, 0.5)};
   scene.skin = kMargin;
   add_cube(scene, kEdge, kR, {0, 0, 0});
   add_cube(scene, kEdge, kR, {0, 0, kEdge - kDelta});
-  const FeaturePairCensus census = census_feature_pairs(scene, make_polyhedral_grain_state(scene));
+  const FeaturePairCensus census = census_feature_pairs(scene, make_grain_state(scene));
   ASSERT_GT(census.listed, 2);
-  PolyhedralStepSettings settings;
+  SimulationSettings settings;
   settings.time_step = 1e-7;
   settings.feature_pairs_per_grain = 1;  // 2 slots for 2 grains
   try {
-    make_polyhedral_step(scene, settings);
+    (void)make_step_engine(scene, settings);
     FAIL() << "a full feature pair buffer must throw";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();

@@ -1,7 +1,7 @@
 // Placed configurations of two rounded cubes (and two spheres, and a cube on a
 // plane) whose contacts (one, or the two ends of parallel edges) have
 // hand-computed forces and torques, taken through the whole step:
-// make_polyhedral_step lists the candidate pairs and
+// make_step_engine lists the candidate pairs and
 // feature pairs, evaluates them with the contact law and gathers them per
 // grain (the forces of t = 0 that prime the first kick).
 //
@@ -27,8 +27,8 @@ constexpr double kPairStiffness = kGrainStiffness / 2;
 
 Material elastic() { return make_material(kGrainStiffness, 0, 1, 0); }
 
-PolyhedralStepSettings settings() {
-  PolyhedralStepSettings s;
+SimulationSettings settings() {
+  SimulationSettings s;
   s.time_step = 1e-7;
   return s;
 }
@@ -48,8 +48,8 @@ void expect_near(const Eigen::Vector3d& got, const Eigen::Vector3d& want, double
 // over the expected contacts (all between the same two grains, each of
 // overlap kDelta). rel: relative tolerance (round-off, or the geometry's own
 // small departure).
-void check_contacts(const PolyhedralScene& scene, const std::vector<Expected>& contacts, double rel = 1e-9) {
-  auto engine = make_polyhedral_step(scene, settings());
+void check_contacts(const SceneDescription& scene, const std::vector<Expected>& contacts, double rel = 1e-9) {
+  auto engine = make_step_engine(scene, settings()).engine;
   const HostState h = host_state(*engine);
   const int upper = contacts.front().upper, lower = contacts.front().lower;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque_upper = force, torque_lower = force;
@@ -72,12 +72,12 @@ void check_contacts(const PolyhedralScene& scene, const std::vector<Expected>& c
   EXPECT_NEAR(r.elastic, n * 0.5 * kPairStiffness * kDelta * kDelta, std::max(1e-8, 1e-2 * rel) * r.elastic);
 }
 
-void check_contact(const PolyhedralScene& scene, const Expected& e, double rel = 1e-9) {
+void check_contact(const SceneDescription& scene, const Expected& e, double rel = 1e-9) {
   check_contacts(scene, {e}, rel);
 }
 
 // Lowest world vertex of a grain.
-Eigen::Vector3d lowest_vertex(const PolyhedralScene& scene, int grain) {
+Eigen::Vector3d lowest_vertex(const SceneDescription& scene, int grain) {
   Eigen::Vector3d low = world_vertices(scene, grain).front();
   for (const auto& v : world_vertices(scene, grain))
     if (v.z() < low.z()) low = v;
@@ -94,7 +94,7 @@ Eigen::Quaterniond corner_down() {
 // Vertex of the corner-down cube on the top face of an axis-aligned cube.
 // corner_first: the corner cube is grain 0, so the contact is V–F (else F–V).
 void vertex_face_case(bool corner_first) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   int flat = -1, corner = -1;
   if (corner_first) {
@@ -122,13 +122,13 @@ TEST(PlacedContacts, FaceVertex) { vertex_face_case(false); }
 // at z = h sqrt 2), the upper one 45 degrees about y (bottom edge along y),
 // offset so the crossing is at (1, 0) mm and the upper centre at y = 1.5 mm.
 TEST(PlacedContacts, CrossingEdges) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   const double s2 = std::sqrt(2.0);
   const int lower = add_cube(scene, kEdge, kR, {0, 0, 0},
-                             Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX())));
+                             Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitX())));
   const int upper = add_cube(scene, kEdge, kR, {0.001, 0.0015, 2 * kHalf * s2 + 2 * kR - kDelta},
-                             Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY())));
+                             Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitY())));
   Expected e;
   e.upper = upper;
   e.lower = lower;
@@ -147,10 +147,10 @@ TEST(PlacedContacts, CrossingEdges) {
 // contacts, up to the O(twist) turn of the normals at the ends (lateral shift
 // 4.5 mm * twist over the core distance 1 mm: 4.5e-5 at 1e-5 rad).
 void parallel_edges_case(double twist, double rel) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   const double s2 = std::sqrt(2.0), shift = 0.003;
-  const Eigen::Quaterniond edge_up(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond edge_up(Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitX()));
   const int lower = add_cube(scene, kEdge, kR, {0, 0, 0}, edge_up);
   const int upper = add_cube(scene, kEdge, kR, {shift, 0, 2 * kHalf * s2 + 2 * kR - kDelta},
                              Eigen::Quaterniond(Eigen::AngleAxisd(twist, Eigen::Vector3d::UnitZ())) * edge_up);
@@ -172,13 +172,16 @@ TEST(PlacedContacts, EdgesTwistedBeyondTheParallelTolerance) { parallel_edges_ca
 
 // Two spheres (point cores): V–V along the centre line.
 TEST(PlacedContacts, VertexVertexSpheres) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   const double R = 0.002;
   const Eigen::Vector3d dir = Eigen::Vector3d(1, 2, 2).normalized();
-  add_polyhedral_grain(scene, core::make_sphere_shape(R), kDensity, 0, {0, 0, 0});
+  add_grain(scene, core::make_sphere_shape(R), kDensity, 0, {0, 0, 0});
   const Eigen::Vector3d c1 = (2 * R - kDelta) * dir;
-  add_polyhedral_grain(scene, core::make_sphere_shape(R), kDensity, 0, {c1.x(), c1.y(), c1.z()});
+  add_grain(scene, core::make_sphere_shape(R), kDensity, 0, {c1.x(), c1.y(), c1.z()});
+  // A cube far away puts the scene on the sphero-polyhedral step (spheres
+  // as point cores); alone, two spheres would take the sphere family.
+  add_cube(scene, kEdge, kR, {0.05, 0.05, 0.05});
   Expected e;
   e.upper = 1;
   e.lower = 0;
@@ -189,13 +192,13 @@ TEST(PlacedContacts, VertexVertexSpheres) {
 
 // Corner-down cube on the base plane z = 0: one vertex–plane contact.
 TEST(PlacedContacts, VertexPlane) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   scene.walls = {base_wall(elastic())};
   const int cube = add_cube(scene, kEdge, kR, {0, 0, 0.03}, corner_down());
   const Eigen::Vector3d target(0.002, -0.001, kR - kDelta);
   translate(scene, cube, target - lowest_vertex(scene, cube));
-  auto engine = make_polyhedral_step(scene, settings());
+  auto engine = make_step_engine(scene, settings()).engine;
   const HostState h = host_state(*engine);
   const Eigen::Vector3d force(0, 0, kPairStiffness * kDelta);  // wall and grain in series
   const Eigen::Vector3d point(target.x(), target.y(), -kDelta / 2);
@@ -210,16 +213,16 @@ TEST(PlacedContacts, VertexPlane) {
 
 // Bad set-ups fail with a message, not a crash.
 TEST(PlacedContacts, RejectsBadInput) {
-  PolyhedralScene scene = open_scene();
+  SceneDescription scene = open_scene();
   scene.materials = {elastic()};
   add_cube(scene, kEdge, kR, {0, 0, 0});
-  PolyhedralStepSettings s = settings();
-  s.time_step = 0;
-  EXPECT_THROW(make_polyhedral_step(scene, s), std::invalid_argument);
+  SimulationSettings s = settings();
+  s.time_step = -1;
+  EXPECT_THROW(make_step_engine(scene, s), std::invalid_argument);
   s.time_step = 1;  // far above the stability limit
-  EXPECT_THROW(make_polyhedral_step(scene, s), std::invalid_argument);
+  EXPECT_THROW(make_step_engine(scene, s), std::invalid_argument);
   scene.grains[0].shape_id = 5;
-  EXPECT_THROW(make_polyhedral_step(scene, settings()), std::invalid_argument);
+  EXPECT_THROW(make_step_engine(scene, settings()), std::invalid_argument);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // Shared set-ups of the polyhedral step tests: rounded cubes placed in the
 // world, materials, and host copies of the state after a step.
 #include "core/polyhedral_grains.hpp"
+#include "core/simulation.hpp"
 
 #include <Eigen/Geometry>
 
@@ -18,13 +19,13 @@ inline Material make_material(double kn, double kt, double e, double mu) {
   Material m;
   m.normal_stiffness = kn;
   m.tangential_stiffness = kt;
-  m.restitution = e;
+  m.damping_ratio = damping_ratio_from_restitution(e);
   m.friction = mu;
   return m;
 }
 
-inline PolyhedralScene open_scene(const Array3& gravity = {0, 0, 0}, double half_extent = 0.1) {
-  PolyhedralScene s;
+inline SceneDescription open_scene(const Array3& gravity = {0, 0, 0}, double half_extent = 0.1) {
+  SceneDescription s;
   s.gravity = gravity;
   s.domain_lo = {-half_extent, -half_extent, -half_extent};
   s.domain_hi = {half_extent, half_extent, half_extent};
@@ -35,11 +36,11 @@ inline std::array<double, 4> to_array(const Eigen::Quaterniond& q) { return {q.w
 
 // A rounded cube of outer edge `edge` (core edge - 2 r), axis-aligned in its
 // own coordinates, centred at `centre` and rotated by `rotation`.
-inline int add_cube(PolyhedralScene& scene, double edge, double r, const Eigen::Vector3d& centre,
+inline int add_cube(SceneDescription& scene, double edge, double r, const Eigen::Vector3d& centre,
                     const Eigen::Quaterniond& rotation = Eigen::Quaterniond::Identity(), int material = 0,
                     double density = kDensity) {
   const double core = edge - 2 * r;
-  return add_polyhedral_grain(scene, core::make_box_shape(core, core, core, r), density, material,
+  return add_grain(scene, core::make_box_shape(core, core, core, r), density, material,
                               {centre.x(), centre.y(), centre.z()}, to_array(rotation));
 }
 
@@ -76,7 +77,7 @@ inline HostState host_state(const StepEngine& engine) {
 }
 
 // World positions of a scene grain's core vertices (host, from the scene).
-inline std::vector<Eigen::Vector3d> world_vertices(const PolyhedralScene& scene, int grain) {
+inline std::vector<Eigen::Vector3d> world_vertices(const SceneDescription& scene, int grain) {
   const auto& g = scene.grains[grain];
   const Eigen::Quaterniond q(g.orientation[0], g.orientation[1], g.orientation[2], g.orientation[3]);
   const Eigen::Vector3d x(g.position[0], g.position[1], g.position[2]);
@@ -85,13 +86,13 @@ inline std::vector<Eigen::Vector3d> world_vertices(const PolyhedralScene& scene,
   return out;
 }
 
-inline Eigen::Vector3d centre_of(const PolyhedralScene& scene, int grain) {
+inline Eigen::Vector3d centre_of(const SceneDescription& scene, int grain) {
   const auto& p = scene.grains[grain].position;
   return {p[0], p[1], p[2]};
 }
 
 // Moves a grain rigidly by `shift`.
-inline void translate(PolyhedralScene& scene, int grain, const Eigen::Vector3d& shift) {
+inline void translate(SceneDescription& scene, int grain, const Eigen::Vector3d& shift) {
   for (int a = 0; a < 3; ++a) scene.grains[grain].position[a] += shift[a];
 }
 

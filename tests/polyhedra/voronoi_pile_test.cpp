@@ -6,7 +6,7 @@
 // Size and stiffness are reduced for CI (a few seconds on 2 cores): a
 // 1 cm x 1 cm x 1.2 cm column of d = 2 mm cells (about 120 grains, r = 0.1 d,
 // 20 % removed) with Kn = 1e3 rho g d^2 (1e6 in the paper-equivalent set,
-// DESIGN.md) and dt = 0.035 sqrt(m_mean / Kn) (the paper-equivalent factor;
+// docs/contact_model.md) and dt = 0.035 sqrt(m_mean / Kn) (the paper-equivalent factor;
 // 0.1 leaves a kinetic energy floor of about 5e-6 of the peak: the several
 // vertex contacts of one face-to-face contact stiffen it beyond Kn).
 #include "polyhedra_helpers.hpp"
@@ -24,8 +24,8 @@ namespace {
 constexpr double kD = 0.002, kG = 9.81;
 
 struct Pile {
-  PolyhedralScene scene;
-  PolyhedralStepSettings settings;
+  SceneDescription scene;
+  SimulationSettings settings;
 };
 
 Pile make_pile(std::uint64_t seed) {
@@ -55,7 +55,7 @@ Pile make_pile(std::uint64_t seed) {
 }
 
 // Lowest core vertex over all grains (z of the base is 0).
-double lowest_core_point(const PolyhedralScene& scene, const HostState& h) {
+double lowest_core_point(const SceneDescription& scene, const HostState& h) {
   double low = INFINITY;
   for (std::size_t i = 0; i < scene.grains.size(); ++i)
     for (const auto& v : scene.shapes[scene.grains[i].shape_id].vertices)
@@ -67,7 +67,7 @@ TEST(VoronoiPile, ComesToRestOnTheBase) {
   Pile p = make_pile(3);
   const int n = static_cast<int>(p.scene.grains.size());
   ASSERT_GT(n, 80);
-  auto engine = make_polyhedral_step(p.scene, p.settings);
+  auto engine = make_step_engine(p.scene, p.settings).engine;
   const long check = 250, max_steps = 40000;
   double peak = 0, kinetic = 0, max_overlap = 0;
   long steps = 0;
@@ -115,7 +115,7 @@ void expect_bitwise_equal(const HostState& a, const HostState& b) {
 TEST(VoronoiPile, TwoRunsAreBitwiseIdentical) {
   auto run = [] {
     Pile p = make_pile(5);
-    auto engine = make_polyhedral_step(p.scene, p.settings);
+    auto engine = make_step_engine(p.scene, p.settings).engine;
     engine->advance(800);
     return host_state(*engine);
   };
@@ -137,7 +137,7 @@ template <class Configure>
 HostState collapse_pile(const Configure& configure) {
   Pile p = make_pile(7);
   configure(p.settings);
-  auto engine = make_polyhedral_step(p.scene, p.settings);
+  auto engine = make_step_engine(p.scene, p.settings).engine;
   engine->advance(1500);
   return host_state(*engine);
 }
@@ -147,8 +147,8 @@ HostState collapse_pile(const Configure& configure) {
 // bitwise the run that evaluates every listed feature pair exactly. 1500
 // steps: the column collapses, relists and ends contacts.
 TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
-  const HostState a = collapse_pile([](PolyhedralStepSettings& s) { s.skip_by_clearance = true; });
-  const HostState b = collapse_pile([](PolyhedralStepSettings& s) { s.skip_by_clearance = false; });
+  const HostState a = collapse_pile([](SimulationSettings& s) { s.skip_by_clearance = true; });
+  const HostState b = collapse_pile([](SimulationSettings& s) { s.skip_by_clearance = false; });
   expect_bitwise_equal(a, b);
 }
 
@@ -160,9 +160,9 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
 // thread-per-pair run, on every backend.
 TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
   const HostState a =
-      collapse_pile([](PolyhedralStepSettings& s) { s.parallelism = GrainPairParallelism::ThreadPerPair; });
+      collapse_pile([](SimulationSettings& s) { s.parallelism = GrainPairParallelism::ThreadPerPair; });
   const HostState b =
-      collapse_pile([](PolyhedralStepSettings& s) { s.parallelism = GrainPairParallelism::TeamPerPair; });
+      collapse_pile([](SimulationSettings& s) { s.parallelism = GrainPairParallelism::TeamPerPair; });
   expect_bitwise_equal(a, b);
 }
 

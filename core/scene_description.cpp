@@ -1,0 +1,144 @@
+#include "core/scene_description.hpp"
+
+#include <kernels/constants.hpp>
+
+#include "core/mass_properties.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace talus {
+
+namespace {
+
+
+bool finite3(const Array3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); }
+Array3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void check_density(double density, const char* who) {
+  if (!(density > 0) || !std::isfinite(density))
+    throw std::invalid_argument(std::string(who) + ": density must be finite and > 0");
+}
+
+}  // namespace
+
+int add_sphere(SceneDescription& scene, const Array3& centre, double radius, double density, int material_id,
+               const Array3& velocity, const Array3& angular_velocity) {
+  if (!(radius > 0) || !std::isfinite(radius)) throw std::invalid_argument("add_sphere: radius must be finite and > 0");
+  check_density(density, "add_sphere");
+  const bool reuse = !scene.grains.empty() && scene.shapes.size() > static_cast<std::size_t>(scene.grains.back().shape_id) &&
+                     scene.shapes[scene.grains.back().shape_id].is_sphere() &&
+                     scene.shapes[scene.grains.back().shape_id].sphero_radius == radius;
+  GrainDescription g;
+  if (reuse) {
+    g.shape_id = scene.grains.back().shape_id;
+  } else {
+    g.shape_id = static_cast<int>(scene.shapes.size());
+    scene.shapes.push_back(core::make_sphere_shape(radius));
+  }
+  g.position = centre;
+  g.velocity = velocity;
+  g.angular_velocity = angular_velocity;
+  g.mass = 4.0 / 3.0 * kPi * radius * radius * radius * density;
+  const double inertia = 0.4 * g.mass * radius * radius;
+  g.principal_inertia = {inertia, inertia, inertia};
+  g.material_id = material_id;
+  scene.grains.push_back(g);
+  return static_cast<int>(scene.grains.size()) - 1;
+}
+
+int add_grain(SceneDescription& scene, const core::Shape& shape, double density, int material_id,
+              const Array3& position, const std::array<double, 4>& orientation) {
+  check_density(density, "add_grain");
+  const Eigen::Quaterniond placement =
+      Eigen::Quaterniond(orientation[0], orientation[1], orientation[2], orientation[3]).normalized();
+  const core::BodyFrameShape body = core::to_body_frame(shape);
+  const Eigen::Vector3d offset(position[0], position[1], position[2]);
+  const Eigen::Quaterniond q = (placement * body.orientation).normalized();
+  GrainDescription g;
+  g.shape_id = static_cast<int>(scene.shapes.size());
+  g.position = to_array(offset + placement * body.position);
+  g.orientation = {q.w(), q.x(), q.y(), q.z()};
+  g.mass = density * body.mass.volume;
+  g.principal_inertia = to_array(density * body.mass.principal_moments);
+  g.material_id = material_id;
+  scene.shapes.push_back(body.shape);
+  scene.grains.push_back(g);
+  return static_cast<int>(scene.grains.size()) - 1;
+}
+
+void add_voronoi_packing(SceneDescription& scene, const core::Packing& packing, double density, int material_id) {
+  check_density(density, "add_voronoi_packing");
+  for (const core::Grain& grain : packing.grains) {
+    GrainDescription g;
+    g.shape_id = static_cast<int>(scene.shapes.size());
+    g.position = to_array(grain.position);
+    const Eigen::Quaterniond q = grain.orientation.normalized();
+    g.orientation = {q.w(), q.x(), q.y(), q.z()};
+    g.mass = density * grain.mass.volume;
+    g.principal_inertia = to_array(density * grain.mass.principal_moments);
+    g.material_id = material_id;
+    scene.shapes.push_back(grain.shape);
+    scene.grains.push_back(g);
+  }
+}
+
+void validate_scene(const SceneDescription& scene) {
+  if (scene.grains.empty()) throw std::invalid_argument("scene has no grains");
+  if (scene.shapes.empty()) throw std::invalid_argument("scene has no shapes");
+  if (scene.materials.empty()) throw std::invalid_argument("scene has no grain material");
+  for (std::size_t s = 0; s < scene.shapes.size(); ++s)
+    if (!(scene.shapes[s].sphero_radius > 0) || !std::isfinite(scene.shapes[s].sphero_radius))
+      throw std::invalid_argument("shape " + std::to_string(s) + ": sphero-radius must be finite and > 0 (got " +
+                                  std::to_string(scene.shapes[s].sphero_radius) + " m); dilate the core");
+  for (std::size_t m = 0; m < scene.materials.size(); ++m)
+    validate_material(scene.materials[m], "grain material " + std::to_string(m));
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    const auto& wall = scene.walls[w];
+    validate_material(wall.material, "wall " + std::to_string(w));
+    const double len = std::sqrt(wall.normal[0] * wall.normal[0] + wall.normal[1] * wall.normal[1] +
+                                 wall.normal[2] * wall.normal[2]);
+    if (!(len > 0) || !finite3(wall.point) || !finite3(wall.normal))
+      throw std::invalid_argument("wall " + std::to_string(w) + ": needs a finite point and a non-zero normal");
+  }
+  if (!finite3(scene.gravity)) throw std::invalid_argument("gravity must be finite");
+  for (int a = 0; a < 3; ++a)
+    if (!(scene.domain_hi[a] > scene.domain_lo[a]))
+      throw std::invalid_argument("domain: upper corner must exceed the lower corner on every axis (set domain_lo/hi)");
+  if (!(scene.skin >= 0) || !std::isfinite(scene.skin))
+    throw std::invalid_argument("skin must be finite and >= 0 (0 selects the default)");
+  const int n_shapes = static_cast<int>(scene.shapes.size());
+  for (std::size_t i = 0; i < scene.grains.size(); ++i) {
+    const auto& g = scene.grains[i];
+    const std::string what = "grain " + std::to_string(i);
+    if (g.shape_id < 0 || g.shape_id >= n_shapes)
+      throw std::invalid_argument(what + ": shape id " + std::to_string(g.shape_id) + " is not one of the " +
+                                  std::to_string(n_shapes) + " shapes");
+    if (!(g.mass > 0) || !std::isfinite(g.mass)) throw std::invalid_argument(what + ": mass must be finite and > 0");
+    for (double I : g.principal_inertia)
+      if (!(I > 0) || !std::isfinite(I)) throw std::invalid_argument(what + ": principal inertia must be finite and > 0");
+    if (g.material_id < 0 || g.material_id >= static_cast<int>(scene.materials.size()))
+      throw std::invalid_argument(what + ": material id " + std::to_string(g.material_id) + " is not one of the " +
+                                  std::to_string(scene.materials.size()) + " materials");
+    const auto& q = g.orientation;
+    const double qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(std::fabs(qn - 1) < 1e-6)) throw std::invalid_argument(what + ": orientation is not a unit quaternion");
+    if (!finite3(g.position) || !finite3(g.velocity) || !finite3(g.angular_velocity))
+      throw std::invalid_argument(what + ": position and velocities must be finite");
+    for (int a = 0; a < 3; ++a)
+      if (g.position[a] < scene.domain_lo[a] || g.position[a] > scene.domain_hi[a])
+        throw std::invalid_argument(what + ": centre lies outside the domain; enlarge domain_lo/domain_hi");
+  }
+}
+
+double lightest_mass(const SceneDescription& scene) {
+  double m = scene.grains.front().mass;
+  for (const auto& g : scene.grains) m = std::min(m, g.mass);
+  return m;
+}
+
+}  // namespace talus

@@ -1,0 +1,39 @@
+#pragma once
+// The feature pairs listed for the candidate grain pairs of one pair list
+// (docs/polyhedral_step.md, "Listing"), with their clearances and history.
+#include <kernels/config.hpp>
+#include <kernels/feature_pairs.hpp>
+#include <kernels/vec3.hpp>
+
+#include <cstdint>
+
+namespace talus {
+
+// Feature pairs of the candidate grain pairs of one pair list, with their
+// history. Two of these alternate: a relisting fills the other from this one.
+struct FeaturePairList {
+  int capacity = 0;
+  int count = 0;
+  DeviceView<int*> offset;                // pair capacity + 1
+  DeviceView<FeaturePairId*> id;          // capacity
+  DeviceView<int*> pair_of;               // capacity: the candidate grain pair (pair list slot) of each entry
+  DeviceView<Real*> clearance;            // capacity: skip while P_i + P_j < clearance (clearance.hpp)
+  DeviceView<Real*> pair_clearance;       // pair capacity: skip the whole grain pair while P_i + P_j < it
+  DeviceView<Vec3*> xi;                   // capacity (friction only)
+  DeviceView<std::uint8_t*> touching;     // capacity (friction only): touched at the last step
+  DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
+
+  FeaturePairList() = default;
+  FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
+      : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity),
+        pair_of("feature_pair_grain_pair", feature_capacity), clearance("feature_pair_clearance", feature_capacity),
+        pair_clearance("feature_pair_pair_clearance", pair_capacity) {
+    if (with_history) {
+      xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
+      touching = DeviceView<std::uint8_t*>("feature_pair_touching", feature_capacity);
+      last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
+    }
+  }
+};
+
+}  // namespace talus

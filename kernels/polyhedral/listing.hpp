@@ -1,0 +1,116 @@
+#pragma once
+// Listing the feature pairs of every candidate grain pair, in three passes
+// (count, scan, fill) in the fixed listing order of feature_pairs.hpp, and
+// carrying the history of the previous list by key (grain pair, feature pair
+// id) (docs/polyhedral_step.md, "Listing").
+#include <kernels/feature_pairs.hpp>
+#include <kernels/pair_list.hpp>
+#include <kernels/polyhedral/clearance.hpp>
+#include <kernels/polyhedral/feature_pair_list.hpp>
+#include <kernels/polyhedral/world_frame.hpp>
+
+namespace talus::polyhedral {
+
+// Count pass: feature pairs of every candidate grain pair.
+inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
+                                         const PairList& list, Real margin, const DeviceView<int*>& counts) {
+  auto first = list.first;
+  auto second = list.second;
+  const GrainState st = s;
+  const ShapeTable table = t;
+  const WorldFrameCache cache = c;
+  Kokkos::parallel_for(
+      "talus::polyhedral::listing::count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        counts(k) = count_feature_pairs(table, cached_pose(st, table, cache, first(k)),
+                                        cached_pose(st, table, cache, second(k)), margin)
+                        .listed;
+      });
+}
+
+// Fill visitor: id, grain pair and clearance at the listing (P = 0) of each
+// entry.
+struct FeaturePairListWriter {
+  DeviceView<FeaturePairId*> ids;
+  DeviceView<int*> pair_of;
+  DeviceView<Real*> clearance;
+  int pair;
+  Real reach;  // skip_reach of the pair
+  int next;
+  KOKKOS_INLINE_FUNCTION void exact_test() {}
+  KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId id, const FeaturePairGeometry& g) {
+    ids(next) = id;
+    pair_of(next) = pair;
+    clearance(next) = g.separation - reach;
+    ++next;
+  }
+};
+
+// Fill pass, in the listing order of feature_pairs.hpp (ids ascending).
+inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
+                                        const PairList& list, Real margin, const FeaturePairList& out) {
+  auto first = list.first;
+  auto second = list.second;
+  auto offset = out.offset;
+  auto ids = out.id;
+  auto pair_of = out.pair_of;
+  auto clearance = out.clearance;
+  const GrainState st = s;
+  const ShapeTable table = t;
+  const WorldFrameCache cache = c;
+  Kokkos::parallel_for(
+      "talus::polyhedral::listing::fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
+        const Real reach = skip_reach(table, st.shape_id(first(k)), st.shape_id(second(k)));
+        FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, offset(k)};
+        for_each_feature_pair(table, cached_pose(st, table, cache, first(k)), cached_pose(st, table, cache, second(k)),
+                              margin, writer);
+      });
+}
+
+// History of every new feature pair from the old list: same grain pair (i, j)
+// (rows of both pair lists sorted by second grain) and same feature pair id
+// (ids ascending within a grain pair); zero where there is none.
+inline void carry_feature_history(const PairList& old_pairs, const FeaturePairList& old_features,
+                                  const PairList& new_pairs, const FeaturePairList& new_features) {
+  auto old_row = old_pairs.row_offset;
+  auto old_second = old_pairs.second;
+  auto old_offset = old_features.offset;
+  auto old_id = old_features.id;
+  auto old_xi = old_features.xi;
+  auto old_touching = old_features.touching;
+  auto old_point = old_features.last_point;
+  auto new_first = new_pairs.first;
+  auto new_second = new_pairs.second;
+  auto new_offset = new_features.offset;
+  auto new_id = new_features.id;
+  auto new_xi = new_features.xi;
+  auto new_touching = new_features.touching;
+  auto new_point = new_features.last_point;
+  const bool have_old = old_pairs.pair_count > 0 && old_features.count > 0;
+  Kokkos::parallel_for(
+      "talus::polyhedral::listing::carry_history", Kokkos::RangePolicy<ExecSpace>(0, new_pairs.pair_count),
+      KOKKOS_LAMBDA(const int k) {
+        int old_begin = 0, old_end = 0;
+        if (have_old) {
+          const int slot = find_pair_slot(old_row, old_second, new_first(k), new_second(k));
+          if (slot >= 0) {
+            old_begin = old_offset(slot);
+            old_end = old_offset(slot + 1);
+          }
+        }
+        for (int m = new_offset(k); m < new_offset(k + 1); ++m) {
+          const FeaturePairId id = new_id(m);
+          const int o = lower_bound(old_id, old_begin, old_end, id);
+          if (o < old_end && old_id(o) == id) {
+            new_xi(m) = old_xi(o);
+            new_touching(m) = old_touching(o);
+            new_point(m) = old_point(o);
+          } else {
+            new_xi(m) = Vec3{0, 0, 0};
+            new_touching(m) = 0;
+            new_point(m) = Vec3{0, 0, 0};
+          }
+        }
+      });
+}
+
+}  // namespace talus::polyhedral

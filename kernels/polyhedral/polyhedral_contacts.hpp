@@ -1,0 +1,235 @@
+#pragma once
+// The sphero-polyhedral shape family (docs/polyhedral_step.md): the contact
+// model PolyhedralContacts<Physics> that Step<PhysicsPolicy<...,
+// PolyhedronFamily>> runs over the same state, binning, candidate pair
+// list, gather and integration as spheres (kernels/step.hpp).
+//
+// A step's phases:
+//   world frame    rotate every core vertex and face normal once;
+//   motion         add this step's motion to P_i; relist where u_i > margin/2;
+//   geometry       evaluate exactly each entry not proven apart;
+//   pairs          hand-over, the contact law, and the sums into PairForce;
+//   walls          inside the step's gather (wall_contacts.hpp).
+// No floating-point atomics: a run is bitwise repeatable on one backend and
+// thread count, and the two grain-pair parallelisms are the same run.
+#include <kernels/contact_history.hpp>
+#include <kernels/contact_law.hpp>
+#include <kernels/energy.hpp>
+#include <kernels/engine_state.hpp>
+#include <kernels/materials.hpp>
+#include <kernels/pair_list.hpp>
+#include <kernels/plane_wall.hpp>
+#include <kernels/polyhedral/clearance.hpp>
+#include <kernels/polyhedral/exact_evaluation.hpp>
+#include <kernels/polyhedral/exact_list.hpp>
+#include <kernels/polyhedral/feature_pair_list.hpp>
+#include <kernels/polyhedral/history_io.hpp>
+#include <kernels/polyhedral/listing.hpp>
+#include <kernels/polyhedral/measure.hpp>
+#include <kernels/polyhedral/motion_bound.hpp>
+#include <kernels/polyhedral/pair_evaluation.hpp>
+#include <kernels/polyhedral/setup.hpp>
+#include <kernels/polyhedral/wall_contacts.hpp>
+#include <kernels/polyhedral/world_frame.hpp>
+#include <kernels/shape_table.hpp>
+#include <kernels/state.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace talus {
+
+template <class Physics>
+class PolyhedralContacts {
+ public:
+  DeviceView<PairForce*> forces;              // one record per candidate grain pair
+  DeviceView<ContactDissipation*> pair_lost;  // this step, per grain pair (TrackEnergy only)
+
+  PolyhedralContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls,
+                     const PolyhedralSetup& setup)
+      : forces("pair_forces", pair_capacity), state_(s), shapes_(setup.shapes), margin_(setup.margin),
+        skip_(setup.skip_by_clearance), parallelism_(setup.parallelism), pair_capacity_(pair_capacity),
+        wall_count_(static_cast<int>(walls.size())) {
+    if (!(setup.margin > 0)) throw std::invalid_argument("PolyhedralContacts: the feature listing margin must be > 0");
+    if (!(setup.feature_pair_capacity > 0))
+      throw std::invalid_argument("PolyhedralContacts: the feature pair capacity must be > 0");
+    polyhedral::check_shape_ids(s, shapes_);
+    const int capacity = setup.feature_pair_capacity;
+    lists_[0] = FeaturePairList(pair_capacity, capacity, Physics::friction);
+    lists_[1] = FeaturePairList(pair_capacity, capacity, Physics::friction);
+    touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", capacity);
+    geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", capacity);
+    if (parallelism_ == GrainPairParallelism::TeamPerPair) {
+      exact_.entry = DeviceView<int*>("feature_pair_exact", capacity);
+      exact_.count = DeviceView<int>("feature_pair_exact_count");
+      exact_.begin = DeviceView<int*>("feature_pair_exact_begin", pair_capacity);
+      exact_.size = DeviceView<int*>("feature_pair_exact_size", pair_capacity);
+      exact_.rest_clearance = DeviceView<Real*>("feature_pair_rest_clearance", pair_capacity);
+    }
+    cache_ = polyhedral::make_world_frame_cache(s, shapes_);
+    motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
+    motion_.listing_position = DeviceView<Vec3*>("feature_listing_position", s.count);
+    motion_.listing_orientation = DeviceView<Quat*>("feature_listing_orientation", s.count);
+    motion_.last_position = DeviceView<Vec3*>("feature_last_position", s.count);
+    motion_.last_orientation = DeviceView<Quat*>("feature_last_orientation", s.count);
+    counts_ = DeviceView<int*>("feature_pair_count", pair_capacity + 1);
+    if constexpr (Physics::track_energy) pair_lost = DeviceView<ContactDissipation*>("pair_lost", pair_capacity);
+    if constexpr (Physics::walls) {
+      walls_ = upload_walls(walls);
+      if constexpr (Physics::friction) {
+        wall_history_ = DeviceView<Vec3**>("wall_history", cache_.vertices.extent(0), wall_count_);
+        wall_touching_ = DeviceView<int**>("wall_touching", s.count, wall_count_);
+      }
+    }
+  }
+
+  // The candidate pairs were rebuilt from `old_list` into `new_list`: relist.
+  HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
+    if (new_list.pair_count > pair_capacity_) return {false, new_list.pair_count, pair_capacity_};
+    polyhedral::refresh_world_frame(state_, shapes_, cache_);
+    relist(old_list, new_list);
+    return {true, new_list.pair_count, pair_capacity_};
+  }
+
+  void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
+                const Real prediction_dt) {
+    polyhedral::refresh_world_frame(s, shapes_, cache_);
+    if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_) relist(list, list);
+    const FeaturePairList& fp = lists_[current_];
+    using Range = Kokkos::RangePolicy<ExecSpace>;
+    if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
+      // Geometry, then pairs: a thread per grain pair, entries in list order.
+      polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
+                                                  fp,      motion_.path, touches_, geometry_,  skip_};
+      int exact = 0;
+      Kokkos::parallel_reduce("talus::polyhedral::geometry::per_pair", Range(0, list.pair_count), pass, exact);
+      exact_evaluations_ += exact;
+      polyhedral::PairEvaluation<Physics, polyhedral::AllEntries> eval{
+          shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+          touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
+          motion_.path, skip_,    {fp}};
+      Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+      return;
+    }
+    // Geometry as scan (a team per grain pair lists the exact evaluations),
+    // then one thread per listed entry; pairs walk only their block.
+    Kokkos::deep_copy(exact_.count, 0);
+    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, skip_,
+                                         Physics::friction};
+    Kokkos::parallel_for("talus::polyhedral::geometry::scan",
+                         Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()), scan);
+    int exact = 0;
+    Kokkos::deep_copy(exact, exact_.count);
+    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
+                                                  fp,      motion_.path, touches_, geometry_,  exact_.entry};
+    Kokkos::parallel_for("talus::polyhedral::geometry::exact", Range(0, exact), geometry);
+    exact_evaluations_ += exact;
+    polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
+        shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+        touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
+        motion_.path, skip_,    {fp, exact_}};
+    Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+  }
+
+  PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
+                                                const Vec3& gravity) const {
+    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity};
+  }
+
+  // Elastic energy, contact counts and the largest overlap. pair_contacts
+  // counts touching grain pairs; wall_contacts touching (grain, wall) pairs.
+  void measure(const GrainState& s, const PairList& list, const MaterialTable& table, EnergyReport& r) const {
+    polyhedral::refresh_world_frame(s, shapes_, cache_);  // the views are shared handles: const only in name
+    const polyhedral::PairMeasure pm =
+        polyhedral::measure_feature_pairs<Physics::friction>(s, shapes_, cache_, list, lists_[current_], table);
+    r.elastic += pm.elastic;
+    r.pair_contacts += pm.touching_pairs;
+    if (pm.max_overlap > r.max_overlap) r.max_overlap = pm.max_overlap;
+    if constexpr (Physics::walls)
+      polyhedral::measure_walls<Physics::friction>(s, shapes_, cache_, walls_, wall_history_, table, r);
+  }
+
+  // Diagnostics of the current listing.
+  long relist_count() const { return relists_; }
+  ContactWork work() const { return {relists_, exact_evaluations_}; }
+  const FeaturePairList& feature_pairs() const { return lists_[current_]; }
+
+  // Checkpoints (history_io.hpp).
+  void export_history(const PairList& list, EngineState& out) const {
+    if constexpr (Physics::friction) {
+      polyhedral::export_feature_history(list, lists_[current_], out);
+      if constexpr (Physics::walls) polyhedral::export_wall_history(wall_history_, wall_touching_, out);
+    }
+    (void)list;
+    (void)out;
+  }
+
+  void import_history(const PairList& list, const EngineState& in) {
+    if constexpr (Physics::friction) {
+      polyhedral::import_feature_history(list, lists_[current_], in);
+      if constexpr (Physics::walls) polyhedral::import_wall_history(wall_history_, wall_touching_, in);
+    }
+    (void)list;
+    (void)in;
+  }
+
+ private:
+  // Lists the feature pairs of new_pairs at the current poses into the other
+  // buffer, carrying history from (old_pairs, current buffer). old_pairs may
+  // be new_pairs (a relisting for rotation without a candidate pair rebuild).
+  void relist(const PairList& old_pairs, const PairList& new_pairs) {
+    FeaturePairList& fresh = lists_[1 - current_];
+    const int np = new_pairs.pair_count;
+    polyhedral::count_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, counts_);
+    const int total = detail::exclusive_scan(counts_, fresh.offset, np);
+    if (total > fresh.capacity)
+      throw std::runtime_error("feature pair buffer full: " + std::to_string(np) + " candidate grain pairs list " +
+                               std::to_string(total) + " feature pairs, capacity is " +
+                               std::to_string(fresh.capacity) +
+                               "; raise the feature pair capacity (feature pairs per grain) to at least " +
+                               std::to_string(total) + " slots");
+    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh);
+    fresh.count = total;
+    if constexpr (Physics::friction)
+      polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
+    polyhedral::set_pair_clearance(new_pairs, fresh, Physics::friction);
+    polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
+    current_ = 1 - current_;
+    ++relists_;
+  }
+
+  GrainState state_;  // the step's state views (shared handles)
+  ShapeTable shapes_;
+  Real margin_ = 0;
+  bool skip_ = true;
+  GrainPairParallelism parallelism_ = GrainPairParallelism::ThreadPerPair;
+  int pair_capacity_ = 0;
+  int wall_count_ = 0;
+  int current_ = 0;
+  long relists_ = 0;
+  long exact_evaluations_ = 0;
+  FeaturePairList lists_[2];
+  // This step's overlap > 0 of every listed feature pair, and the geometry
+  // of those that touch (kept apart: most entries are skipped, and the
+  // per-pair loops then read one byte per entry, not the whole geometry).
+  DeviceView<std::uint8_t*> touches_;
+  DeviceView<PolyhedralContactGeometry*> geometry_;
+  polyhedral::ExactEvaluations exact_;  // TeamPerPair: this step's exact evaluations (ExactEvaluationScan)
+  WorldFrameCache cache_;               // this step's world-frame vertices and normals
+  polyhedral::MotionReference motion_;  // u_i and P_i since the listing
+  DeviceView<int*> counts_;
+  DeviceView<PlaneWall*> walls_;
+  DeviceView<Vec3**> wall_history_;
+  DeviceView<int**> wall_touching_;
+};
+
+struct PolyhedronFamily {
+  template <class Physics>
+  using Contacts = PolyhedralContacts<Physics>;
+  using Setup = PolyhedralSetup;
+  static constexpr const char* name = "polyhedra";
+};
+
+}  // namespace talus

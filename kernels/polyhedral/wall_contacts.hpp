@@ -1,0 +1,89 @@
+#pragma once
+// Wall contacts of a polyhedral grain (docs/polyhedral_step.md, "Walls"),
+// evaluated inside the per-grain gather of step.hpp.
+#include <kernels/contact_kinematics.hpp>
+#include <kernels/contact_law.hpp>
+#include <kernels/materials.hpp>
+#include <kernels/plane_wall.hpp>
+#include <kernels/polyhedral/world_frame.hpp>
+#include <kernels/shape_table.hpp>
+#include <kernels/state.hpp>
+
+namespace talus {
+
+// Wall contacts of one polyhedral grain, evaluated inside the per-grain
+// gather: one contact per core vertex within r of the plane (the lowest
+// points of a convex core over a plane are among its vertices, so edges and
+// faces need no test), history per (grain, vertex, wall), in vertex order.
+template <class Physics>
+struct PolyhedralWallContacts {
+  int wall_count;
+  DeviceView<PlaneWall*> walls;
+  DeviceView<PairLaw**> laws;          // [wall][material]
+  DeviceView<Vec3**> history;          // [vertex slot][wall], friction only
+  DeviceView<int**> touching_vertices;  // [grain][wall]: vertices touching at the last step, friction only
+  ShapeTable shapes;
+  WorldFrameCache cache;  // this step's world-frame vertices; cache.vertex_slot indexes the history too
+  GrainState s;
+  Vec3 gravity;
+
+  // Called before the gather stores the new force: s.force(i) and s.torque(i)
+  // are still the previous step's, used to predict the dashpot's velocity.
+  KOKKOS_INLINE_FUNCTION void add(const int i, const Real history_dt, const Real prediction_dt, Vec3& force,
+                                  Vec3& torque, ContactDissipation& lost) const {
+    const GrainPose g = cached_pose(s, shapes, cache, i);
+    const Vec3 vel = s.velocity(i), wb = s.angular_velocity(i);
+    const Vec3 w = rotate(g.orientation, wb);
+    const Real m = s.mass(i), r = shapes.sphero_radius(g.shape), reach = shapes.core_radius(g.shape) + r;
+    const int mat = s.material_id(i);
+    const int v0 = shapes.vertex_begin(g.shape), v1 = shapes.vertex_begin(g.shape + 1);
+    for (int k = 0; k < wall_count; ++k) {
+      const PlaneWall wall = walls(k);
+      const PairLaw law = laws(k, mat);
+      const Real centre_height = dot(g.position - wall.point, wall.normal);
+      if (centre_height > reach) {
+        // No vertex within r: forget what touched at the last step, if any.
+        if constexpr (Physics::friction) {
+          if (touching_vertices(i, k) > 0) {
+            for (int v = 0; v < v1 - v0; ++v) {
+              Vec3 h = history(cache.vertex_slot(i) + v, k);
+              end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
+              history(cache.vertex_slot(i) + v, k) = h;
+            }
+            touching_vertices(i, k) = 0;
+          }
+        }
+        continue;
+      }
+      int touching = 0;
+      for (int v = v0; v < v1; ++v) {
+        const Vec3 p = narrow::world_vertex(shapes, g, v);
+        const Real overlap = r - dot(p - wall.point, wall.normal);
+        Vec3 h{0, 0, 0};
+        if constexpr (Physics::friction) h = history(cache.vertex_slot(i) + (v - v0), k);
+        if (overlap > 0) {
+          // Contact point in the middle of the overlap, below the vertex.
+          const Vec3 arm = (p - g.position) - (r - Real(0.5) * overlap) * wall.normal;
+          const Vec3 v_contact = point_velocity(vel, w, arm);
+          Real vn_predicted = 0;
+          if constexpr (Physics::damping)
+            vn_predicted = dot(predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
+                                                        s.torque(i), gravity, arm, prediction_dt),
+                               wall.normal);
+          const Vec3 f = contact_force<Physics::friction, Physics::damping, Physics::track_energy>(
+              law, m, wall.normal, overlap, v_contact, vn_predicted, history_dt, h, lost);
+          force += f;
+          torque += cross(arm, f);
+          ++touching;
+        } else {
+          end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
+        }
+        if constexpr (Physics::friction) history(cache.vertex_slot(i) + (v - v0), k) = h;
+      }
+      if constexpr (Physics::friction) touching_vertices(i, k) = touching;
+      (void)touching;
+    }
+  }
+};
+
+}  // namespace talus
