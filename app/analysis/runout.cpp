@@ -30,7 +30,7 @@ struct DisjointSets {
 
 }  // namespace
 
-std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grains, const DepositRule& rule) {
+std::vector<unsigned char> deposit_membership(const std::vector<GrainPoint>& grains, const DepositRule& rule) {
   const std::size_t n = grains.size();
   std::vector<unsigned char> member(n, 0);
   if (n == 0) return member;
@@ -39,7 +39,7 @@ std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grai
   double max_radius = 0.0;
   for (const auto& g : grains) {
     if (!std::isfinite(g.x) || !std::isfinite(g.y) || !std::isfinite(g.z) || !(g.radius >= 0.0))
-      throw std::invalid_argument("DepositMembership: a grain has a non-finite position or negative radius");
+      throw std::invalid_argument("deposit_membership: a grain has a non-finite position or negative radius");
     max_radius = std::max(max_radius, g.radius);
   }
   // A cell of the largest possible link length: linked grains lie in
@@ -83,10 +83,10 @@ std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grai
   return member;
 }
 
-double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                   double axis_x, double axis_y, double theta) {
+double runout_along(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                    double axis_x, double axis_y, double theta) {
   if (in_deposit.size() != grains.size())
-    throw std::invalid_argument("RunoutAlong: membership flags and grains differ in length");
+    throw std::invalid_argument("runout_along: membership flags and grains differ in length");
   const double ux = std::cos(theta), uy = std::sin(theta);
   double farthest = -1.0;
   for (std::size_t a = 0; a < grains.size(); ++a) {
@@ -102,9 +102,9 @@ double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsi
   return farthest < 0.0 ? std::numeric_limits<double>::quiet_NaN() : farthest;
 }
 
-std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
-                                   int bins) {
-  if (bins <= 0) throw std::invalid_argument("PolarHistogram: bins must be positive");
+std::vector<double> polar_histogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
+                                    int bins) {
+  if (bins <= 0) throw std::invalid_argument("polar_histogram: bins must be positive");
   std::vector<double> fraction(static_cast<std::size_t>(bins), 0.0);
   if (grains.empty()) return fraction;
   const double width = kTwoPi / bins;
@@ -119,11 +119,11 @@ std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double
   return fraction;
 }
 
-HeightMap DepositHeightMap(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                           double cell) {
-  if (!(cell > 0.0)) throw std::invalid_argument("DepositHeightMap: cell size must be > 0");
+HeightMap deposit_height_map(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                             double cell) {
+  if (!(cell > 0.0)) throw std::invalid_argument("deposit_height_map: cell size must be > 0");
   if (in_deposit.size() != grains.size())
-    throw std::invalid_argument("DepositHeightMap: membership flags and grains differ in length");
+    throw std::invalid_argument("deposit_height_map: membership flags and grains differ in length");
   HeightMap map;
   map.cell = cell;
   double x_lo = std::numeric_limits<double>::infinity(), y_lo = x_lo, x_hi = -x_lo, y_hi = -x_lo;
@@ -152,12 +152,12 @@ HeightMap DepositHeightMap(const std::vector<GrainPoint>& grains, const std::vec
   return map;
 }
 
-DirectionMeasures MeasureDirection(double theta, double R_i, double R_inf, double height, double R_equiv,
-                                   double grain_size, const ScalingParameters& s) {
+DirectionMeasures measure_direction(double theta, double R_i, double R_inf, double height, double R_equiv,
+                                    double grain_size, const ScalingParameters& s) {
   if (!(R_i > 0.0) || !(R_equiv > 0.0) || !(grain_size > 0.0) || !(height > 0.0))
-    throw std::invalid_argument("MeasureDirection: R_i, R_equiv, grain size and height must be positive");
+    throw std::invalid_argument("measure_direction: R_i, R_equiv, grain size and height must be positive");
   if (!(s.mu_w + s.beta * s.mu_p > 0.0))
-    throw std::invalid_argument("MeasureDirection: mu_w + beta mu_p must be positive");
+    throw std::invalid_argument("measure_direction: mu_w + beta mu_p must be positive");
   DirectionMeasures m{};
   m.theta = theta;
   m.R_i = R_i;

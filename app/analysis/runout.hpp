@@ -1,5 +1,5 @@
 #pragma once
-// Run-out analysis of a granular deposit (DESIGN.md §2), host side.
+// Run-out analysis of a granular deposit (docs/runout_analysis.md), host side.
 //
 // Frame: the column axis is vertical through the cross-section's centroid
 // (axis_x, axis_y); a direction angle theta is measured in the horizontal
@@ -32,17 +32,17 @@ struct DepositRule {
 };
 
 // Flags (1 = in the deposit) per grain, by rule 1. Cost O(N) with a cell grid.
-std::vector<unsigned char> DepositMembership(const std::vector<GrainPoint>& grains, const DepositRule& rule);
+std::vector<unsigned char> deposit_membership(const std::vector<GrainPoint>& grains, const DepositRule& rule);
 
-// R_inf(theta) by rules 2 and 3; `in_deposit` from DepositMembership.
-double RunoutAlong(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                   double axis_x, double axis_y, double theta);
+// R_inf(theta) by rules 2 and 3; `in_deposit` from deposit_membership.
+double runout_along(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                    double axis_x, double axis_y, double theta);
 
 // Fraction of grains (all grains, as the paper's figures) whose centre's angle
 // lies in each of `bins` equal sectors (theta_k, theta_k + 2 pi / bins],
 // theta_k = k 2 pi / bins. The paper uses 100 bins of 3.6°.
-std::vector<double> PolarHistogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
-                                   int bins = 100);
+std::vector<double> polar_histogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
+                                    int bins = 100);
 
 // Height map of a deposit on a square grid (for contour plots): cell (i, j)
 // covers [x0 + i h, x0 + (i+1) h) x [y0 + j h, y0 + (j+1) h) and holds the
@@ -52,10 +52,10 @@ struct HeightMap {
   int nx = 0, ny = 0;
   std::vector<double> top;  // nx * ny, row-major in x: top[j * nx + i]
 };
-HeightMap DepositHeightMap(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
-                           double cell);
+HeightMap deposit_height_map(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                             double cell);
 
-// Dimensionless measures of one direction (DESIGN.md §2).
+// Dimensionless measures of one direction (docs/runout_analysis.md).
 struct DirectionMeasures {
   double theta;          // [rad]
   double R_i;            // initial radius along theta [m]
@@ -77,7 +77,7 @@ struct ScalingParameters {
   std::optional<double> alpha_c_inf;  // transitional alpha_eff for infinite size; no default in the paper
 };
 
-DirectionMeasures MeasureDirection(double theta, double R_i, double R_inf, double height, double R_equiv,
-                                   double grain_size, const ScalingParameters& scaling);
+DirectionMeasures measure_direction(double theta, double R_i, double R_inf, double height, double R_equiv,
+                                    double grain_size, const ScalingParameters& scaling);
 
 }  // namespace talus::analysis
