@@ -184,10 +184,16 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   return out;
 }
 
-Simulation::Simulation(const SceneDescription& scene, const SimulationSettings& settings)
-    : settings_(settings), step_(make_step_engine(scene, settings)) {
+namespace {
+const SimulationSettings& checked_loop_settings(const SimulationSettings& settings) {
   if (!(settings.rest_check_interval > 0)) throw std::invalid_argument("rest_check_interval must be > 0");
+  return settings;
 }
+}  // namespace
+
+// The loop's own settings are checked before the step is built.
+Simulation::Simulation(const SceneDescription& scene, const SimulationSettings& settings)
+    : settings_(checked_loop_settings(settings)), step_(make_step_engine(scene, settings)) {}
 
 Simulation::~Simulation() = default;
 

@@ -10,7 +10,8 @@ position, velocity and angular velocity, the largest and the root mean square
 difference over the grains, and the largest relative to the largest value of
 the run A (and, with --length L, the position difference in units of L, e.g.
 the cell size). Exit status 2 if the checkpoints are not comparable (other
-scene size or step).
+scene size or step). With --bitwise it compares every engine block (the
+whole carried state) bit for bit instead: two builds that must step alike.
 
 The format is io/checkpoint.cpp's (magic TALUSCKP, version 2, named blocks,
 FNV-1a checksum); the checksum is checked.
@@ -85,9 +86,17 @@ def main():
     p.add_argument("b")
     p.add_argument("--length", type=float, help="a length to express position differences in (m), e.g. the cell size")
     p.add_argument("--no-checksum", action="store_true", help="skip the checksum test (faster on large files)")
+    p.add_argument("--bitwise", action="store_true",
+                   help="compare every engine block (grain state, contact history, dissipation) bit for bit "
+                        "instead; exit 1 if any differs")
     args = p.parse_args()
     A = read_checkpoint(args.a, not args.no_checksum)
     B = read_checkpoint(args.b, not args.no_checksum)
+    if args.bitwise:
+        names = sorted(n for n in set(A) | set(B) if n.startswith("engine.") or n in ("step", "dt"))
+        differ = [n for n in names if A.get(n) != B.get(n)]
+        print(f"{len(names)} engine blocks, {len(differ)} differ" + (": " + ", ".join(differ) if differ else ""))
+        return 1 if differ else 0
     step_a, step_b = A.get("step"), B.get("step")
     if step_a is not None and step_b is not None and list(step_a) != list(step_b):
         print(f"steps differ: {list(step_a)} and {list(step_b)}")

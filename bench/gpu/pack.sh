@@ -12,7 +12,7 @@ stage=$(mktemp -d)
 mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
 # Suites that run kernels (the host-only ones -- core geometry, analysis, io,
 # cli -- prove nothing on a GPU and look for the source tree by its path here).
-for f in "$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*} "$build"/bench/talus_* "$build"/app/talus; do
+for f in "$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,core_step_pipeline} "$build"/bench/talus_* "$build"/app/talus; do
   [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
 done
 # Libraries outside the C/C++ runtime and CUDA (HDF5, toml++, voro++ and theirs).

@@ -3,7 +3,7 @@
 # profile on the paper's 25k column, the kernel suites on CUDA, the CUDA half
 # of the default-scene ensemble, a step-for-step CUDA/OpenMP comparison of the
 # 25k column, and the paper's square column (5 cm, H = 10 cm, 24 999 grains,
-# paper-equivalent contacts and dt = 4.5e-7 s, DESIGN.md) released on the
+# paper-equivalent contacts and dt = 4.5e-7 s, docs/contact_model.md) released on the
 # base, in pieces that each end with a clean checkpoint (--stop-after).
 #   bash bench/gpu/paper_column.sh start  [SECONDS]  unpack, measure, run the column for what is left
 #   bash bench/gpu/paper_column.sh more   [SECONDS]  resume the column for SECONDS

@@ -152,7 +152,6 @@ class PolyhedralContacts {
   }
 
   // Diagnostics of the current listing.
-  long relist_count() const { return relists_; }
   ContactWork work() const { return {relists_, exact_evaluations_}; }
   const FeaturePairList& feature_pairs() const { return lists_[current_]; }
 

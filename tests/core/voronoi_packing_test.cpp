@@ -102,7 +102,7 @@ TEST(VoronoiPacking, SmallSquareColumnCountAndSolidFraction) {
 TEST(VoronoiPacking, PaperSquareAtOneCentimetreHeight) {
   // The paper's 5 cm square, d = 0.2 cm, at its smallest height H = 1 cm:
   // 25 x 25 x 5 = 3125 cells, 80 % kept. (H = 10 cm, 25 000 grains, is
-  // measured by bench/talus_packing_figures, recorded in core/README.md.)
+  // measured by bench/talus_packing_figures, recorded in bench/README.md.)
   PackingParams p;
   p.height = 0.01;
   const auto packing = talus::core::generate_voronoi_packing(p);

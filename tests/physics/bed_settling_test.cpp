@@ -47,9 +47,8 @@ TEST(BedSettling, TenThousandSpheresComeToRest) {
               sim.pair_list_rebuilds(), r.kinetic(), threshold, r.max_speed, r.pair_contacts, r.wall_contacts,
               r.max_overlap / d);
   EXPECT_TRUE(rested);
-  // Overlaps stay small for the soft-contact model to hold. Measured 0.030 d
-  // at rest: force chains carry several times the mean column weight
-  // (16 layers x m g / (Kn / 2) = 0.009 d).
+  // Overlaps stay small for the soft-contact model to hold; force chains carry
+  // several times the mean column weight (16 layers x m g / (Kn / 2) = 0.009 d).
   EXPECT_LT(r.max_overlap, 0.05 * d);
   EXPECT_GT(r.pair_contacts + r.wall_contacts, 2 * spec.grain_count);  // a connected packing
   const double width = spec.grains_across * spec.spacing * d;

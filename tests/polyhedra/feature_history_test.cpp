@@ -145,7 +145,7 @@ TEST(FeatureHistory, HandedOverWhenACornerSlidesOverAnEdge) {
 TEST(FeatureHistory, KeptWhenRotationAloneTriggersARelisting) {
   Fixture f(corner_on_face(0.0005, 0.0003));
   f.evaluate();
-  ASSERT_EQ(f.contacts->relist_count(), 1);
+  ASSERT_EQ(f.contacts->work().feature_listings, 1);
   auto before = f.touching();
   ASSERT_EQ(before.size(), 1u);
   const Vec3 xi{2e-7, -1e-7, 0};
@@ -157,7 +157,7 @@ TEST(FeatureHistory, KeptWhenRotationAloneTriggersARelisting) {
   const double theta = 0.02;
   f.move_grain(0, {0, 0, 0}, {std::cos(theta / 2), 0, 0, std::sin(theta / 2)});
   f.evaluate();
-  EXPECT_EQ(f.contacts->relist_count(), 2);
+  EXPECT_EQ(f.contacts->work().feature_listings, 2);
   auto after = f.touching();
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].kind, before[0].kind);
@@ -165,14 +165,14 @@ TEST(FeatureHistory, KeptWhenRotationAloneTriggersARelisting) {
   // A turn below the bound does not relist.
   f.move_grain(0, {0, 0, 0}, {std::cos(1e-4), 0, 0, std::sin(1e-4)});
   f.evaluate();
-  EXPECT_EQ(f.contacts->relist_count(), 2);
+  EXPECT_EQ(f.contacts->work().feature_listings, 2);
 }
 
 // A contact that opens in the step of a relisting: the listing finds its
 // feature pair already r_i + r_j apart (clearance > 0 at P = 0), so the skip
 // proves it apart, yet its end must be evaluated (touching flag cleared, xi
 // forgotten). Both parallelisms end it; the team path only because its scan
-// lists every entry still flagged touching (kernels/README.md).
+// lists every entry still flagged touching (docs/polyhedral_step.md).
 TEST(FeatureHistory, ContactOpeningAtARelistingEndsInBothParallelisms) {
   for (const GrainPairParallelism parallelism :
        {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
@@ -186,7 +186,7 @@ TEST(FeatureHistory, ContactOpeningAtARelistingEndsInBothParallelisms) {
     // distance 2 r - delta to 2 r + 0.6 margin - delta: apart, but listed.
     f.move_grain(1, {0, 0, 0.6 * kMargin});
     f.evaluate();
-    EXPECT_EQ(f.contacts->relist_count(), 2);
+    EXPECT_EQ(f.contacts->work().feature_listings, 2);
     EXPECT_TRUE(f.touching().empty());
     // The relisting moved the entries to new slots: every slot's xi is zero.
     const FeaturePairList& fp = f.contacts->feature_pairs();
@@ -239,7 +239,7 @@ TEST(FeatureHistory, PairSkipWaitsForTheEntriesOffTheExactList) {
       touching.push_back(slots);
       f.move_grain(1, sink, step_turn);
     }
-    EXPECT_EQ(f.contacts->relist_count(), 1) << "the scenario must stay within one listing";
+    EXPECT_EQ(f.contacts->work().feature_listings, 1) << "the scenario must stay within one listing";
     return touching;
   };
   const auto reference = run(GrainPairParallelism::ThreadPerPair, false);

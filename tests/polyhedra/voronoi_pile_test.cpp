@@ -143,7 +143,7 @@ HostState collapse_pile(const Configure& configure) {
 }
 
 // The geometry pass skips feature pairs whose clearance proves them apart
-// (kernels/README.md); the skip only omits work, so the run with it is
+// (docs/polyhedral_step.md); the skip only omits work, so the run with it is
 // bitwise the run that evaluates every listed feature pair exactly. 1500
 // steps: the column collapses, relists and ends contacts.
 TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
@@ -154,7 +154,7 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
 
 // The GPU's parallelism, a team per grain pair: the exact evaluations
 // compacted onto a list, and the evaluation walking only a grain pair's
-// entries on it, in list order (kernels/README.md). Its sums run in the
+// entries on it, in list order (docs/polyhedral_step.md). Its sums run in the
 // thread-per-pair order, so 1500 steps of the collapsing pile, with
 // relistings, starting and ending contacts, must be bitwise the
 // thread-per-pair run, on every backend.
