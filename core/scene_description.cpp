@@ -24,6 +24,24 @@ void check_density(double density, const char* who) {
     throw std::invalid_argument(std::string(who) + ": density must be finite and > 0");
 }
 
+// A grain of its own shape (body frame, unit-density mass properties) at a
+// pose; returns its index.
+int push_grain(SceneDescription& scene, const core::Shape& body_shape, const Eigen::Vector3d& position,
+               const Eigen::Quaterniond& orientation, const core::MassProperties& unit_mass, double density,
+               int material_id) {
+  const Eigen::Quaterniond q = orientation.normalized();
+  GrainDescription g;
+  g.shape_id = static_cast<int>(scene.shapes.size());
+  g.position = to_array(position);
+  g.orientation = {q.w(), q.x(), q.y(), q.z()};
+  g.mass = density * unit_mass.volume;
+  g.principal_inertia = to_array(density * unit_mass.principal_moments);
+  g.material_id = material_id;
+  scene.shapes.push_back(body_shape);
+  scene.grains.push_back(g);
+  return static_cast<int>(scene.grains.size()) - 1;
+}
+
 }  // namespace
 
 int add_sphere(SceneDescription& scene, const Array3& centre, double radius, double density, int material_id,
@@ -58,33 +76,14 @@ int add_grain(SceneDescription& scene, const core::Shape& shape, double density,
       Eigen::Quaterniond(orientation[0], orientation[1], orientation[2], orientation[3]).normalized();
   const core::BodyFrameShape body = core::to_body_frame(shape);
   const Eigen::Vector3d offset(position[0], position[1], position[2]);
-  const Eigen::Quaterniond q = (placement * body.orientation).normalized();
-  GrainDescription g;
-  g.shape_id = static_cast<int>(scene.shapes.size());
-  g.position = to_array(offset + placement * body.position);
-  g.orientation = {q.w(), q.x(), q.y(), q.z()};
-  g.mass = density * body.mass.volume;
-  g.principal_inertia = to_array(density * body.mass.principal_moments);
-  g.material_id = material_id;
-  scene.shapes.push_back(body.shape);
-  scene.grains.push_back(g);
-  return static_cast<int>(scene.grains.size()) - 1;
+  return push_grain(scene, body.shape, offset + placement * body.position, placement * body.orientation,
+                    body.mass, density, material_id);
 }
 
 void add_voronoi_packing(SceneDescription& scene, const core::Packing& packing, double density, int material_id) {
   check_density(density, "add_voronoi_packing");
-  for (const core::Grain& grain : packing.grains) {
-    GrainDescription g;
-    g.shape_id = static_cast<int>(scene.shapes.size());
-    g.position = to_array(grain.position);
-    const Eigen::Quaterniond q = grain.orientation.normalized();
-    g.orientation = {q.w(), q.x(), q.y(), q.z()};
-    g.mass = density * grain.mass.volume;
-    g.principal_inertia = to_array(density * grain.mass.principal_moments);
-    g.material_id = material_id;
-    scene.shapes.push_back(grain.shape);
-    scene.grains.push_back(g);
-  }
+  for (const core::Grain& grain : packing.grains)
+    push_grain(scene, grain.shape, grain.position, grain.orientation, grain.mass, density, material_id);
 }
 
 void validate_scene(const SceneDescription& scene) {

@@ -488,26 +488,24 @@ Scene parse_with_overrides(toml::table root, const std::string& source_name, con
 
 }  // namespace
 
-Scene parse_scene_text(const std::string& text, const std::string& source_name,
-                       const std::vector<std::string>& overrides) {
-  toml::table root;
+namespace {
+toml::table parse_toml(const std::string& text, const std::string& source_name) {
   try {
-    root = toml::parse(text, source_name);
+    return toml::parse(text, source_name);
   } catch (const toml::parse_error& error) {
     Place place = place_of(error.source(), source_name);
     throw SceneError({place.text() + ": not valid TOML: " + std::string(error.description())});
   }
-  return parse_with_overrides(std::move(root), source_name, overrides);
+}
+}  // namespace
+
+Scene parse_scene_text(const std::string& text, const std::string& source_name,
+                       const std::vector<std::string>& overrides) {
+  return parse_with_overrides(parse_toml(text, source_name), source_name, overrides);
 }
 
 Scene parse_recorded_scene_text(const std::string& text, const std::string& source_name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& error) {
-    Place place = place_of(error.source(), source_name);
-    throw SceneError({place.text() + ": not valid TOML: " + std::string(error.description())});
-  }
+  toml::table root = parse_toml(text, source_name);
   for (const RetiredKey& r : kRetiredKeys)
     if (toml::table* t = root[r.table].as_table()) t->erase(r.key);
   return parse_with_overrides(std::move(root), source_name, {});
