@@ -141,7 +141,7 @@ struct JoinedFrames {
   std::vector<std::size_t> piece, row;
 };
 
-// A piece after the first must be the same packing and resume at a step the
+// A piece after the first must be the same packing and resolved scene and resume at a step the
 // piece before it has a frame of (where that piece's checkpoint was
 // written); the earlier piece's frames after that step were run again by the
 // later piece and are left out.
@@ -154,6 +154,9 @@ JoinedFrames join_pieces(const std::vector<RunPiece>& pieces) {
       const std::string join = p.path.string() + " does not continue " + before.path.string() + ": ";
       if (p.generator != pieces.front().generator || p.volume != pieces.front().volume)
         throw std::runtime_error(join + "its grains are another packing");
+      // A resume continues the resolved scene it was written for, physics included.
+      const std::string difference = io::scene_difference(before.scene_text, p.scene_text, "the earlier piece", "it");
+      if (!difference.empty()) throw std::runtime_error(join + "it runs another scene (" + difference + ")");
       if (p.resumed_at_step < 0)
         throw std::runtime_error(join + "it starts at the release (give the pieces of one run, in run order)");
       const auto at = std::find(before.steps.begin(), before.steps.end(), p.resumed_at_step);

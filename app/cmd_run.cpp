@@ -103,6 +103,7 @@ int run_command(const RunArguments& args) {
   options.stop = &stop_requested;
   options.resume = args.resume.empty() ? nullptr : &checkpoint;
   options.resume_path = args.resume;
+  options.overrides = args.overrides;
   options.resume_in_place = in_place;
   options.stop_after_seconds = args.stop_after;
   options.stop_at_time = args.stop_at;
@@ -114,9 +115,7 @@ int run_command(const RunArguments& args) {
               << (outcome.complete ? "" : ", marked incomplete") << "), " << out_dir << "/run.xdmf, "
               << outcome.checkpoint_path << "\n";
     if (outcome.interrupted) {
-      std::cout << "resume     talus run " << args.scene << " --resume " << outcome.checkpoint_path;
-      for (const std::string& o : args.overrides) std::cout << " --set '" << o << "'";
-      std::cout << "\n";
+      std::cout << "resume     " << io::resume_command(args.scene, outcome.checkpoint_path, args.overrides) << "\n";
       return outcome.stopped_on_time ? kExitStoppedOnTime : kExitInterrupted;
     }
     return kExitOk;

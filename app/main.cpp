@@ -3,7 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,6 +44,28 @@ int run_selftest() {
   return sum == expected ? 0 : 1;
 }
 
+// Standard output is talus' results (inspect --json is read by programs);
+// Kokkos prints its start-up notes there with printf (OpenMP's OMP_PROC_BIND
+// warning, for one). While this lives, standard output goes to standard error.
+class StartupNotesToStderr {
+ public:
+  StartupNotesToStderr() : saved_((std::fflush(stdout), ::dup(STDOUT_FILENO))) {
+    if (saved_ >= 0) ::dup2(STDERR_FILENO, STDOUT_FILENO);
+  }
+  ~StartupNotesToStderr() {
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDOUT_FILENO);
+      ::close(saved_);
+    }
+  }
+  StartupNotesToStderr(const StartupNotesToStderr&) = delete;
+  StartupNotesToStderr& operator=(const StartupNotesToStderr&) = delete;
+
+ private:
+  int saved_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -69,7 +95,11 @@ int main(int argc, char** argv) {
   std::vector<char*> kokkos_argv;
   for (auto& a : kokkos_args) kokkos_argv.push_back(a.data());
   int kokkos_argc = static_cast<int>(kokkos_argv.size());
-  Kokkos::ScopeGuard kokkos(kokkos_argc, kokkos_argv.data());
+  std::optional<Kokkos::ScopeGuard> kokkos;
+  {
+    const StartupNotesToStderr notes;
+    kokkos.emplace(kokkos_argc, kokkos_argv.data());
+  }
   if (selftest->parsed()) return run_selftest();
   if (run->parsed()) return talus::app::run_command(run_args);
   if (inspect->parsed()) return talus::app::inspect_command(inspect_args);

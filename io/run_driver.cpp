@@ -91,35 +91,34 @@ EngineState engine_state_of(const Checkpoint& c) {
   return state;
 }
 
-// A resolved scene without its comment lines (the header names the source
-// file, which may move between the runs).
-std::string scene_body(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, out;
-  while (std::getline(in, line))
-    if (line.rfind("#", 0) != 0) out += line + "\n";
-  return out;
-}
-
-// The first line where two texts differ, for the message.
-std::string first_difference(const std::string& a, const std::string& b) {
-  std::istringstream ia(a), ib(b);
-  std::string la, lb;
-  for (int line = 1;; ++line) {
-    const bool ga = static_cast<bool>(std::getline(ia, la)), gb = static_cast<bool>(std::getline(ib, lb));
-    if (!ga && !gb) return "";
-    if (!ga || !gb || la != lb)
-      return "resolved scene line " + std::to_string(line) + ": checkpoint has '" + (ga ? la : "(end)") +
-             "', this run has '" + (gb ? lb : "(end)") + "'";
-  }
-}
-
 }  // namespace
+
+std::string resume_command(const std::string& scene_file, const std::string& checkpoint,
+                           const std::vector<std::string>& overrides) {
+  // Bare where nothing needs quoting, else in single quotes ('\'' for a quote).
+  auto quoted = [](const std::string& word) {
+    if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                                "_-+=.,/:@%") == std::string::npos)
+      return word;
+    std::string out = "'";
+    for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+  };
+  std::string command = "talus run " + quoted(scene_file) + " --resume " + quoted(checkpoint);
+  for (const std::string& o : overrides) command += " --set " + quoted(o);
+  return command;
+}
 
 const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files{"run.h5",      "run.h5.part",      "run.xdmf",       "run.xdmf.part",
                                               "checkpoint.bin", "checkpoint.bin.part", "scene.resolved.toml",
                                               "scene.resolved.toml.part"};
+  return files;
+}
+
+const std::vector<std::string>& analysis_output_files() {
+  static const std::vector<std::string> files{"runout.json",         "runout_directions.csv", "polar_histogram.png",
+                                              "fronts.png",          "deposit_contour.png",   "runout_directions.png"};
   return files;
 }
 
@@ -134,9 +133,9 @@ void check_output_directory(const std::string& dir, bool force) {
 void check_resumable(const Checkpoint& c, const std::string& path, const std::string& scene_toml, double dt,
                      const std::string& physics, const RunOptions& options) {
   const std::string head = path + ": cannot resume: ";
-  const std::string stored = scene_body(c.text("scene")), here = scene_body(scene_toml);
-  if (stored != here)
-    throw CheckpointError(head + "the checkpoint was written for another scene (" + first_difference(stored, here) +
+  const std::string difference = scene_difference(c.text("scene"), scene_toml, "the checkpoint", "this run");
+  if (!difference.empty())
+    throw CheckpointError(head + "the checkpoint was written for another scene (" + difference +
                           "); give the scene and --set overrides of the interrupted run");
   if (c.real("dt") != dt)
     throw CheckpointError(head + "its dt " + schema_number(c.real("dt")) + " s differs from this run's " +
@@ -189,6 +188,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     check_output_directory(dir, options.force);
     std::filesystem::create_directories(dir);
     for (const std::string& name : run_output_files()) std::filesystem::remove(dir + "/" + name);
+    for (const std::string& name : analysis_output_files()) std::filesystem::remove(dir + "/" + name);
   }
   write_text_atomically(dir + "/scene.resolved.toml", scene_toml);
   const std::int64_t end_steps = planned_steps(scene, dt);
@@ -322,7 +322,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
         outcome.end_reason = std::string(signalled ? "interrupted" : out_of_time ? "stopped by --stop-after"
                                                                                  : "stopped by --stop-at") +
                              " at t = " + std::to_string(sim.time()) + " s (step " + std::to_string(step) +
-                             "); resume with: talus run " + scene.source + " --resume " + dir + "/checkpoint.bin";
+                             "); resume with: " + resume_command(scene.source, dir + "/checkpoint.bin", options.overrides);
         break;
       }
     }

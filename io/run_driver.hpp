@@ -37,6 +37,7 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;      // set asynchronously to end the run early
   const Checkpoint* resume = nullptr;
   std::string resume_path;                      // the checkpoint's file (messages)
+  std::vector<std::string> overrides;           // the run's --set, for the resume command it states
   bool resume_in_place = false;                 // continue out_dir/run.h5 (the checkpoint's own run)
   double stop_after_seconds = 0.0;              // > 0: stop with a checkpoint after this much wall time
   double stop_at_time = -1.0;                   // >= 0: stop with a checkpoint at this simulated time (whole steps)
@@ -66,8 +67,17 @@ void check_resumable(const Checkpoint& checkpoint, const std::string& path, cons
 
 RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptions& options);
 
+// The command that resumes a run from `checkpoint`: the scene file, the
+// checkpoint and the run's --set overrides, each quoted for a POSIX shell.
+std::string resume_command(const std::string& scene_file, const std::string& checkpoint,
+                           const std::vector<std::string>& overrides);
+
 // The files a run writes into its directory.
 const std::vector<std::string>& run_output_files();
+// The files talus analyze writes beside them (app/cmd_analyze.cpp,
+// app/plots/plot_runout.py). A run that replaces another (--force) removes
+// them with the run's files: they describe the run it replaces.
+const std::vector<std::string>& analysis_output_files();
 // Throws std::runtime_error if `dir` exists and `force` is false.
 void check_output_directory(const std::string& dir, bool force);
 

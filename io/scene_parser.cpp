@@ -499,6 +499,27 @@ toml::table parse_toml(const std::string& text, const std::string& source_name) 
 }
 }  // namespace
 
+std::string scene_difference(const std::string& a, const std::string& b, const std::string& name_a,
+                             const std::string& name_b) {
+  // The bodies: comment lines name the source file, which may move between runs.
+  auto body = [](const std::string& text) {
+    std::istringstream in(text);
+    std::string line, out;
+    while (std::getline(in, line))
+      if (line.rfind("#", 0) != 0) out += line + "\n";
+    return out;
+  };
+  std::istringstream ia(body(a)), ib(body(b));
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ga = static_cast<bool>(std::getline(ia, la)), gb = static_cast<bool>(std::getline(ib, lb));
+    if (!ga && !gb) return "";
+    if (!ga || !gb || la != lb)
+      return "resolved scene line " + std::to_string(line) + ": " + name_a + " has '" + (ga ? la : "(end)") + "', " +
+             name_b + " has '" + (gb ? lb : "(end)") + "'";
+  }
+}
+
 Scene parse_scene_text(const std::string& text, const std::string& source_name,
                        const std::vector<std::string>& overrides) {
   return parse_with_overrides(parse_toml(text, source_name), source_name, overrides);

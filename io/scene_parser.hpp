@@ -33,6 +33,12 @@ Scene parse_scene_file(const std::string& path, const std::vector<std::string>& 
 Scene parse_scene_text(const std::string& text, const std::string& source_name,
                        const std::vector<std::string>& overrides = {});
 
+// Where two resolved scenes differ, comment lines aside: "" if nowhere, else
+// the first differing line ("resolved scene line N: NAME_A has '...', NAME_B
+// has '...'").
+std::string scene_difference(const std::string& a, const std::string& b, const std::string& name_a,
+                             const std::string& name_b);
+
 // A scene recorded by a run (run.h5's resolved scene), possibly by an
 // earlier talus: keys since retired are dropped, everything else is held to
 // the rules of parse_scene_text.

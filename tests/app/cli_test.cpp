@@ -85,6 +85,19 @@ Result talus(const std::string& arguments) {
   return r;
 }
 
+// Standard output alone, in a new user's environment (OMP_PROC_BIND unset,
+// so Kokkos' OpenMP start-up warns).
+Result talus_stdout(const std::string& arguments) {
+  const fs::path log = work_dir() / "last_stdout.txt";
+  const std::string command = std::string("env -u OMP_PROC_BIND OMP_NUM_THREADS=1 '") + TALUS_BINARY + "' " +
+                              arguments + " > '" + log.string() + "' 2> /dev/null";
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_file(log);
+  return r;
+}
+
 // Three spheres above a frictional base; the third spins, the second moves.
 // Soft contacts so that a run of a few thousand steps covers the drop.
 const std::string kSpheres = R"(
@@ -208,6 +221,16 @@ TEST(Cli, ExistingOutputDirectoryNeedsForce) {
   EXPECT_EQ(run.code, 3) << run.output;
   EXPECT_NE(run.output.find("--force"), std::string::npos) << run.output;
   EXPECT_FALSE(fs::exists(out / "run.h5"));
+  EXPECT_EQ(read_file(out / "notes.txt"), "keep me");
+  // --force replaces talus' files, the analysis of the replaced run among
+  // them, and nothing else.
+  std::ofstream(out / "runout.json") << "{\"of\": \"the replaced run\"}";
+  std::ofstream(out / "fronts.png") << "old plot";
+  const Result forced = talus("run '" + scene.string() + "' --out '" + out.string() + "' --force");
+  EXPECT_EQ(forced.code, 0) << forced.output;
+  EXPECT_TRUE(fs::exists(out / "run.h5"));
+  EXPECT_FALSE(fs::exists(out / "runout.json"));
+  EXPECT_FALSE(fs::exists(out / "fronts.png"));
   EXPECT_EQ(read_file(out / "notes.txt"), "keep me");
 }
 
@@ -614,29 +637,33 @@ TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
   for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
                            "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
     text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
-  const fs::path scene = write_file("stop_after.toml", text);
+  // The file's duration is 7 s; the run's, 8 s, comes from a --set, which the
+  // stated resume command must carry (a resume without it is another scene).
+  const fs::path scene = write_file("stop_after.toml", replaced(text, "duration = 8.0", "duration = 7.0"));
   const fs::path out = work_dir() / "stop_after_out";
   const auto start = std::chrono::steady_clock::now();
-  const Result stop = talus("run '" + scene.string() + "' --out '" + out.string() + "' --stop-after 0.5");
+  const Result stop = talus("run '" + scene.string() + "' --set simulation.duration=8.0 --out '" + out.string() +
+                            "' --stop-after 0.5");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(stop.code, 75) << "the run ended before --stop-after; " << stop.output;
   EXPECT_LT(seconds, 30.0);
-  EXPECT_NE(stop.output.find("resume     talus run " + scene.string() + " --resume " + out.string() +
-                             "/checkpoint.bin"),
-            std::string::npos)
-      << stop.output;
+  const std::string command = "talus run " + scene.string() + " --resume " + out.string() +
+                              "/checkpoint.bin --set simulation.duration=8.0";
+  EXPECT_NE(stop.output.find("resume     " + command + "\n"), std::string::npos) << stop.output;
   std::int64_t frames_before = 0;
   {
     auto file = h5::open_file((out / "run.h5").string(), false);
     EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
-    EXPECT_NE(h5::read_string_attribute(file.id(), "end_reason").find("--stop-after"), std::string::npos);
+    const std::string reason = h5::read_string_attribute(file.id(), "end_reason");
+    EXPECT_NE(reason.find("--stop-after"), std::string::npos) << reason;
+    EXPECT_NE(reason.find("resume with: " + command), std::string::npos) << reason;
     frames_before = h5::read_int_attribute(file.id(), "frame_count");
   }
   EXPECT_FALSE(fs::exists(out / "run.h5.part"));
   const std::int64_t stopped = talus::io::read_checkpoint((out / "checkpoint.bin").string()).integer("step");
   EXPECT_GT(stopped, 0);
-  const Result resumed = talus("run '" + scene.string() + "' --out '" + out.string() + "' --resume '" +
-                               (out / "checkpoint.bin").string() + "'");
+  // The stated command, as a user would follow it.
+  const Result resumed = talus(command.substr(std::string("talus ").size()));
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed at step " + std::to_string(stopped) + " "), std::string::npos)
       << resumed.output;
@@ -744,6 +771,15 @@ seed = 7
   const fs::path scene = write_file("column.toml", column);
   const Result inspect = talus("inspect '" + scene.string() + "' --json");
   ASSERT_EQ(inspect.code, 0) << inspect.output;
+  // The JSON is all of standard output, whatever the environment: Kokkos'
+  // start-up notes go to standard error.
+  const Result json = talus_stdout("inspect '" + scene.string() + "' --json");
+  ASSERT_EQ(json.code, 0);
+  const std::size_t first = json.output.find_first_not_of(" \n"), last = json.output.find_last_not_of(" \n");
+  ASSERT_NE(first, std::string::npos);
+  EXPECT_EQ(json.output[first], '{') << json.output;
+  EXPECT_EQ(json.output[last], '}') << json.output;
+  EXPECT_EQ(json.output.find("Kokkos"), std::string::npos) << json.output;
 
   talus::core::PackingParams params;
   params.section = talus::core::CrossSection::triangle(0.02);
@@ -908,6 +944,19 @@ fields = ["position"]
   const Result later_alone = talus("analyze '" + b.string() + "' --no-plots");
   EXPECT_EQ(later_alone.code, 0) << later_alone.output;
   EXPECT_NE(later_alone.output.find("not at the release"), std::string::npos) << later_alone.output;
+
+  // A piece of other physics that joins by step and packing: the same column
+  // at friction 0.1, stopped at the same time and resumed, is not B.
+  const fs::path c = work_dir() / "pieces_c", d = work_dir() / "pieces_d";
+  const std::string low = " --set materials.grain.friction=0.1";
+  ASSERT_EQ(talus("run '" + scene.string() + "'" + low + " --out '" + c.string() + "' --stop-at 0.025").code, 75);
+  const Result other = talus("run '" + scene.string() + "'" + low + " --out '" + d.string() + "' --resume '" +
+                             (c / "checkpoint.bin").string() + "'");
+  ASSERT_EQ(other.code, 0) << other.output;
+  const Result mixed = talus("analyze '" + a.string() + "' '" + d.string() + "' --no-plots");
+  EXPECT_NE(mixed.code, 0) << mixed.output;
+  EXPECT_NE(mixed.output.find("runs another scene (resolved scene line"), std::string::npos) << mixed.output;
+  EXPECT_NE(mixed.output.find("friction = 0.1"), std::string::npos) << mixed.output;
 }
 
 }  // namespace
