@@ -17,6 +17,13 @@ namespace talus::io {
 namespace {
 
 Vector3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+std::string short_length(double metres) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g m", metres);
+  return buffer;
+}
+
 Quaternion to_array(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 Eigen::Quaterniond to_eigen(const Quaternion& q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
 
@@ -142,6 +149,38 @@ void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
   built.generators.push_back({c.name, core::make_packing_report(packing)});
 }
 
+// A wall is an infinite plane with the grains on the side its normal points
+// to. The schema refuses an explicit grain that starts inside a wall; a
+// generated column may start touching one (its cells are eroded to the
+// prism, so the lowest grains touch the base to round-off), never with a
+// core behind it. The first such column is named, with its base_z.
+void check_columns_on_the_grains_side(const Scene& scene, const BuiltScene& built) {
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    const Wall& wall = scene.walls[w];
+    const Eigen::Vector3d p(wall.point[0], wall.point[1], wall.point[2]);
+    const Eigen::Vector3d n = Eigen::Vector3d(wall.normal[0], wall.normal[1], wall.normal[2]).normalized();
+    for (std::size_t c = 0; c < scene.generators.size(); ++c) {
+      std::size_t behind = 0;
+      double depth = 0.0;
+      for (const BuiltGrain& g : built.grains) {
+        if (g.generator != static_cast<int>(c)) continue;
+        const core::Shape& shape = built.shapes[static_cast<std::size_t>(g.shape)];
+        const Eigen::Vector3d x(g.position[0], g.position[1], g.position[2]);
+        const Eigen::Quaterniond q = to_eigen(g.orientation);
+        double lowest = std::numeric_limits<double>::infinity();
+        for (const Eigen::Vector3d& v : shape.vertices) lowest = std::min(lowest, n.dot(x + q * v - p));
+        if (lowest < 0.0) ++behind, depth = std::max(depth, -lowest);
+      }
+      if (behind == 0) continue;
+      const std::string path = "generators[" + std::to_string(c) + "]";
+      throw SceneError({scene.place_of(path + ".base_z") + ": " + path + ".base_z: " + std::to_string(behind) +
+                        " grains of column \"" + scene.generators[c].name + "\" start with their core behind wall \"" +
+                        wall.name + "\" (by up to " + short_length(depth) +
+                        "): move the column to the wall's side (base_z, center) or move the wall"});
+    }
+  }
+}
+
 }  // namespace
 
 BuiltScene build_scene(Scene& scene) {
@@ -167,6 +206,7 @@ BuiltScene build_scene(Scene& scene) {
     built.solid_volume += g.volume;
     built.total_mass += g.mass;
   }
+  check_columns_on_the_grains_side(scene, built);
 
   // The engine's own defaults, made explicit (core/shape.hpp).
   if (!scene.simulation.skin) scene.simulation.skin = core::default_skin(built.shapes);

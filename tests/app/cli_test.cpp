@@ -170,6 +170,11 @@ material = "glass"
       {replaced(kSpheres, "restitution = 0.5", "restitution = 1.5"), "1.5 is out of range: accepted (0, 1]"},
       {replaced(kSpheres, "safety_factor = 0.05", "dt = 0.001"), "unsafe time step"},
       {column, "impossible geometry: sphero_radius 0.0012 m must be less than cell_size / 2"},
+      {replaced(kSpheres, "position = [0, 0, 0.0015]", "position = [0, 0, -0.0005]"),
+       "grains[0].position: the grain starts 0.0015 m inside wall \"base\""},
+      // A column sunk into the base: accepted before, failing later blaming the domain.
+      {replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002\nbase_z = -0.004"),
+       "start with their core behind wall \"base\""},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
