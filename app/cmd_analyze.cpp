@@ -29,6 +29,7 @@
 #include "core/cross_section.hpp"
 #include "io/h5_file.hpp"
 #include "io/h5_writer.hpp"
+#include "io/json.hpp"
 #include "io/scene_parser.hpp"
 
 namespace talus::app {
@@ -91,15 +92,6 @@ std::string json_array(const std::vector<double>& values) {
   std::string s = "[";
   for (std::size_t k = 0; k < values.size(); ++k) s += (k ? "," : "") + json_number(values[k]);
   return s + "]";
-}
-
-std::string json_string(const std::string& text) {
-  std::string s = "\"";
-  for (char ch : text) {
-    if (ch == '"' || ch == '\\') s += '\\';
-    s += ch;
-  }
-  return s + "\"";
 }
 
 // One run.h5: the part of its frames the analysis reads.
@@ -301,11 +293,11 @@ int analyze_command(const AnalyzeArguments& args) {
 
     // runout.json, written under a temporary name and renamed.
     std::ostringstream json;
-    json << "{\n \"run\": " << json_string(h5_path.string()) << ",\n \"pieces\": [";
-    for (std::size_t k = 0; k < pieces.size(); ++k) json << (k ? ", " : "") << json_string(pieces[k].path.string());
+    json << "{\n \"run\": " << io::json_string(h5_path.string()) << ",\n \"pieces\": [";
+    for (std::size_t k = 0; k < pieces.size(); ++k) json << (k ? ", " : "") << io::json_string(pieces[k].path.string());
     json << "],\n \"complete\": " << (complete ? "true" : "false")
          << ",\n \"final_time\": " << json_number(times.back())
-         << ",\n \"cross_section\": {\"description\": " << json_string(section.describe())
+         << ",\n \"cross_section\": {\"description\": " << io::json_string(section.describe())
          << ", \"area\": " << json_number(section.area()) << ", \"R_equiv\": " << json_number(section.equivalent_radius())
          << ", \"vertices\": [";
     for (std::size_t k = 0; k < section.vertices().size(); ++k)
@@ -320,7 +312,7 @@ int analyze_command(const AnalyzeArguments& args) {
          << ",\n \"directions\": [\n";
     for (std::size_t k = 0; k < measures.size(); ++k) {
       const auto& m = measures[k];
-      json << "  {\"theta_deg\": " << json_number(m.theta * 180 / kPi) << ", \"kind\": " << json_string(directions[k].kind)
+      json << "  {\"theta_deg\": " << json_number(m.theta * 180 / kPi) << ", \"kind\": " << io::json_string(directions[k].kind)
            << ", \"R_i\": " << json_number(m.R_i) << ", \"R_inf\": " << json_number(m.R_inf)
            << ", \"alpha\": " << json_number(m.alpha) << ", \"alpha_eff\": " << json_number(m.alpha_eff)
            << ", \"Rn\": " << json_number(m.Rn) << ", \"Rt\": " << json_number(m.Rt) << ", \"fss_y\": " << json_number(m.fss_y)

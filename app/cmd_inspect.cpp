@@ -6,6 +6,7 @@
 
 #include "app/commands.hpp"
 #include "io/engine_setup.hpp"
+#include "io/json.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"
 #include "kernels/backend_info.hpp"
@@ -34,6 +35,7 @@ int inspect_command(const InspectArguments& args) {
     }
     return kExitOk;
   } catch (const io::SceneError& error) {
+    if (args.json) std::cout << io::json_error("the scene is not valid", error.messages());
     std::cerr << "talus inspect: the scene is not valid:\n" << error.what() << "\n";
     return kExitBadScene;
   }

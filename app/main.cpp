@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -14,6 +15,7 @@
 
 #include "app/commands.hpp"
 #include "app/version.hpp"
+#include "io/scene_schema.hpp"
 #include "kernels/backend_info.hpp"
 #include "kernels/compat.hpp"
 #include "kernels/config.hpp"
@@ -82,6 +84,20 @@ int main(int argc, char** argv) {
   auto* analyze = talus::app::add_analyze_command(app, analyze_args);
   auto* reference = talus::app::add_scene_reference_command(app);
 
+  // A first word that names no command: the nearest one, rather than CLI11's
+  // "argument was not expected".
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      std::cerr << "talus: unknown command '" << argv[1] << "' (did you mean '"
+                << talus::io::schema::nearest(argv[1], names) << "'?); the commands: " << list
+                << " (talus --help)\n";
+      return talus::app::kExitUsage;
+    }
+  }
   CLI11_PARSE(app, argc, argv);
   if (app.get_subcommands().empty()) {
     std::cout << app.help();

@@ -14,6 +14,7 @@ add_library(talus_scene STATIC
   surface_mesh.cpp
   xdmf_writer.cpp
   checkpoint.cpp
+  json.cpp
   progress.cpp
 )
 target_include_directories(talus_scene PUBLIC ${PROJECT_SOURCE_DIR})

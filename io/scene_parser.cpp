@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -533,10 +534,25 @@ Scene parse_recorded_scene_text(const std::string& text, const std::string& sour
 }
 
 Scene parse_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw SceneError({path + ": is a directory, not a scene file; give a scene's TOML file (configs/default.toml is "
+                             "one)"});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError({path + ": cannot open the scene file (does it exist, is it readable?)"});
   std::ostringstream text;
   text << in.rdbuf();
+  // Blank lines and comments alone are no scene: say so rather than list the missing keys.
+  std::istringstream lines(text.str());
+  std::string line;
+  bool any = false;
+  while (!any && std::getline(lines, line)) {
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    any = first != std::string::npos && line[first] != '#';
+  }
+  if (!any)
+    throw SceneError({path + ": the scene file is empty; a scene needs at least [[materials]] and grains or a "
+                             "generator (configs/default.toml is one to start from)"});
   return parse_scene_text(text.str(), path, overrides);
 }
 

@@ -1,5 +1,7 @@
 #include "io/scene_summary.hpp"
 
+#include "io/json.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -103,21 +105,6 @@ std::string mib(double bytes) { return g(bytes / (1024.0 * 1024.0)) + " MiB"; }
 std::string vec(const Vector3& v) { return "(" + g(v[0]) + ", " + g(v[1]) + ", " + g(v[2]) + ")"; }
 
 std::string json_number(double v) { return std::isfinite(v) ? schema::format_number(v) : "null"; }
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-      out += buffer;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string json_vec(const Vector3& v) {
   return "[" + json_number(v[0]) + ", " + json_number(v[1]) + ", " + json_number(v[2]) + "]";

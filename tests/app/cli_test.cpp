@@ -197,6 +197,36 @@ material = "glass"
   EXPECT_FALSE(fs::exists(work_dir() / "bad_set"));
 }
 
+// Command-line slips a new user makes get a message that names the fix.
+TEST(Cli, CommandLineSlipsNameTheFix) {
+  const Result unknown = talus("runn configs/default.toml");
+  EXPECT_EQ(unknown.code, 64) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown command 'runn' (did you mean 'run'?)"), std::string::npos) << unknown.output;
+  const fs::path scene = write_file("slips.toml", kSpheres);
+  const Result threads = talus("run '" + scene.string() + "' --threads 0 --out '" + (work_dir() / "slips").string() + "'");
+  EXPECT_NE(threads.code, 0);
+  EXPECT_NE(threads.output.find("a whole number of threads from 1 to 65536 is needed (got '0')"), std::string::npos)
+      << threads.output;
+  EXPECT_LT(threads.output.size(), 400u) << "no 300-digit range: " << threads.output;
+  EXPECT_FALSE(fs::exists(work_dir() / "slips"));
+  const Result directory = talus("inspect '" + work_dir().string() + "'");
+  EXPECT_EQ(directory.code, 2);
+  EXPECT_NE(directory.output.find("is a directory, not a scene file"), std::string::npos) << directory.output;
+  const fs::path empty = write_file("empty.toml", "# nothing yet\n\n");
+  const Result blank = talus("inspect '" + empty.string() + "'");
+  EXPECT_EQ(blank.code, 2);
+  EXPECT_NE(blank.output.find(empty.string() + ": the scene file is empty"), std::string::npos) << blank.output;
+  EXPECT_EQ(blank.output.find("missing required key"), std::string::npos) << blank.output;
+  // inspect --json refuses in JSON on standard output, the text on standard error.
+  const fs::path bad = write_file("bad_json.toml", replaced(kSpheres, "friction = 0.3", "frictoin = 0.3"));
+  const Result json = talus_stdout("inspect '" + bad.string() + "' --json");
+  EXPECT_EQ(json.code, 2);
+  EXPECT_EQ(json.output.rfind("{\n  \"error\": \"the scene is not valid\",\n  \"messages\": [\"", 0), 0u) << json.output;
+  EXPECT_NE(json.output.find("frictoin: unknown key"), std::string::npos) << json.output;
+  ASSERT_GE(json.output.size(), 4u);
+  EXPECT_EQ(json.output.substr(json.output.size() - 4), "]\n}\n") << json.output;
+}
+
 // An explicit dt above the stability bound names the file, the line of the
 // dt key, the key and the fix, like the parser's errors; so does an
 // override.
