@@ -217,7 +217,16 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     from.resume_step = step;
     from.frame_steps = frame_steps;
     from.series_steps = series_steps;
-    writer_owner = std::make_unique<RunFileWriter>(h5_path, info, scene.output.fields, from);
+    try {
+      writer_owner = std::make_unique<RunFileWriter>(h5_path, info, scene.output.fields, from);
+    } catch (const std::exception& error) {
+      // A run killed mid-write (SIGKILL, power loss) leaves its run.h5.part unfinished.
+      throw CheckpointError(options.resume_path + ": cannot resume in place: " + from.existing +
+                            " cannot be continued (" + error.what() +
+                            "; a run that was killed leaves it so); resume into a new directory instead: " +
+                            resume_command(scene.source, options.resume_path, options.overrides) + " --out " + dir +
+                            "-resumed");
+    }
   } else {
     writer_owner = std::make_unique<RunFileWriter>(h5_path, info, built, scene.output.fields);
     if (resume) {

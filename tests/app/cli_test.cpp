@@ -667,6 +667,53 @@ TEST(Cli, SphereRunResumesFromAPeriodicCheckpointBitForBit) {
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
 // marked incomplete, how to resume printed, exit 75; the resumed run ends
 // complete, with the whole run's frame grid.
+// SIGKILL leaves an unfinished run.h5.part beside the last periodic
+// checkpoint: resuming in place is refused with the command that resumes
+// into a new directory, and that command works.
+TEST(Cli, KilledRunResumesIntoANewDirectory) {
+  std::string text = replaced(kSpheres, "duration = 0.3", "duration = 100.0");
+  text = replaced(text, "frame_interval = 0.05", "frame_interval = 0.05\ncheckpoint_interval = 0.2");
+  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
+                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
+    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  const fs::path scene = write_file("killed.toml", text);
+  const fs::path out = work_dir() / "killed_out";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string log = (work_dir() / "killed_log.txt").string();
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("OMP_PROC_BIND", "false", 1);
+    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(out / "checkpoint.bin") && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed: " << read_file(work_dir() / "killed_log.txt");
+  ASSERT_TRUE(fs::exists(out / "run.h5.part"));
+  ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
+
+  const Result in_place = talus("run '" + scene.string() + "' --resume '" + (out / "checkpoint.bin").string() +
+                                "' --stop-after 0.5");
+  EXPECT_EQ(in_place.code, 2) << in_place.output;
+  const std::string hint = "resume into a new directory instead: talus run " + scene.string() + " --resume " +
+                           (out / "checkpoint.bin").string() + " --out " + out.string() + "-resumed";
+  const std::size_t at = in_place.output.find(hint);
+  ASSERT_NE(at, std::string::npos) << in_place.output;
+  const Result resumed = talus(in_place.output.substr(at + hint.find("run "), hint.size() - hint.find("run ")) +
+                               " --stop-after 0.5");
+  EXPECT_EQ(resumed.code, 75) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed at step"), std::string::npos) << resumed.output;
+  auto file = h5::open_file((work_dir() / "killed_out-resumed" / "run.h5").string(), false);
+  EXPECT_GE(h5::read_int_attribute(file.id(), "frame_count"), 1);
+}
+
 TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
   std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
   for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
