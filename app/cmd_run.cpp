@@ -102,6 +102,22 @@ int run_command(const RunArguments& args) {
             << (args.resume.empty() ? "" : " (resuming from " + args.resume + ")") << "\n"
             << std::flush;
 
+  // On a host backend the run's buffers are this machine's memory: a run that
+  // cannot fit is refused before anything is allocated or written.
+  if (backend == "OpenMP" || backend == "Serial" || backend == "Threads") {
+    const double needed = io::estimated_device_bytes(scene, built), available = io::available_host_bytes();
+    if (available > 0 && needed > available) {
+      std::cerr << "talus run: the run needs about " << needed / 1073741824.0 << " GiB of memory ("
+                << built.grains.size() << " grains: state, candidate and feature pair buffers with "
+                << "simulation.pairs_per_grain = " << scene.simulation.pairs_per_grain.value_or(0)
+                << " and simulation.feature_pairs_per_grain = " << scene.simulation.feature_pairs_per_grain
+                << "), more than the " << available / 1073741824.0
+                << " GiB this machine has available (nothing was written): a smaller or coarser scene, lower "
+                   "capacities with --set, or a machine with more memory\n";
+      return kExitBadScene;
+    }
+  }
+
   io::RunOptions options;
   options.out_dir = out_dir;
   options.force = force;

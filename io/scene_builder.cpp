@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
+#include <string>
+
+#include <unistd.h>
 
 #include "core/cross_section.hpp"
 #include "core/mass_properties.hpp"
@@ -149,6 +153,55 @@ void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
   built.generators.push_back({c.name, core::make_packing_report(packing)});
 }
 
+}  // namespace
+
+double available_host_bytes() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double kib = 0;
+  while (meminfo >> key >> kib) {
+    if (key == "MemAvailable:") return kib * 1024.0;
+    meminfo.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+namespace {
+
+// Host bytes a Voronoi grain takes while a scene is built: its cell in
+// voro++, its core::Shape (about 24 vertices, 35 edges, 14 faces as Eigen
+// vectors and loops) and the copies the scene, the engine's description and
+// the shape table input hold.
+constexpr double kBuildBytesPerGrain = 16 * 1024;
+
+// A column whose packing alone cannot fit in this machine's memory is
+// refused before it is built, with the estimate (the run's own buffers are
+// checked by talus run: io::estimated_device_bytes).
+void check_columns_fit_in_memory(const Scene& scene) {
+  const double available = available_host_bytes();
+  if (!(available > 0)) return;
+  for (std::size_t i = 0; i < scene.generators.size(); ++i) {
+    const ColumnGenerator& c = scene.generators[i];
+    double area = 0.0;
+    try {
+      area = cross_section_of(c).area();
+    } catch (const std::exception&) {
+      continue;  // add_column names what is wrong with the section
+    }
+    const double grains = area * c.height / (c.cell_size * c.cell_size * c.cell_size) * (1.0 - c.removal_fraction);
+    const double bytes = grains * kBuildBytesPerGrain;
+    if (bytes <= available) continue;
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "about %.3g grains: building them needs about %.3g GiB, more than the %.3g GiB this machine has "
+                  "available: a coarser cell_size, a smaller column, or a machine with more memory",
+                  grains, bytes / 1073741824.0, available / 1073741824.0);
+    const std::string path = "generators[" + std::to_string(i) + "]";
+    throw SceneError({scene.place_of(path + ".cell_size") + ": " + path + " (" + c.name + "): " + text});
+  }
+}
+
 // A wall is an infinite plane with the grains on the side its normal points
 // to. The schema refuses an explicit grain that starts inside a wall; a
 // generated column may start touching one (its cells are eroded to the
@@ -184,6 +237,7 @@ void check_columns_on_the_grains_side(const Scene& scene, const BuiltScene& buil
 }  // namespace
 
 BuiltScene build_scene(Scene& scene) {
+  check_columns_fit_in_memory(scene);
   BuiltScene built;
   for (std::size_t i = 0; i < scene.generators.size(); ++i) add_column(scene, i, built);
   for (std::size_t i = 0; i < scene.grains.size(); ++i) add_explicit_grain(scene, i, built);
@@ -221,16 +275,20 @@ BuiltScene build_scene(Scene& scene) {
   return built;
 }
 
-double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
-  const double n = static_cast<double>(built.grains.size());
+double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
   // State: 4 Vec3 + Quat + force, torque, inertia (Vec3) + mass, radius + 2 ints.
-  const double state = n * (8 * 3 * 8 + 4 * 8 + 2 * 8 + 2 * 4);
+  const double state = 8 * 3 * 8 + 4 * 8 + 2 * 8 + 2 * 4;
   // Candidate pairs: two ints, a force record (two Vec3 + torque Vec3) and a history Vec3 per slot.
-  const double pairs = n * static_cast<double>(scene.simulation.pairs_per_grain.value_or(8)) * (2 * 4 + 9 * 8 + 3 * 8);
+  const double pairs = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8)) *
+                       (2 * 4 + 9 * 8 + 3 * 8);
   // Polyhedra: listed feature pairs (two feature ids, a history Vec3 and a force record each).
-  const bool polyhedra = std::any_of(built.shapes.begin(), built.shapes.end(),
-                                     [](const core::Shape& s) { return !s.is_sphere(); });
-  const double features = polyhedra ? n * static_cast<double>(scene.simulation.feature_pairs_per_grain) * (4 * 4 + 3 * 8 + 9 * 8) : 0.0;
+  const double features =
+      polyhedra ? static_cast<double>(scene.simulation.feature_pairs_per_grain) * (4 * 4 + 3 * 8 + 9 * 8) : 0.0;
+  return state + pairs + features;
+}
+
+double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
+  const bool polyhedra = !core::all_spheres(built.shapes);
   double shapes = 0.0;
   for (const core::Shape& s : built.shapes) {
     std::size_t face_entries = 0;
@@ -238,7 +296,7 @@ double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {
     shapes += static_cast<double>(s.vertices.size() * 24 + s.edges.size() * 8 + s.faces.size() * 32 +
                                   face_entries * 4 + 16);
   }
-  return state + pairs + features + shapes;
+  return static_cast<double>(built.grains.size()) * estimated_bytes_per_grain(scene, polyhedra) + shapes;
 }
 
 }  // namespace talus::io

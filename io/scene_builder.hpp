@@ -61,5 +61,11 @@ BuiltScene build_scene(Scene& scene);
 // Bytes of device memory the run needs (state, shapes, pair buffers),
 // estimated from the scene; the same on every backend up to alignment.
 double estimated_device_bytes(const Scene& scene, const BuiltScene& built);
+// The same for one grain (state, pair and feature pair buffers; no shape).
+double estimated_bytes_per_grain(const Scene& scene, bool polyhedra);
+
+// Memory this machine can give a run now: MemAvailable (Linux), else its
+// physical memory; 0 where neither is known.
+double available_host_bytes();
 
 }  // namespace talus::io

@@ -197,6 +197,28 @@ material = "glass"
   EXPECT_FALSE(fs::exists(work_dir() / "bad_set"));
 }
 
+// A scene too large for the machine is refused up front with the estimate,
+// not by std::bad_alloc after minutes: a column whose packing alone would
+// not fit (inspect and run), and a run whose buffers would not (run).
+TEST(Cli, ScenesTooLargeForMemoryAreRefusedWithTheEstimate) {
+  const fs::path scene = fs::path(TALUS_SOURCE_DIR) / "configs" / "default.toml";
+  const std::string tiny_cells =
+      " --set generators.column.cell_size=0.00005 --set generators.column.sphero_radius=0.000005";
+  const Result packing = talus("inspect '" + scene.string() + "'" + tiny_cells);
+  EXPECT_EQ(packing.code, 2) << packing.output;
+  EXPECT_NE(packing.output.find("generators[0] (column): about 8e+08 grains: building them needs about"),
+            std::string::npos)
+      << packing.output;
+  const fs::path out = work_dir() / "too_large";
+  const Result buffers = talus("run '" + scene.string() +
+                               "' --set generators.column.cell_size=0.004 --set generators.column.sphero_radius=0.0004"
+                               " --set simulation.feature_pairs_per_grain=1000000 --out '" + out.string() + "'");
+  EXPECT_EQ(buffers.code, 2) << buffers.output;
+  EXPECT_NE(buffers.output.find("the run needs about"), std::string::npos) << buffers.output;
+  EXPECT_NE(buffers.output.find("simulation.feature_pairs_per_grain = 1000000"), std::string::npos) << buffers.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // Command-line slips a new user makes get a message that names the fix.
 TEST(Cli, CommandLineSlipsNameTheFix) {
   const Result unknown = talus("runn configs/default.toml");
