@@ -153,6 +153,39 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
+// The spheres scene with four side walls, which keep the rolling spheres in
+// for a long run.
+std::string with_side_walls(std::string text) {
+  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
+                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
+    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  return text;
+}
+
+// `talus run SCENE --out OUT` in a child process (one thread, output to
+// LOG), stopped with signal `sig` once `started` exists in OUT; returns its wait
+// status.
+int run_until_signalled(const fs::path& scene, const fs::path& out, const fs::path& log, const std::string& started,
+                        int sig, int settle_ms) {
+  const pid_t child = fork();
+  if (child < 0) return -1;
+  if (child == 0) {
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("OMP_PROC_BIND", "false", 1);
+    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(out / started) && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(settle_ms));
+  kill(child, sig);
+  int status = 0;
+  waitpid(child, &status, 0);
+  return status;
+}
+
 TEST(Cli, BadScenesGiveTheirMessageAndWriteNothing) {
   const std::string column = std::string(kSpheres) + R"(
 [[generators]]
@@ -383,9 +416,7 @@ TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
   // Long enough (about 2.2e5 steps, seconds of wall time) that the interruption comes mid-run.
   // Side walls keep the rolling spheres in.
   std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
-  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
-                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
-    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  text = with_side_walls(text);
   const fs::path scene = write_file("resume.toml", text);
   const fs::path whole = work_dir() / "whole_out", parted = work_dir() / "parted_out";
 
@@ -393,23 +424,7 @@ TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
   ASSERT_EQ(full.code, 0) << full.output;
 
   // The same run, stopped with SIGTERM once it is under way.
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    const std::string log = (work_dir() / "parted_log.txt").string();
-    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("OMP_PROC_BIND", "false", 1);
-    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--out", parted.c_str(), static_cast<char*>(nullptr));
-    _exit(98);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  while (!fs::exists(parted / "run.h5.part") && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(child, SIGTERM);
-  int status = 0;
-  waitpid(child, &status, 0);
+  const int status = run_until_signalled(scene, parted, work_dir() / "parted_log.txt", "run.h5.part", SIGTERM, 300);
   const std::string log = read_file(work_dir() / "parted_log.txt");
   ASSERT_TRUE(WIFEXITED(status)) << log;
   ASSERT_EQ(WEXITSTATUS(status), 130) << "the run ended before the interruption; " << log;
@@ -695,28 +710,10 @@ TEST(Cli, SphereRunResumesFromAPeriodicCheckpointBitForBit) {
 TEST(Cli, KilledRunResumesIntoANewDirectory) {
   std::string text = replaced(kSpheres, "duration = 0.3", "duration = 100.0");
   text = replaced(text, "frame_interval = 0.05", "frame_interval = 0.05\ncheckpoint_interval = 0.2");
-  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
-                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
-    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  text = with_side_walls(text);
   const fs::path scene = write_file("killed.toml", text);
   const fs::path out = work_dir() / "killed_out";
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    const std::string log = (work_dir() / "killed_log.txt").string();
-    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("OMP_PROC_BIND", "false", 1);
-    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(98);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  while (!fs::exists(out / "checkpoint.bin") && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  kill(child, SIGKILL);
-  int status = 0;
-  waitpid(child, &status, 0);
+  const int status = run_until_signalled(scene, out, work_dir() / "killed_log.txt", "checkpoint.bin", SIGKILL, 200);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed: " << read_file(work_dir() / "killed_log.txt");
   ASSERT_TRUE(fs::exists(out / "run.h5.part"));
   ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
@@ -738,9 +735,7 @@ TEST(Cli, KilledRunResumesIntoANewDirectory) {
 
 TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
   std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
-  for (const char* wall : {"point = [0.006, 0, 0]\nnormal = [-1, 0, 0]", "point = [-0.006, 0, 0]\nnormal = [1, 0, 0]",
-                           "point = [0, 0.006, 0]\nnormal = [0, -1, 0]", "point = [0, -0.006, 0]\nnormal = [0, 1, 0]"})
-    text += std::string("\n[[walls]]\nmaterial = \"glass\"\n") + wall + "\n";
+  text = with_side_walls(text);
   // The file's duration is 7 s; the run's, 8 s, comes from a --set, which the
   // stated resume command must carry (a resume without it is another scene).
   const fs::path scene = write_file("stop_after.toml", replaced(text, "duration = 8.0", "duration = 7.0"));
