@@ -73,11 +73,12 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-// Runs talus with `arguments` (already quoted), one host thread.
-Result talus(const std::string& arguments) {
+// Runs `environment talus arguments` (arguments already quoted), one host
+// thread, with standard error to `errors` (a shell redirection target).
+Result run_talus(const std::string& environment, const std::string& arguments, const std::string& errors) {
   const fs::path log = work_dir() / "last_output.txt";
-  const std::string command = std::string("OMP_PROC_BIND=false OMP_NUM_THREADS=1 '") + TALUS_BINARY + "' " +
-                              arguments + " > '" + log.string() + "' 2>&1";
+  const std::string command = environment + " OMP_NUM_THREADS=1 '" + TALUS_BINARY + "' " + arguments + " > '" +
+                              log.string() + "' 2>" + errors;
   const int status = std::system(command.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -85,18 +86,12 @@ Result talus(const std::string& arguments) {
   return r;
 }
 
+// Standard output and standard error together.
+Result talus(const std::string& arguments) { return run_talus("env OMP_PROC_BIND=false", arguments, "&1"); }
+
 // Standard output alone, in a new user's environment (OMP_PROC_BIND unset,
 // so Kokkos' OpenMP start-up warns).
-Result talus_stdout(const std::string& arguments) {
-  const fs::path log = work_dir() / "last_stdout.txt";
-  const std::string command = std::string("env -u OMP_PROC_BIND OMP_NUM_THREADS=1 '") + TALUS_BINARY + "' " +
-                              arguments + " > '" + log.string() + "' 2> /dev/null";
-  const int status = std::system(command.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = read_file(log);
-  return r;
-}
+Result talus_stdout(const std::string& arguments) { return run_talus("env -u OMP_PROC_BIND", arguments, " /dev/null"); }
 
 // Three spheres above a frictional base; the third spins, the second moves.
 // Soft contacts so that a run of a few thousand steps covers the drop.
