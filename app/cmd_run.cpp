@@ -132,8 +132,10 @@ int run_command(const RunArguments& args) {
   options.resume_in_place = in_place;
   options.stop_after_seconds = args.stop_after;
   options.stop_at_time = args.stop_at;
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  options.engine_ready = [] {
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
+  };
   try {
     const io::RunOutcome outcome = io::run_scene(scene, built, options);
     std::cout << "wrote      " << out_dir << "/run.h5 (" << outcome.frames << " frames"

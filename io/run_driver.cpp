@@ -184,6 +184,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   }
   const std::string dir = options.out_dir.empty() ? std::string(".") : options.out_dir;
   const bool in_place = resume && options.resume_in_place;
+  if (options.engine_ready) options.engine_ready();
   if (!in_place) {
     check_output_directory(dir, options.force);
     std::filesystem::create_directories(dir);

@@ -13,6 +13,7 @@
 // step: nothing is simulated again, and the run continues bit for bit as
 // the run that wrote the checkpoint would have.
 #include <atomic>
+#include <functional>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -35,6 +36,10 @@ struct RunOptions {
   std::int64_t threads = 0;
   bool terminal = false;                        // progress as one rewritten line
   const std::atomic<bool>* stop = nullptr;      // set asynchronously to end the run early
+  // Called once the engine is built (and a resume imported), before anything
+  // is written: until then a stop has nothing to save (talus run installs
+  // its Ctrl-C handler here, so that Ctrl-C ends the set-up at once).
+  std::function<void()> engine_ready;
   const Checkpoint* resume = nullptr;
   std::string resume_path;                      // the checkpoint's file (messages)
   std::vector<std::string> overrides;           // the run's --set, for the resume command it states

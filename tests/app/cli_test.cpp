@@ -699,6 +699,37 @@ TEST(Cli, SphereRunResumesFromAPeriodicCheckpointBitForBit) {
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
 // marked incomplete, how to resume printed, exit 75; the resumed run ends
 // complete, with the whole run's frame grid.
+// Ctrl-C while the engine is set up (the feature pair listing of a 1600-grain
+// column takes a second or more) ends talus at once: nothing has been
+// written, so there is nothing to save.
+TEST(Cli, CtrlCDuringTheSetUpEndsTalusAtOnce) {
+  const fs::path scene = fs::path(TALUS_SOURCE_DIR) / "configs" / "default.toml";
+  const fs::path out = work_dir() / "setup_interrupted", log = work_dir() / "setup_log.txt";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("OMP_PROC_BIND", "false", 1);
+    execl(TALUS_BINARY, TALUS_BINARY, "run", scene.c_str(), "--set", "generators.column.side=0.02", "--set",
+          "generators.column.height=0.04", "--set", "generators.column.cell_size=0.002", "--set",
+          "generators.column.sphero_radius=0.0002", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(98);
+  }
+  // The summary is printed once the scene is built, before the engine is.
+  const auto start = std::chrono::steady_clock::now();
+  while (read_file(log).find("output     ") == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
+      << "exit " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << ": " << read_file(log);
+  EXPECT_FALSE(fs::exists(out));
+}
+
 // SIGKILL leaves an unfinished run.h5.part beside the last periodic
 // checkpoint: resuming in place is refused with the command that resumes
 // into a new directory, and that command works.
