@@ -43,16 +43,7 @@ CLI::App* add_run_command(CLI::App& app, RunArguments& args) {
   cmd->add_option("--set", args.overrides, "Override a scene key: path.key=value (repeatable)");
   cmd->add_option("--out", args.out,
                   "Output directory (default runs/<scene name>; with --resume, the checkpoint's directory)");
-  cmd->add_option("--threads", args.threads, "Host threads for the OpenMP backend (default: all)")
-      ->check(CLI::Validator(
-          [](std::string& value) {
-            char* end = nullptr;
-            const long n = std::strtol(value.c_str(), &end, 10);
-            return end != value.c_str() && *end == '\0' && n >= 1 && n <= 65536
-                       ? std::string()
-                       : "a whole number of threads from 1 to 65536 is needed (got '" + value + "')";
-          },
-          "THREADS >= 1"));
+  add_threads_option(*cmd, args.threads);
   cmd->add_option("--resume", args.resume,
                   "Continue a run from its checkpoint.bin (in its own directory unless --out names another)");
   cmd->add_option("--stop-after", args.stop_after,

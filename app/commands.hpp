@@ -34,6 +34,22 @@ struct RunArguments {
 CLI::App* add_run_command(CLI::App& app, RunArguments& args);
 int run_command(const RunArguments& args);
 
+struct BenchArguments {
+  std::string scene;
+  std::vector<std::string> overrides;
+  std::string from;         // checkpoint to start from
+  long warmup = 100;
+  long steps = 1000;
+  long profile_steps = 200;
+  std::string json;         // file, or "-" for standard output
+  int threads = 0;
+};
+CLI::App* add_bench_command(CLI::App& app, BenchArguments& args);
+int bench_command(const BenchArguments& args);
+
+// --threads N (validated: a whole number from 1 to 65536).
+void add_threads_option(CLI::App& command, int& threads);
+
 struct InspectArguments {
   std::string scene;
   std::vector<std::string> overrides;

@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
   auto* selftest = app.add_subcommand("selftest", "Run a small kernel on the default execution space and check it");
   talus::app::RunArguments run_args;
   auto* run = talus::app::add_run_command(app, run_args);
+  talus::app::BenchArguments bench_args;
+  auto* bench = talus::app::add_bench_command(app, bench_args);
   talus::app::InspectArguments inspect_args;
   auto* inspect = talus::app::add_inspect_command(app, inspect_args);
   talus::app::AnalyzeArguments analyze_args;
@@ -107,7 +109,8 @@ int main(int argc, char** argv) {
   if (analyze->parsed()) return talus::app::analyze_command(analyze_args);  // host only: no Kokkos
   // Kokkos takes its own options from this argument list; --threads becomes one.
   std::vector<std::string> kokkos_args{argv[0]};
-  if (run->parsed() && run_args.threads > 0) kokkos_args.push_back(talus::compat::threads_argument(run_args.threads));
+  const int threads = run->parsed() ? run_args.threads : bench->parsed() ? bench_args.threads : 0;
+  if (threads > 0) kokkos_args.push_back(talus::compat::threads_argument(threads));
   std::vector<char*> kokkos_argv;
   for (auto& a : kokkos_args) kokkos_argv.push_back(a.data());
   int kokkos_argc = static_cast<int>(kokkos_argv.size());
@@ -118,6 +121,7 @@ int main(int argc, char** argv) {
   }
   if (selftest->parsed()) return run_selftest();
   if (run->parsed()) return talus::app::run_command(run_args);
+  if (bench->parsed()) return talus::app::bench_command(bench_args);
   if (inspect->parsed()) return talus::app::inspect_command(inspect_args);
   return 0;
 }

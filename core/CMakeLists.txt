@@ -25,6 +25,8 @@ add_library(talus_core STATIC
   polyhedral_step.cpp
   polyhedral_grains.cpp
   sphere_bed.cpp
+  kernel_timer.cpp
+  allocation_tracker.cpp
 )
 target_link_libraries(talus_core PUBLIC talus_geometry talus_kernels)
 talus_warnings(talus_core)

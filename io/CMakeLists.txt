@@ -14,6 +14,7 @@ add_library(talus_scene STATIC
   surface_mesh.cpp
   xdmf_writer.cpp
   checkpoint.cpp
+  content_hash.cpp
   json.cpp
   progress.cpp
 )
@@ -27,6 +28,7 @@ add_library(talus_io STATIC
   engine_setup.cpp
   run_engine.cpp
   run_driver.cpp
+  bench.cpp
 )
 target_link_libraries(talus_io PUBLIC talus_scene talus_core)
 talus_warnings(talus_io)

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/content_hash.hpp"
 #include "io/h5_writer.hpp"
 
 namespace talus::io {
@@ -14,15 +15,6 @@ constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'C', 'K', 'P'};
 // 2: the engine's carried state (contact history, body-frame spins, last
 // forces, dissipation totals) under "engine.*"; 1 held the grain state only.
 constexpr std::uint32_t kVersion = 2;
-
-std::uint64_t fnv1a(const char* data, std::size_t size) {
-  std::uint64_t hash = 1469598103934665603ull;
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= static_cast<unsigned char>(data[i]);
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 template <class T>
 void append_raw(std::string& out, const T& value) {
@@ -112,7 +104,7 @@ std::string Checkpoint::bytes() const {
     append_raw(out, static_cast<std::uint64_t>(b.count));
     out += b.data;
   }
-  append_raw(out, fnv1a(out.data(), out.size()));
+  append_raw(out, fnv1a64(out.data(), out.size()));
   return out;
 }
 
@@ -121,7 +113,7 @@ Checkpoint Checkpoint::parse(const std::string& bytes, const std::string& origin
     throw CheckpointError(origin + ": not a talus checkpoint");
   std::uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
-  if (stored != fnv1a(bytes.data(), bytes.size() - sizeof stored))
+  if (stored != fnv1a64(bytes.data(), bytes.size() - sizeof stored))
     throw CheckpointError(origin + ": checkpoint is damaged (checksum mismatch)");
   const std::string body = bytes.substr(0, bytes.size() - sizeof stored);
   Cursor cursor(body, origin);

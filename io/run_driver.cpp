@@ -79,18 +79,6 @@ Checkpoint checkpoint_of(const std::string& scene_toml, const RunEngine& sim, co
   return c;
 }
 
-EngineState engine_state_of(const Checkpoint& c) {
-  EngineState state;
-  for (const std::string& name : c.names()) {
-    if (name.rfind("engine.", 0) != 0) continue;
-    if (c.is_doubles(name))
-      state.reals[name.substr(7)] = c.doubles(name);
-    else
-      state.integers[name.substr(7)] = c.integers(name);
-  }
-  return state;
-}
-
 }  // namespace
 
 std::string resume_command(const std::string& scene_file, const std::string& checkpoint,

@@ -25,6 +25,18 @@ GrainFrame RunEngine::frame() const {
   return f;
 }
 
+EngineState engine_state_of(const Checkpoint& c) {
+  EngineState state;
+  for (const std::string& name : c.names()) {
+    if (name.rfind("engine.", 0) != 0) continue;
+    if (c.is_doubles(name))
+      state.reals[name.substr(7)] = c.doubles(name);
+    else
+      state.integers[name.substr(7)] = c.integers(name);
+  }
+  return state;
+}
+
 std::unique_ptr<RunEngine> make_run_engine(const Scene& scene, const BuiltScene& built) {
   return std::make_unique<RunEngine>(scene, built);
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/simulation.hpp"
+#include "io/checkpoint.hpp"
 #include "io/h5_writer.hpp"
 #include "io/scene.hpp"
 #include "io/scene_builder.hpp"
@@ -29,6 +30,11 @@ class RunEngine {
   EnergyReport energy() const { return sim_.energy(); }
   GrainFrame frame() const;  // host copy, angular velocity in the world frame
   std::string physics_name() const { return sim_.physics_name(); }
+  std::int64_t grain_count() const { return sim_.step_engine().state().count; }
+  // The work the step has done since it was built (talus bench).
+  long pair_list_rebuilds() const { return sim_.pair_list_rebuilds(); }
+  int candidate_pairs() const { return sim_.candidate_pairs(); }
+  ContactWork contact_work() const { return sim_.step_engine().contact_work(); }
 
   // Checkpoints (kernels/step.hpp's StepEngine): a forced rebuild of the
   // lists, the state the next step reads, and its import at a step count.
@@ -43,5 +49,9 @@ class RunEngine {
 };
 
 std::unique_ptr<RunEngine> make_run_engine(const Scene& scene, const BuiltScene& built);
+
+// The engine's blocks of a checkpoint (stored under "engine.<name>"), for
+// RunEngine::import_state.
+EngineState engine_state_of(const Checkpoint& checkpoint);
 
 }  // namespace talus::io

@@ -48,6 +48,11 @@ Scene parse_recorded_scene_text(const std::string& text, const std::string& sour
 // order. Parsing it gives back the same Scene.
 std::string resolved_scene_toml(const Scene& scene);
 
+// What names a resolved scene (talus bench, sweeps): the hash of its
+// resolved TOML without the comment lines, so the same scene read from
+// another file or directory has the same hash. 16 hexadecimal digits.
+std::string scene_hash(const Scene& scene);
+
 // The key reference (io/scene_reference.md), generated from the key table.
 std::string scene_reference_markdown();
 

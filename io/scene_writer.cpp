@@ -1,6 +1,7 @@
 // The resolved scene: every key of the table written out, defaults included.
 #include <sstream>
 
+#include "io/content_hash.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_schema.hpp"
 
@@ -46,6 +47,14 @@ std::string resolved_scene_toml(const Scene& scene) {
     }
   }
   return out.str();
+}
+
+std::string scene_hash(const Scene& scene) {
+  std::istringstream in(resolved_scene_toml(scene));
+  std::string line, content;
+  while (std::getline(in, line))
+    if (line.rfind('#', 0) != 0) content += line + "\n";
+  return fnv1a64_hex(content);
 }
 
 }  // namespace talus::io

@@ -21,6 +21,7 @@
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "core/voronoi_packing.hpp"
 #include "io/checkpoint.hpp"
@@ -1082,6 +1083,82 @@ fields = ["position"]
   EXPECT_NE(mixed.code, 0) << mixed.output;
   EXPECT_NE(mixed.output.find("runs another scene (resolved scene line"), std::string::npos) << mixed.output;
   EXPECT_NE(mixed.output.find("friction = 0.1"), std::string::npos) << mixed.output;
+}
+
+
+// Every field a bench result carries (io/bench.cpp's bench_json).
+const std::vector<std::string> kBenchFields = {
+    "talus_bench", "scene_file", "scene_hash", "from_checkpoint", "start_step", "start_time", "grains", "shapes",
+    "physics", "dt", "backend", "device", "host_cpu", "threads", "precision", "talus_version", "commit",
+    "kokkos_version", "date", "warmup_steps", "timed_steps", "stopped_early", "wall_seconds", "seconds_per_step",
+    "particle_steps_per_second", "pair_list_rebuilds_per_step", "feature_listings_per_step",
+    "exact_evaluations_per_step", "candidate_pairs_per_grain", "touching_partners_per_grain",
+    "wall_contacts_per_grain", "kinetic_energy", "max_overlap", "device_memory_space", "device_peak_bytes",
+    "device_bytes_per_grain", "device_total_bytes", "host_peak_bytes", "host_bytes_per_grain", "profiled_steps",
+    "profiled_seconds_per_step", "kernels"};
+
+// Parses a bench JSON file with Python's json module (a strict parser) and
+// returns "missing: KEYS" or the values the tests check, space separated.
+std::string bench_json_facts(const fs::path& json) {
+  std::string keys;
+  for (const std::string& k : kBenchFields) keys += " " + k;
+  const fs::path script = write_file("bench_facts.py", R"(import json, sys
+d = json.load(open(sys.argv[1]))
+missing = [k for k in sys.argv[2:] if k not in d]
+if missing:
+    print("missing:", *missing)
+else:
+    names = [k["name"] for k in d["kernels"]]
+    print(d["grains"], d["timed_steps"], d["profiled_steps"], d["start_step"], d["physics"],
+          int(d["particle_steps_per_second"] > 0), int(d["device_peak_bytes"] > 0), int(d["host_peak_bytes"] > 0),
+          int("talus::step::gather_kick" in names), int(all(k["seconds_per_step"] >= 0 for k in d["kernels"])),
+          int(len(d["commit"]) > 0), int(len(d["scene_hash"]) == 16))
+)");
+  const fs::path facts = work_dir() / "bench_facts.txt";
+  const std::string command = "python3 '" + script.string() + "' '" + json.string() + "'" + keys + " > '" +
+                              facts.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  return (WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "" : "python3 failed: ") + read_file(facts);
+}
+
+// talus bench steps a scene as talus run does and reports its throughput,
+// work, kernels and memory as text and as JSON with every field; from a
+// checkpoint it starts at that checkpoint's step, and a checkpoint of
+// another scene is refused.
+TEST(Cli, BenchTimesTheStepsOfAScene) {
+  const fs::path scene = write_file("bench.toml", kPolyhedra);
+  const fs::path json = work_dir() / "bench.json";
+  const Result bench = talus("bench '" + scene.string() + "' --warmup 5 --steps 20 --profile-steps 10 --json '" +
+                             json.string() + "'");
+  ASSERT_EQ(bench.code, 0) << bench.output;
+  for (const char* line : {"timed      20 steps after 5 of warm-up", "particle-steps/s", "touching partners per grain",
+                           "peak of Kokkos allocations in", "10 profiled steps", "talus::step::gather_kick"})
+    EXPECT_NE(bench.output.find(line), std::string::npos) << line << "\n" << bench.output;
+  EXPECT_EQ(bench_json_facts(json), "3 20 10 0 polyhedra+friction+damping+walls+energy 1 1 1 1 1 1 1\n");
+
+  // --json -: standard output is the JSON alone (the text goes to standard error).
+  const Result to_stdout = talus_stdout("bench '" + scene.string() + "' --warmup 0 --steps 3 --profile-steps 0 --json -");
+  ASSERT_EQ(to_stdout.code, 0) << to_stdout.output;
+  const fs::path piped = write_file("piped.json", to_stdout.output);
+  EXPECT_EQ(bench_json_facts(piped), "3 3 0 0 polyhedra+friction+damping+walls+energy 1 1 1 0 1 1 1\n");
+
+  const fs::path run = work_dir() / "bench_run";
+  ASSERT_EQ(talus("run '" + scene.string() + "' --out '" + run.string() + "' --stop-at 0.02").code, 75);
+  const std::int64_t step = talus::io::read_checkpoint((run / "checkpoint.bin").string()).integer("step");
+  const fs::path from_json = work_dir() / "bench_from.json";
+  const Result from = talus("bench '" + scene.string() + "' --from '" + (run / "checkpoint.bin").string() +
+                            "' --warmup 2 --steps 10 --profile-steps 5 --json '" + from_json.string() + "'");
+  ASSERT_EQ(from.code, 0) << from.output;
+  EXPECT_NE(from.output.find("(step " + std::to_string(step) + ","), std::string::npos) << from.output;
+  EXPECT_EQ(bench_json_facts(from_json),
+            "3 10 5 " + std::to_string(step) + " polyhedra+friction+damping+walls+energy 1 1 1 1 1 1 1\n");
+
+  const Result other = talus("bench '" + scene.string() + "' --set materials.m.friction=0.3 --from '" +
+                             (run / "checkpoint.bin").string() + "' --steps 5");
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find("cannot bench from it: it was written for another scene"), std::string::npos)
+      << other.output;
+  EXPECT_NE(other.output.find("friction"), std::string::npos) << other.output;
 }
 
 }  // namespace
