@@ -16,6 +16,7 @@ add_custom_target(talus_commit_header
 add_executable(talus
   main.cpp
   threads_option.cpp
+  predicted_cost.cpp
   cmd_analyze.cpp
   cmd_bench.cpp
   cmd_inspect.cpp

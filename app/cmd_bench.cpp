@@ -1,5 +1,5 @@
 // talus bench SCENE.toml [--set k=v ...] [--from CHECKPOINT] [--warmup N] [--steps N] [--profile-steps N]
-//                        [--json FILE] [--threads N]
+//                        [--json FILE] [--record-cost] [--threads N]
 #include <Kokkos_Core.hpp>
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 #include "app/commit.hpp"
 #include "app/version.hpp"
 #include "io/bench.hpp"
+#include "io/cost_model.hpp"
 #include "io/engine_setup.hpp"
 #include "io/h5_writer.hpp"
 #include "io/scene_parser.hpp"
@@ -40,6 +41,9 @@ CLI::App* add_bench_command(CLI::App& app, BenchArguments& args) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", args.json, "Also write the result as JSON to FILE ('-': standard output, the text then "
                                        "goes to standard error)");
+  cmd->add_flag("--record-cost", args.record_cost,
+                "Append the measured rate to the cost model that talus inspect and talus run predict wall time "
+                "from ($TALUS_COST_MODEL, else bench/cost_model.toml of the source tree)");
   add_threads_option(*cmd, args.threads);
   return cmd;
 }
@@ -96,6 +100,29 @@ int bench_command(const BenchArguments& args) {
       return kExitFailure;
     }
     std::cout << "wrote      " << args.json << "\n";
+  }
+  if (args.record_cost && !result.stopped_early) {
+    io::CostMeasurement m;
+    m.device = result.device;
+    m.backend = result.backend;
+    m.threads = result.threads;
+    m.family = result.polyhedra ? "polyhedra" : "spheres";
+    m.grains = result.grains;
+    m.particle_steps_per_second = result.particle_steps_per_second;
+    m.mid_flow = !result.from_checkpoint.empty();
+    m.scene = result.scene_file;
+    m.scene_hash = result.scene_hash;
+    m.commit = result.commit;
+    m.date = result.date;
+    const std::string path = io::cost_model_path(TALUS_SOURCE_DIR);
+    try {
+      io::append_cost_measurement(path, m);
+    } catch (const std::exception& error) {
+      std::cerr << "talus bench: " << error.what() << " (set TALUS_COST_MODEL to a file you can write)\n";
+      return kExitFailure;
+    }
+    std::cout << "recorded   " << m.particle_steps_per_second << " particle-steps/s of " << m.family << " in "
+              << path << "\n";
   }
   return result.stopped_early ? kExitInterrupted : kExitOk;
 }

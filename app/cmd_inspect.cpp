@@ -31,7 +31,9 @@ int inspect_command(const InspectArguments& args) {
     if (args.json) {
       std::cout << io::format_summary_json(summary);
     } else {
-      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency());
+      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency())
+                << predicted_cost_line(summary.grains, summary.shape_statistics.polyhedra > 0, summary.steps,
+                                       scene.simulation.end == io::EndCondition::Rest);
     }
     return kExitOk;
   } catch (const io::SceneError& error) {

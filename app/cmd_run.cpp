@@ -2,6 +2,7 @@
 #include <Kokkos_Core.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <csignal>
@@ -89,22 +90,33 @@ int run_command(const RunArguments& args) {
 
   const std::string backend = default_execution_space();
   const std::int64_t threads = ExecSpace().concurrency();
-  std::cout << io::format_summary(io::summarize(scene, built), backend, threads) << "output     " << out_dir
+  const io::SceneSummary summary = io::summarize(scene, built);
+  const std::int64_t resumed_at = checkpoint.has("step") ? checkpoint.integer("step") : 0;
+  std::cout << io::format_summary(summary, backend, threads)
+            << predicted_cost_line(summary.grains, summary.shape_statistics.polyhedra > 0,
+                                   std::max<std::int64_t>(0, summary.steps - resumed_at),
+                                   scene.simulation.end == io::EndCondition::Rest)
+            << "output     " << out_dir
             << (args.resume.empty() ? "" : " (resuming from " + args.resume + ")") << "\n"
             << std::flush;
 
-  // On a host backend the run's buffers are this machine's memory: a run that
-  // cannot fit is refused before anything is allocated or written.
-  if (backend == "OpenMP" || backend == "Serial" || backend == "Threads") {
-    const double needed = io::estimated_device_bytes(scene, built), available = io::available_host_bytes();
+  // The run's buffers are this machine's memory on a host backend, the
+  // device's on a GPU: a run that cannot fit is refused before anything is
+  // allocated or written.
+  {
+    const double needed = io::estimated_device_bytes(scene, built);
+    const bool host = runs_on_host();
+    const double available = host ? io::available_host_bytes() : device_memory().free;
     if (available > 0 && needed > available) {
-      std::cerr << "talus run: the run needs about " << needed / 1073741824.0 << " GiB of memory ("
-                << built.grains.size() << " grains: state, candidate and feature pair buffers with "
-                << "simulation.pairs_per_grain = " << scene.simulation.pairs_per_grain.value_or(0)
+      std::cerr << "talus run: the run needs about " << needed / 1073741824.0 << " GiB of "
+                << (host ? "memory" : "device memory") << " (" << built.grains.size()
+                << " grains: state, candidate and feature pair buffers with simulation.pairs_per_grain = "
+                << scene.simulation.pairs_per_grain.value_or(0)
                 << " and simulation.feature_pairs_per_grain = " << scene.simulation.feature_pairs_per_grain
-                << "), more than the " << available / 1073741824.0
-                << " GiB this machine has available (nothing was written): a smaller or coarser scene, lower "
-                   "capacities with --set, or a machine with more memory\n";
+                << "), more than the " << available / 1073741824.0 << " GiB "
+                << (host ? "this machine has available" : "free on " + device_name())
+                << " (nothing was written): a smaller or coarser scene, lower capacities with --set, or a "
+                << (host ? "machine" : "device") << " with more memory\n";
       return kExitBadScene;
     }
   }

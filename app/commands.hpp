@@ -4,6 +4,7 @@
 // core/ (the time loop); these files only parse and wire.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,7 @@ struct BenchArguments {
   long steps = 1000;
   long profile_steps = 200;
   std::string json;         // file, or "-" for standard output
+  bool record_cost = false; // append the rate to the cost model (io/cost_model.hpp)
   int threads = 0;
 };
 CLI::App* add_bench_command(CLI::App& app, BenchArguments& args);
@@ -49,6 +51,10 @@ int bench_command(const BenchArguments& args);
 
 // --threads N (validated: a whole number from 1 to 65536).
 void add_threads_option(CLI::App& command, int& threads);
+
+// The summary's "cost" line: the predicted wall time of `steps` steps of a
+// scene of `grains` grains on this device, from the cost model.
+std::string predicted_cost_line(std::int64_t grains, bool polyhedra, std::int64_t steps, bool at_most);
 
 struct InspectArguments {
   std::string scene;

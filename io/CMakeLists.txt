@@ -15,6 +15,7 @@ add_library(talus_scene STATIC
   xdmf_writer.cpp
   checkpoint.cpp
   content_hash.cpp
+  cost_model.cpp
   json.cpp
   progress.cpp
 )

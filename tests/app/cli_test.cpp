@@ -1153,6 +1153,20 @@ TEST(Cli, BenchTimesTheStepsOfAScene) {
   EXPECT_EQ(bench_json_facts(from_json),
             "3 10 5 " + std::to_string(step) + " polyhedra+friction+damping+walls+energy 1 1 1 1 1 1 1\n");
 
+  // --record-cost: the rate goes into the cost model, and inspect predicts from it.
+  const fs::path model = work_dir() / "cost_model.toml";
+  const std::string with_model = "env OMP_PROC_BIND=false TALUS_COST_MODEL='" + model.string() + "'";
+  const Result unknown = run_talus(with_model, "inspect '" + scene.string() + "'", "&1");
+  EXPECT_NE(unknown.output.find("cost       no talus bench measurement of polyhedra"), std::string::npos)
+      << unknown.output;
+  const Result record = run_talus(with_model, "bench '" + scene.string() + "' --steps 20 --record-cost", "&1");
+  ASSERT_EQ(record.code, 0) << record.output;
+  EXPECT_NE(read_file(model).find("family = \"polyhedra\"\ngrains = 3\n"), std::string::npos) << read_file(model);
+  const Result known = run_talus(with_model, "inspect '" + scene.string() + "'", "&1");
+  EXPECT_NE(known.output.find("steps, from 1 talus bench measurement of polyhedra at 3 grains on this device"),
+            std::string::npos)
+      << known.output;
+
   const Result other = talus("bench '" + scene.string() + "' --set materials.m.friction=0.3 --from '" +
                              (run / "checkpoint.bin").string() + "' --steps 5");
   EXPECT_EQ(other.code, 2) << other.output;
