@@ -9,6 +9,7 @@ add_library(talus_geometry STATIC
   mass_properties.cpp
   packing_report.cpp
   shape.cpp
+  sphere_lattice.cpp
   voronoi_packing.cpp
 )
 target_include_directories(talus_geometry PUBLIC ${PROJECT_SOURCE_DIR})

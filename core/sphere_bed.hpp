@@ -1,8 +1,8 @@
 #pragma once
-// A bed of equal spheres poured into a square box: grains start on a jittered
-// simple-cubic lattice (spacing `spacing` x d, jitter up to `jitter` x d,
-// seeded) above a base wall, inside four side walls, at rest. Used by the
-// settling test and the sphere bench.
+// A bed of equal spheres poured into a square box: grains start on the
+// jittered lattice of core/sphere_lattice.hpp above a base wall, inside four
+// side walls, at rest. Used by the physics tests; scene files describe the
+// same bed with a sphere_bed generator.
 #include "core/simulation.hpp"
 
 #include <cstdint>

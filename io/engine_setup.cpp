@@ -45,13 +45,15 @@ std::string short_number(double v) {
     d.grains.push_back(e);
   }
   for (const Material& m : scene.materials) d.materials.push_back(engine_material(m));
-  for (const Wall& w : scene.walls) {
+  const auto add_wall = [&](const Wall& w) {
     WallDescription e;
     e.point = w.point;
     e.normal = w.normal;
     e.material = engine_material(scene.materials[scene.material_index(w.material)]);
     d.walls.push_back(e);
-  }
+  };
+  for (const Wall& w : scene.walls) add_wall(w);
+  for (const Wall& w : built.walls) add_wall(w);
   d.gravity = scene.gravity;
   if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
   if (scene.domain.hi) d.domain_hi = *scene.domain.hi;

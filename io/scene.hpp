@@ -66,9 +66,23 @@ struct Wall {
 
 enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };
 
-// A column of rounded Voronoi cells standing on z = base_z (docs/runout_analysis.md, the column scene).
-struct ColumnGenerator {
+enum class GeneratorType { Column, SphereBed };
+
+// A grain generator of the [[generators]] table. The keys of one type are
+// refused on a generator of the other (io/scene_schema.cpp); the members of
+// the other type keep their defaults.
+//   column: rounded Voronoi cells in a prism standing on z = base_z
+//     (docs/runout_analysis.md, the column scene).
+//   sphere_bed: equal spheres on a jittered simple-cubic lattice, `across` x
+//     `across` sites a layer, filled layer by layer from z = 0 up, at rest; in
+//     x, y it spans [0, across * spacing * diameter] (the bed of
+//     core/sphere_bed.hpp, which bench/sphere_bed_bench.cpp pours).
+struct Generator {
+  GeneratorType type = GeneratorType::Column;
   std::string name;
+  std::string material;
+  std::int64_t seed = 0;
+  // column
   CrossSection cross_section = CrossSection::Square;
   double side = 0.0;    // square, triangle (equilateral)
   double length = 0.0;  // rectangle, along x
@@ -81,9 +95,17 @@ struct ColumnGenerator {
   double cell_size = 0.0;
   double sphero_radius = 0.0;
   double removal_fraction = 0.2;
-  std::string material;
-  std::int64_t seed = 0;
+  // sphere_bed
+  std::int64_t count = 0;   // spheres
+  double diameter = 0.0;
+  std::int64_t across = 0;  // lattice sites along x and along y
+  double spacing = 1.1;     // lattice spacing / diameter, >= 1 + 2 jitter
+  double jitter = 0.05;     // largest random offset per axis / diameter
+  bool side_walls = true;   // four walls at the lattice's sides, of wall_material
+  std::string wall_material;
 };
+// The run-out analysis (app/cmd_analyze.cpp) reads a generator as a column.
+using ColumnGenerator = Generator;
 
 enum class GrainShapeKind { Sphere, Box, Polyhedron };
 
@@ -123,7 +145,7 @@ struct Scene {
   DomainSettings domain;
   std::vector<Material> materials;
   std::vector<Wall> walls;
-  std::vector<ColumnGenerator> generators;
+  std::vector<Generator> generators;
   std::vector<ExplicitGrain> grains;
   OutputSettings output;
 

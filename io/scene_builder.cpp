@@ -11,6 +11,7 @@
 
 #include "core/cross_section.hpp"
 #include "core/mass_properties.hpp"
+#include "core/sphere_lattice.hpp"
 #include "core/voronoi_packing.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_schema.hpp"
@@ -31,7 +32,7 @@ std::string short_length(double metres) {
 Quaternion to_array(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 Eigen::Quaterniond to_eigen(const Quaternion& q) { return Eigen::Quaterniond(q[0], q[1], q[2], q[3]); }
 
-core::CrossSection cross_section_of(const ColumnGenerator& g) {
+core::CrossSection cross_section_of(const Generator& g) {
   switch (g.cross_section) {
     case CrossSection::Square: return core::CrossSection::square(g.side);
     case CrossSection::Triangle: return core::CrossSection::triangle(g.side);
@@ -65,6 +66,27 @@ BuiltGrain place(BuiltScene& built, const core::Shape& shape, const Eigen::Vecto
   return g;
 }
 
+// The shape of a sphere of radius r: spheres of one radius share it.
+int sphere_shape(BuiltScene& built, double r) {
+  for (std::size_t s = 0; s < built.shapes.size(); ++s)
+    if (built.shapes[s].is_sphere() && built.shapes[s].sphero_radius == r) return static_cast<int>(s);
+  built.shapes.push_back(core::make_sphere_shape(r));
+  return static_cast<int>(built.shapes.size()) - 1;
+}
+
+// A sphere at rest; mass properties in closed form.
+BuiltGrain sphere_grain(int shape, double r, const Vector3& position, double density) {
+  BuiltGrain g;
+  g.shape = shape;
+  g.position = position;
+  g.volume = 4.0 / 3.0 * kPi * r * r * r;
+  g.mass = density * g.volume;
+  const double inertia = 0.4 * g.mass * r * r;
+  g.principal_inertia = {inertia, inertia, inertia};
+  g.bounding_radius = r;
+  return g;
+}
+
 void add_explicit_grain(const Scene& scene, std::size_t index, BuiltScene& built) {
   const ExplicitGrain& e = scene.grains[index];
   const Material& material = scene.materials[scene.material_index(e.material)];
@@ -74,21 +96,8 @@ void add_explicit_grain(const Scene& scene, std::size_t index, BuiltScene& built
   try {
     switch (e.shape) {
       case GrainShapeKind::Sphere: {
-        // Spheres of one radius share a shape; mass properties in closed form.
-        g.shape = -1;
-        for (std::size_t s = 0; s < built.shapes.size(); ++s)
-          if (built.shapes[s].is_sphere() && built.shapes[s].sphero_radius == e.radius) g.shape = static_cast<int>(s);
-        if (g.shape < 0) {
-          g.shape = static_cast<int>(built.shapes.size());
-          built.shapes.push_back(core::make_sphere_shape(e.radius));
-        }
-        g.position = e.position;
+        g = sphere_grain(sphere_shape(built, e.radius), e.radius, e.position, material.density);
         g.orientation = e.orientation;
-        g.volume = 4.0 / 3.0 * kPi * e.radius * e.radius * e.radius;
-        g.mass = material.density * g.volume;
-        const double inertia = 0.4 * g.mass * e.radius * e.radius;
-        g.principal_inertia = {inertia, inertia, inertia};
-        g.bounding_radius = e.radius;
         break;
       }
       case GrainShapeKind::Box: {
@@ -115,7 +124,7 @@ void add_explicit_grain(const Scene& scene, std::size_t index, BuiltScene& built
 }
 
 void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
-  const ColumnGenerator& c = scene.generators[index];
+  const Generator& c = scene.generators[index];
   const Material& material = scene.materials[scene.material_index(c.material)];
   core::PackingParams params;
   core::Packing packing;
@@ -153,6 +162,41 @@ void add_column(const Scene& scene, std::size_t index, BuiltScene& built) {
   built.generators.push_back({c.name, core::make_packing_report(packing)});
 }
 
+// The bed of core/sphere_bed.hpp: the lattice of core/sphere_lattice.hpp and
+// the side walls in the same order, so that a scene's bed and the core's bed
+// of one spec start alike.
+void add_sphere_bed(const Scene& scene, std::size_t index, BuiltScene& built) {
+  const Generator& b = scene.generators[index];
+  const std::size_t material = scene.material_index(b.material);
+  const double density = scene.materials[material].density;
+  const double r = 0.5 * b.diameter;
+  core::SphereLattice lattice;
+  lattice.count = b.count;
+  lattice.across = b.across;
+  lattice.diameter = b.diameter;
+  lattice.spacing = b.spacing;
+  lattice.jitter = b.jitter;
+  lattice.seed = static_cast<std::uint64_t>(b.seed);
+  const int shape = sphere_shape(built, r);
+  const std::vector<std::array<double, 3>> centres = core::sphere_lattice_centres(lattice);
+  built.grains.reserve(built.grains.size() + centres.size());
+  for (const std::array<double, 3>& centre : centres) {
+    BuiltGrain g = sphere_grain(shape, r, centre, density);
+    g.material = static_cast<int>(material);
+    g.generator = static_cast<int>(index);
+    built.grains.push_back(g);
+  }
+  if (!b.side_walls) return;
+  const double width = lattice.width();
+  const auto wall = [&](const char* side, Vector3 point, Vector3 normal) {
+    built.walls.push_back({b.name + "." + side, point, normal, b.wall_material});
+  };
+  wall("x_lo", {0, 0, 0}, {1, 0, 0});
+  wall("x_hi", {width, 0, 0}, {-1, 0, 0});
+  wall("y_lo", {0, 0, 0}, {0, 1, 0});
+  wall("y_hi", {0, width, 0}, {0, -1, 0});
+}
+
 }  // namespace
 
 double available_host_bytes() {
@@ -175,30 +219,46 @@ namespace {
 // the shape table input hold.
 constexpr double kBuildBytesPerGrain = 16 * 1024;
 
-// A column whose packing alone cannot fit in this machine's memory is
+// Host bytes a sphere of a bed takes while a scene is built: its BuiltGrain
+// and the engine description's copies (about 350 measured: talus inspect of
+// 1e6 spheres), with room.
+constexpr double kBuildBytesPerSphere = 1024;
+
+// A generator whose grains alone cannot fit in this machine's memory is
 // refused before it is built, with the estimate (the run's own buffers are
 // checked by talus run: io::estimated_device_bytes).
-void check_columns_fit_in_memory(const Scene& scene) {
+void check_generators_fit_in_memory(const Scene& scene) {
   const double available = available_host_bytes();
   if (!(available > 0)) return;
   for (std::size_t i = 0; i < scene.generators.size(); ++i) {
-    const ColumnGenerator& c = scene.generators[i];
-    double area = 0.0;
-    try {
-      area = cross_section_of(c).area();
-    } catch (const std::exception&) {
-      continue;  // add_column names what is wrong with the section
+    const Generator& c = scene.generators[i];
+    double grains = 0.0, bytes = 0.0;
+    std::string key, fix;
+    if (c.type == GeneratorType::SphereBed) {
+      grains = static_cast<double>(c.count);
+      bytes = grains * kBuildBytesPerSphere;
+      key = "count";
+      fix = "fewer spheres, or a machine with more memory";
+    } else {
+      double area = 0.0;
+      try {
+        area = cross_section_of(c).area();
+      } catch (const std::exception&) {
+        continue;  // add_column names what is wrong with the section
+      }
+      grains = area * c.height / (c.cell_size * c.cell_size * c.cell_size) * (1.0 - c.removal_fraction);
+      bytes = grains * kBuildBytesPerGrain;
+      key = "cell_size";
+      fix = "a coarser cell_size, a smaller column, or a machine with more memory";
     }
-    const double grains = area * c.height / (c.cell_size * c.cell_size * c.cell_size) * (1.0 - c.removal_fraction);
-    const double bytes = grains * kBuildBytesPerGrain;
     if (bytes <= available) continue;
     char text[512];
     std::snprintf(text, sizeof text,
                   "about %.3g grains: building them needs about %.3g GiB, more than the %.3g GiB this machine has "
-                  "available: a coarser cell_size, a smaller column, or a machine with more memory",
-                  grains, bytes / 1073741824.0, available / 1073741824.0);
+                  "available: %s",
+                  grains, bytes / 1073741824.0, available / 1073741824.0, fix.c_str());
     const std::string path = "generators[" + std::to_string(i) + "]";
-    throw SceneError({scene.place_of(path + ".cell_size") + ": " + path + " (" + c.name + "): " + text});
+    throw SceneError({scene.place_of(path + "." + key) + ": " + path + " (" + c.name + "): " + text});
   }
 }
 
@@ -206,8 +266,10 @@ void check_columns_fit_in_memory(const Scene& scene) {
 // to. The schema refuses an explicit grain that starts inside a wall; a
 // generated column may start touching one (its cells are eroded to the
 // prism, so the lowest grains touch the base to round-off), never with a
-// core behind it. The first such column is named, with its base_z.
-void check_columns_on_the_grains_side(const Scene& scene, const BuiltScene& built) {
+// core behind it; a sphere bed's centres stand clear of z = 0 and of its own
+// side walls. The first generator with a core behind a wall of the scene's
+// is named, with the key that moves it (a bed has none: the wall moves).
+void check_generators_on_the_grains_side(const Scene& scene, const BuiltScene& built) {
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const Wall& wall = scene.walls[w];
     const Eigen::Vector3d p(wall.point[0], wall.point[1], wall.point[2]);
@@ -225,11 +287,20 @@ void check_columns_on_the_grains_side(const Scene& scene, const BuiltScene& buil
         if (lowest < 0.0) ++behind, depth = std::max(depth, -lowest);
       }
       if (behind == 0) continue;
+      const Generator& g = scene.generators[c];
       const std::string path = "generators[" + std::to_string(c) + "]";
+      const std::string by = " (by up to " + short_length(depth) + ")";
+      if (g.type == GeneratorType::SphereBed) {
+        const std::string wall_path = "walls[" + std::to_string(w) + "]";
+        throw SceneError({scene.place_of(wall_path + ".point") + ": " + wall_path + ".point: " +
+                          std::to_string(behind) + " spheres of sphere bed \"" + g.name +
+                          "\" start with their centre behind wall \"" + wall.name + "\"" + by +
+                          ": the bed stands on z = 0 with x and y in [0, across x spacing x diameter]; move the wall "
+                          "(point, normal) so that the bed is on its side"});
+      }
       throw SceneError({scene.place_of(path + ".base_z") + ": " + path + ".base_z: " + std::to_string(behind) +
-                        " grains of column \"" + scene.generators[c].name + "\" start with their core behind wall \"" +
-                        wall.name + "\" (by up to " + short_length(depth) +
-                        "): move the column to the wall's side (base_z, center) or move the wall"});
+                        " grains of column \"" + g.name + "\" start with their core behind wall \"" + wall.name +
+                        "\"" + by + ": move the column to the wall's side (base_z, center) or move the wall"});
     }
   }
 }
@@ -237,9 +308,14 @@ void check_columns_on_the_grains_side(const Scene& scene, const BuiltScene& buil
 }  // namespace
 
 BuiltScene build_scene(Scene& scene) {
-  check_columns_fit_in_memory(scene);
+  check_generators_fit_in_memory(scene);
   BuiltScene built;
-  for (std::size_t i = 0; i < scene.generators.size(); ++i) add_column(scene, i, built);
+  for (std::size_t i = 0; i < scene.generators.size(); ++i) {
+    if (scene.generators[i].type == GeneratorType::SphereBed)
+      add_sphere_bed(scene, i, built);
+    else
+      add_column(scene, i, built);
+  }
   for (std::size_t i = 0; i < scene.grains.size(); ++i) add_explicit_grain(scene, i, built);
 
   const double inf = std::numeric_limits<double>::infinity();
@@ -260,7 +336,7 @@ BuiltScene build_scene(Scene& scene) {
     built.solid_volume += g.volume;
     built.total_mass += g.mass;
   }
-  check_columns_on_the_grains_side(scene, built);
+  check_generators_on_the_grains_side(scene, built);
 
   // The engine's own defaults, made explicit (core/shape.hpp).
   if (!scene.simulation.skin) scene.simulation.skin = core::default_skin(built.shapes);

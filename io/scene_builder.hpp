@@ -1,10 +1,10 @@
 #pragma once
-// From a parsed Scene to grains: generators run (Voronoi columns), explicit
-// grains take their shapes, every shape goes to its body frame, masses and
-// inertias follow from the materials' densities; skin, domain and capacities
-// are resolved and written back into the Scene so that the resolved scene
-// states them. Host code only (no Kokkos): the time step, which needs the
-// engine's contact laws, is chosen by io/engine_setup.hpp.
+// From a parsed Scene to grains: generators run (Voronoi columns, sphere
+// beds), explicit grains take their shapes, every shape goes to its body
+// frame, masses and inertias follow from the materials' densities; skin,
+// domain and capacities are resolved and written back into the Scene so that
+// the resolved scene states them. Host code only (no Kokkos): the time step,
+// which needs the engine's contact laws, is chosen by io/engine_setup.hpp.
 #include <string>
 #include <vector>
 
@@ -45,7 +45,11 @@ struct TimeStepChoice {
 struct BuiltScene {
   std::vector<core::Shape> shapes;  // body frame
   std::vector<BuiltGrain> grains;
-  std::vector<GeneratorReport> generators;
+  std::vector<GeneratorReport> generators;  // the columns' packings
+  // Walls the generators add (a sphere bed's side walls), which the engine
+  // takes after the scene's own; not in the Scene, so the resolved scene
+  // states them once, as the generator's keys.
+  std::vector<Wall> walls;
   TimeStepChoice time_step;
   Vector3 lo{0, 0, 0}, hi{0, 0, 0};  // bounding box of the grains, rounding included
   double solid_volume = 0.0;

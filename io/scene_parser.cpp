@@ -58,9 +58,12 @@ std::string list_of(const std::vector<std::string>& names) {
 
 // The name an element of an array table answers to in --set paths when the
 // file gives none (the same rule the table's resolve applies).
-std::string default_element_name(const std::string& table, std::size_t index) {
+std::string default_element_name(const std::string& table, std::size_t index, const toml::table& element) {
   if (table == "walls") return "wall" + std::to_string(index);
-  if (table == "generators") return index == 0 ? "column" : "column" + std::to_string(index);
+  if (table == "generators") {
+    const std::string type = element["type"].value_or(std::string("column"));
+    return index == 0 ? type : type + std::to_string(index);
+  }
   return "";
 }
 
@@ -80,6 +83,27 @@ const RetiredKey* retired_key(const std::string& table, const std::string& key) 
   for (const RetiredKey& r : kRetiredKeys)
     if (table == r.table && key == r.key) return &r;
   return nullptr;
+}
+
+// The key whose own condition keeps `spec` from applying to the element,
+// outermost first (generators.side on a sphere bed: cross_section, which
+// applies to columns only), or nullptr where `spec` applies. Every condition
+// has been read when this is asked (read_element's order).
+const KeySpec* unmet_condition(const TableSpec& table, const KeySpec& spec, const Scene& scene, std::size_t index) {
+  if (spec.condition_key.empty()) return nullptr;
+  const KeySpec& condition = *table.find(spec.condition_key);
+  if (const KeySpec* outer = unmet_condition(table, condition, scene, index)) return outer;
+  const auto current = condition.get(scene, index);
+  const std::string text = current ? current->text : "";
+  const auto& values = spec.condition_values;
+  return std::find(values.begin(), values.end(), text) == values.end() ? &spec : nullptr;
+}
+
+// Whether a key of `keys` is among the conditions `spec` depends on.
+bool depends_on(const TableSpec& table, const KeySpec& spec, const std::set<std::string>& keys) {
+  for (const KeySpec* s = &spec; !s->condition_key.empty(); s = table.find(s->condition_key))
+    if (keys.count(s->condition_key)) return true;
+  return false;
 }
 
 class SceneReader {
@@ -103,7 +127,8 @@ class SceneReader {
   }
   std::optional<Value> read_value(const KeySpec& spec, const toml::node& node, const std::string& path);
   void read_element(const TableSpec& table, const toml::table* node, std::size_t index, Scene& scene);
-  void read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index, const std::string& path,
+  // False where the file gives the key a value that is refused.
+  bool read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index, const std::string& path,
                 const Place& table_place);
 
   std::string source_;
@@ -124,8 +149,8 @@ std::optional<Value> SceneReader::read_value(const KeySpec& spec, const toml::no
       return false;
     }
     if (spec.range.active() && !spec.range.contains(v)) {
-      diagnostics_.error(place, path,
-                         what + schema::format_real(v) + unit + " is out of range: accepted " + spec.range.text() + unit);
+      const std::string text = spec.kind == ValueKind::Integer ? schema::format_number(v) : schema::format_real(v);
+      diagnostics_.error(place, path, what + text + unit + " is out of range: accepted " + spec.range.text() + unit);
       return false;
     }
     return true;
@@ -163,6 +188,10 @@ std::optional<Value> SceneReader::read_value(const KeySpec& spec, const toml::no
       if (!node.is_integer()) return wrong_type();
       value.integer = node.as_integer()->get();
       if (!check_range(static_cast<double>(value.integer), "")) return std::nullopt;
+      return value;
+    case ValueKind::Boolean:
+      if (!node.is_boolean()) return wrong_type();
+      value.text = node.as_boolean()->get() ? "true" : "false";
       return value;
     case ValueKind::String:
       if (!node.is_string()) return wrong_type();
@@ -236,14 +265,15 @@ std::optional<Value> SceneReader::read_value(const KeySpec& spec, const toml::no
   return std::nullopt;
 }
 
-void SceneReader::read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index,
+bool SceneReader::read_key(const KeySpec& spec, const toml::table* node, Scene& scene, std::size_t index,
                            const std::string& path, const Place& table_place) {
   const std::string key_path = path.empty() ? spec.key : path + "." + spec.key;
   const toml::node* value_node = node ? node->get(spec.key) : nullptr;
   if (value_node) {
-    if (auto value = read_value(spec, *value_node, key_path)) spec.set(scene, index, *value);
     scene.key_places[key_path] = place_of(value_node->source(), source_).text();
-    return;
+    const auto value = read_value(spec, *value_node, key_path);
+    if (value) spec.set(scene, index, *value);
+    return value.has_value();
   }
   switch (spec.presence) {
     case Presence::Default: spec.set(scene, index, *spec.default_value); break;
@@ -260,6 +290,7 @@ void SceneReader::read_key(const KeySpec& spec, const toml::table* node, Scene& 
     case Presence::Derived:
     case Presence::Optional: break;
   }
+  return true;
 }
 
 void SceneReader::read_element(const TableSpec& table, const toml::table* node, std::size_t index, Scene& scene) {
@@ -288,30 +319,36 @@ void SceneReader::read_element(const TableSpec& table, const toml::table* node, 
   }
   const std::size_t errors_before = diagnostics_.messages().size();
   // Keys that apply everywhere first: conditional keys depend on them.
+  std::set<std::string> refused;
   for (const KeySpec& spec : table.keys)
-    if (spec.condition_key.empty()) read_key(spec, node, scene, index, path, table_place);
+    if (spec.condition_key.empty() && !read_key(spec, node, scene, index, path, table_place)) refused.insert(spec.key);
+  // Then in table order, which reads every condition before the keys that depend on it.
   for (const KeySpec& spec : table.keys) {
     if (spec.condition_key.empty()) continue;
-    const KeySpec* condition = table.find(spec.condition_key);
-    const auto current = condition->get(scene, index);
-    const std::string current_text = current ? current->text : "";
-    const bool applies = std::find(spec.condition_values.begin(), spec.condition_values.end(), current_text) !=
-                         spec.condition_values.end();
-    if (applies) {
-      read_key(spec, node, scene, index, path, table_place);
-    } else if (given.count(spec.key)) {
-      std::vector<std::string> instead;
-      for (const KeySpec& other : table.keys)
-        if (other.condition_key == spec.condition_key &&
-            std::find(other.condition_values.begin(), other.condition_values.end(), current_text) !=
-                other.condition_values.end())
-          instead.push_back(other.key);
-      diagnostics_.error(place_of(node->get(spec.key)->source(), source_), path + "." + spec.key,
-                         "applies only where " + spec.condition_key + " is " + list_of(spec.condition_values) +
-                             ", and here it is \"" + current_text + "\"" +
-                             (instead.empty() ? std::string(": remove it")
-                                              : ": for \"" + current_text + "\" give " + list_of(instead)));
+    // A key that depends on a refused value is not judged: its error would echo that one.
+    if (depends_on(table, spec, refused)) {
+      refused.insert(spec.key);
+      continue;
     }
+    const KeySpec* unmet = unmet_condition(table, spec, scene, index);
+    if (!unmet) {
+      if (!read_key(spec, node, scene, index, path, table_place)) refused.insert(spec.key);
+      continue;
+    }
+    if (!given.count(spec.key)) continue;
+    const auto current = table.find(unmet->condition_key)->get(scene, index);
+    const std::string current_text = current ? current->text : "";
+    std::vector<std::string> instead;
+    for (const KeySpec& other : table.keys)
+      if (other.condition_key == unmet->condition_key &&
+          std::find(other.condition_values.begin(), other.condition_values.end(), current_text) !=
+              other.condition_values.end())
+        instead.push_back(other.key);
+    diagnostics_.error(place_of(node->get(spec.key)->source(), source_), path + "." + spec.key,
+                       "applies only where " + unmet->condition_key + " is " + list_of(unmet->condition_values) +
+                           ", and here it is \"" + current_text + "\"" +
+                           (instead.empty() ? std::string(": remove it")
+                                            : ": for \"" + current_text + "\" give " + list_of(instead)));
   }
   // Checks across keys only on keys that were read: no error echoes another.
   if (table.resolve && diagnostics_.messages().size() == errors_before) {
@@ -450,7 +487,7 @@ void SceneReader::apply_override(toml::table& root, const std::string& assignmen
         toml::table* element = array.get(i)->as_table();
         const toml::node* name_node = element->get("name");
         const std::string name = name_node && name_node->is_string() ? std::string(name_node->as_string()->get())
-                                                                      : default_element_name(segment, i);
+                                                                      : default_element_name(segment, i, *element);
         names.push_back(name);
         if ((numeric && std::stoul(selector) == i) || (!numeric && name == selector)) chosen = element;
       }

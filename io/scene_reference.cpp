@@ -22,7 +22,8 @@ std::string default_text(const schema::KeySpec& spec) {
 std::string range_text(const schema::KeySpec& spec) {
   std::string text;
   if (spec.range.active()) text = spec.range.text();
-  if (spec.kind == schema::ValueKind::String && !spec.choices.empty()) text = schema::describe_kind(spec);
+  if ((spec.kind == schema::ValueKind::String && !spec.choices.empty()) || spec.kind == schema::ValueKind::Boolean)
+    text = schema::describe_kind(spec);
   if (spec.min_count > 0) text += (text.empty() ? "" : "; ") + std::string("at least ") + std::to_string(spec.min_count);
   return text.empty() ? "any" : text;
 }
@@ -33,12 +34,18 @@ void write_table(std::ostringstream& out, const std::vector<schema::KeySpec>& ke
   for (const auto& spec : keys) {
     std::string condition = "always";
     if (!spec.condition_key.empty()) {
+      // The values as TOML: a choice quoted, a boolean bare.
+      bool boolean = false;
+      for (const auto& other : keys)
+        if (other.key == spec.condition_key) boolean = other.kind == schema::ValueKind::Boolean;
       condition = spec.condition_key + " =";
       for (std::size_t i = 0; i < spec.condition_values.size(); ++i)
-        condition += std::string(i ? " or" : "") + " \"" + spec.condition_values[i] + "\"";
+        condition += std::string(i ? " or " : " ") + (boolean ? spec.condition_values[i]
+                                                              : "\"" + spec.condition_values[i] + "\"");
     }
     std::string kind = schema::describe_kind(spec);
     if (spec.kind == schema::ValueKind::String && !spec.choices.empty()) kind = "string";
+    if (spec.kind == schema::ValueKind::Boolean) kind = "boolean";
     out << "| `" << spec.key << "` | " << kind << " | " << (spec.unit.empty() ? "" : spec.unit) << " | "
         << default_text(spec) << " | " << range_text(spec) << " | " << condition << " | " << spec.description
         << " |\n";

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace talus::io::schema {
@@ -142,6 +143,7 @@ std::string to_toml(const KeySpec& spec, const Value& value) {
     case ValueKind::Real: return format_real(value.real);
     case ValueKind::RealOrAuto: return value.is_auto ? "\"auto\"" : format_real(value.real);
     case ValueKind::Integer: return std::to_string(value.integer);
+    case ValueKind::Boolean: return value.text;
     case ValueKind::String: return quote(value.text);
     case ValueKind::Vector2:
     case ValueKind::Vector3:
@@ -171,6 +173,7 @@ std::string describe_kind(const KeySpec& spec) {
     case ValueKind::Real: return "a number";
     case ValueKind::RealOrAuto: return "a number or \"auto\"";
     case ValueKind::Integer: return "an integer";
+    case ValueKind::Boolean: return "true or false";
     case ValueKind::String: return spec.choices.empty() ? "a string" : "one of " + choice_list();
     case ValueKind::Vector2: return "an array of 2 numbers [x, y]";
     case ValueKind::Vector3: return "an array of 3 numbers [x, y, z]";
@@ -201,6 +204,11 @@ Value make(const std::string& v) {
   x.text = v;
   return x;
 }
+Value make(bool v) {
+  Value x;
+  x.text = v ? "true" : "false";
+  return x;
+}
 template <std::size_t N>
 Value make(const std::array<double, N>& v) {
   Value x;
@@ -222,6 +230,7 @@ Value make(const std::vector<std::array<double, N>>& v) {
 void take(const Value& x, double& v) { v = x.real; }
 void take(const Value& x, std::int64_t& v) { v = x.integer; }
 void take(const Value& x, std::string& v) { v = x.text; }
+void take(const Value& x, bool& v) { v = x.text == "true"; }
 template <std::size_t N>
 void take(const Value& x, std::array<double, N>& v) {
   for (std::size_t i = 0; i < N; ++i) v[i] = x.numbers.at(i);
@@ -244,7 +253,7 @@ SimulationSettings& simulation_at(Scene& s, std::size_t) { return s.simulation; 
 Scene& root_at(Scene& s, std::size_t) { return s; }
 Material& material_at(Scene& s, std::size_t i) { return s.materials.at(i); }
 Wall& wall_at(Scene& s, std::size_t i) { return s.walls.at(i); }
-ColumnGenerator& generator_at(Scene& s, std::size_t i) { return s.generators.at(i); }
+Generator& generator_at(Scene& s, std::size_t i) { return s.generators.at(i); }
 ExplicitGrain& grain_at(Scene& s, std::size_t i) { return s.grains.at(i); }
 OutputSettings& output_at(Scene& s, std::size_t) { return s.output; }
 DomainSettings& domain_at(Scene& s, std::size_t) { return s.domain; }
@@ -396,7 +405,7 @@ Vector3 rotate(const Quaternion& q, const Vector3& v) {
 
 // Smallest dimension of a cross-section (side, width, diameter, or the
 // polygon's smallest width over its edge directions).
-double smallest_dimension(const ColumnGenerator& g) {
+double smallest_dimension(const Generator& g) {
   switch (g.cross_section) {
     case CrossSection::Square: return g.side;
     case CrossSection::Triangle: return g.side * std::sqrt(3.0) / 2.0;
@@ -441,11 +450,28 @@ void resolve_wall(TableContext& c) {
   for (double& x : w.normal) x /= n;
 }
 
+// A sphere bed whose lattice keeps every sphere apart from its neighbours
+// and from the side walls, whatever the jitter draws.
+void resolve_sphere_bed(TableContext& c, Generator& g) {
+  if (g.side_walls && !c.given.count("wall_material")) g.wall_material = g.material;
+  if (!(g.spacing >= 1.0 + 2.0 * g.jitter))
+    c.diagnostics.error(c.place, c.path + ".spacing",
+                        "impossible geometry: spacing " + format_real(g.spacing) + " must be at least 1 + 2 jitter = " +
+                            format_real(1.0 + 2.0 * g.jitter) +
+                            ", or two spheres (or a sphere and a side wall) can start overlapping: raise spacing or "
+                            "lower jitter");
+}
+
 void resolve_generator(TableContext& c) {
-  ColumnGenerator& g = c.scene.generators[c.index];
-  if (!c.given.count("name")) g.name = c.index == 0 ? "column" : "column" + std::to_string(c.index);
-  if (!c.given.count("sphero_radius")) g.sphero_radius = 0.1 * g.cell_size;
+  Generator& g = c.scene.generators[c.index];
+  const std::string type = g.type == GeneratorType::Column ? "column" : "sphere_bed";
+  if (!c.given.count("name")) g.name = c.index == 0 ? type : type + std::to_string(c.index);
   if (!c.given.count("seed")) g.seed = c.scene.simulation.seed + static_cast<std::int64_t>(c.index);
+  if (g.type == GeneratorType::SphereBed) {
+    resolve_sphere_bed(c, g);
+    return;
+  }
+  if (!c.given.count("sphero_radius")) g.sphero_radius = 0.1 * g.cell_size;
   if (g.cross_section == CrossSection::Polygon && g.vertices.size() >= 3) {
     // Convex and counter-clockwise: every turn is to the left.
     const std::size_t n = g.vertices.size();
@@ -687,80 +713,126 @@ std::vector<TableSpec> build_tables() {
   }
   {
     TableSpec t = array_table("generators", &Scene::generators,
-                              "Grain generators. A column: Voronoi cells of random seed points in a vertical prism "
-                              "standing on z = base_z, each eroded and dilated by the sphero-radius, a random "
-                              "fraction removed (docs/runout_analysis.md, the column scene).");
+                              "Grain generators. A column (type = \"column\"): Voronoi cells of random seed points "
+                              "in a vertical prism standing on z = base_z, each eroded and dilated by the "
+                              "sphero-radius, a random fraction removed (docs/runout_analysis.md, the column scene). "
+                              "A sphere bed (type = \"sphere_bed\"): count equal spheres at rest on a jittered "
+                              "simple-cubic lattice of across x across sites a layer, filled from the lowest layer "
+                              "up; it spans x and y in [0, across x spacing x diameter] and stands on z = 0 (the "
+                              "lowest spheres start (spacing - 1) x diameter above it), with side_walls inside four "
+                              "walls there. It is poured: the base is a wall the scene gives (core/sphere_bed.hpp, "
+                              "the bed of bench/sphere_bed_bench.cpp).");
     t.resolve = resolve_generator;
-    Key type;
-    type.spec.key = "type";
-    type.spec.kind = ValueKind::String;
-    type.spec.choices = {"column"};
-    type.spec.description = "Kind of generator.";
-    type.spec.set = [](Scene&, std::size_t, const Value&) {};
-    type.spec.get = [](const Scene&, std::size_t) -> std::optional<Value> { return make(std::string("column")); };
-    t.keys.push_back(type);
-    t.keys.push_back(field(generator_at, &ColumnGenerator::name, ValueKind::String, "name",
+    t.keys.push_back(enum_field(generator_at, &Generator::type,
+                                {{"column", GeneratorType::Column}, {"sphere_bed", GeneratorType::SphereBed}}, "type",
+                                "Kind of generator; the keys of the other kind are refused."));
+    t.keys.push_back(field(generator_at, &Generator::name, ValueKind::String, "name",
                            "Name of the generator (for --set generators.NAME.key=value).")
-                         .derived("\"column\", then \"column<index>\""));
-    t.keys.push_back(enum_field(generator_at, &ColumnGenerator::cross_section,
+                         .derived("the type (\"column\", \"sphere_bed\") for the first generator, the type and "
+                                  "the index for the others (\"column1\")"));
+    t.keys.push_back(enum_field(generator_at, &Generator::cross_section,
                                 {{"square", CrossSection::Square},
                                  {"triangle", CrossSection::Triangle},
                                  {"rectangle", CrossSection::Rectangle},
                                  {"circle", CrossSection::Circle},
                                  {"polygon", CrossSection::Polygon}},
-                                "cross_section", "Shape of the column's horizontal cross-section."));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::side, ValueKind::Real, "side",
+                                "cross_section", "Shape of the column's horizontal cross-section.")
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::side, ValueKind::Real, "side",
                            "Side of the square (edges along x and y), or of the equilateral triangle (one edge along x, the opposite vertex towards +y).")
                          .unit("m")
                          .positive()
                          .when("cross_section", {"square", "triangle"}));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::length, ValueKind::Real, "length",
+    t.keys.push_back(field(generator_at, &Generator::length, ValueKind::Real, "length",
                            "Length of the rectangle, along x.")
                          .unit("m")
                          .positive()
                          .when("cross_section", {"rectangle"}));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::width, ValueKind::Real, "width",
+    t.keys.push_back(field(generator_at, &Generator::width, ValueKind::Real, "width",
                            "Width of the rectangle, along y.")
                          .unit("m")
                          .positive()
                          .when("cross_section", {"rectangle"}));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::radius, ValueKind::Real, "radius", "Radius of the circle.")
+    t.keys.push_back(field(generator_at, &Generator::radius, ValueKind::Real, "radius", "Radius of the circle.")
                          .unit("m")
                          .positive()
                          .when("cross_section", {"circle"}));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::vertices, ValueKind::Vector2List, "vertices",
+    t.keys.push_back(field(generator_at, &Generator::vertices, ValueKind::Vector2List, "vertices",
                            "Vertices of a convex polygon, counter-clockwise; the polygon is moved so that its centroid lies on center.")
                          .unit("m")
                          .at_least(3)
                          .when("cross_section", {"polygon"}));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::center, ValueKind::Vector2, "center",
+    t.keys.push_back(field(generator_at, &Generator::center, ValueKind::Vector2, "center",
                            "Column axis (the cross-section's centroid) in the x-y plane.")
                          .unit("m")
-                         .by_default(vec({0.0, 0.0})));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::base_z, ValueKind::Real, "base_z",
+                         .by_default(vec({0.0, 0.0}))
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::base_z, ValueKind::Real, "base_z",
                            "Height of the column's bottom.")
                          .unit("m")
-                         .by_default(make(0.0)));
-    t.keys.push_back(
-        field(generator_at, &ColumnGenerator::height, ValueKind::Real, "height", "Height H of the column.").unit("m").positive());
-    t.keys.push_back(field(generator_at, &ColumnGenerator::cell_size, ValueKind::Real, "cell_size",
+                         .by_default(make(0.0))
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::height, ValueKind::Real, "height", "Height H of the column.")
+                         .unit("m")
+                         .positive()
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::cell_size, ValueKind::Real, "cell_size",
                            "Mean Voronoi cell size d (cube root of the mean cell volume).")
                          .unit("m")
-                         .positive());
-    t.keys.push_back(field(generator_at, &ColumnGenerator::sphero_radius, ValueKind::Real, "sphero_radius",
+                         .positive()
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::sphero_radius, ValueKind::Real, "sphero_radius",
                            "Sphero-radius r of the grains (less than cell_size / 2).")
                          .unit("m")
                          .derived("0.1 * cell_size")
-                         .positive());
-    t.keys.push_back(field(generator_at, &ColumnGenerator::removal_fraction, ValueKind::Real, "removal_fraction",
+                         .positive()
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::removal_fraction, ValueKind::Real, "removal_fraction",
                            "Fraction of the cells removed at random.")
                          .unit("-")
                          .by_default(make(0.2))
-                         .range(0.0, 1.0, true, false));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::material, ValueKind::String, "material",
+                         .range(0.0, 1.0, true, false)
+                         .when("type", {"column"}));
+    t.keys.push_back(field(generator_at, &Generator::count, ValueKind::Integer, "count", "Number of spheres.")
+                         .unit("-")
+                         .range(1.0, 2147483647.0, true, true)
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::diameter, ValueKind::Real, "diameter", "Diameter of the spheres.")
+                         .unit("m")
+                         .positive()
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::across, ValueKind::Integer, "across",
+                           "Lattice sites along x and along y: a layer holds across x across spheres.")
+                         .unit("-")
+                         .range(1.0, 1e6, true, true)
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::spacing, ValueKind::Real, "spacing",
+                           "Lattice spacing as a multiple of the diameter; at least 1 + 2 jitter, so that no two "
+                           "spheres start overlapping.")
+                         .unit("-")
+                         .by_default(make(1.1))
+                         .range(1.0, std::numeric_limits<double>::infinity(), true, true)
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::jitter, ValueKind::Real, "jitter",
+                           "Largest random offset of a sphere from its lattice site, per axis, as a multiple of the "
+                           "diameter.")
+                         .unit("-")
+                         .by_default(make(0.05))
+                         .non_negative()
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::side_walls, ValueKind::Boolean, "side_walls",
+                           "Whether the bed stands inside four walls facing it at x = 0 and y = 0 and at x and y = "
+                           "across x spacing x diameter (the generator adds them; the base is a wall the scene gives).")
+                         .by_default(make(true))
+                         .when("type", {"sphere_bed"}));
+    t.keys.push_back(field(generator_at, &Generator::wall_material, ValueKind::String, "wall_material",
+                           "Name of the side walls' material.")
+                         .derived("material")
+                         .when("side_walls", {"true"}));
+    t.keys.push_back(field(generator_at, &Generator::material, ValueKind::String, "material",
                            "Name of the grains' material."));
-    t.keys.push_back(field(generator_at, &ColumnGenerator::seed, ValueKind::Integer, "seed",
-                           "Seed of the seed points and of the removal.")
+    t.keys.push_back(field(generator_at, &Generator::seed, ValueKind::Integer, "seed",
+                           "Seed of the column's seed points and removal, or of the bed's offsets.")
                          .unit("-")
                          .derived("simulation.seed + index of the generator")
                          .range(0.0, 9.2e18, true, true));
@@ -850,10 +922,36 @@ std::vector<TableSpec> build_tables() {
   return tables;
 }
 
+// A key that does not apply to an element has no value there, so a reader
+// of the values (the resolved scene's writer) need not follow a chain of
+// conditions (generators: type, then cross_section or side_walls).
+void hide_keys_that_do_not_apply(TableSpec& table) {
+  for (std::size_t k = 0; k < table.keys.size(); ++k) {
+    KeySpec& spec = table.keys[k];
+    if (spec.condition_key.empty()) continue;
+    const KeySpec* condition = nullptr;
+    for (std::size_t j = 0; j < k; ++j)
+      if (table.keys[j].key == spec.condition_key) condition = &table.keys[j];
+    if (!condition)
+      throw std::logic_error("scene schema: " + table.name + "." + spec.key + ": its condition key '" +
+                             spec.condition_key + "' must come earlier in the table");
+    spec.get = [value_of_key = spec.get, value_of_condition = condition->get, values = spec.condition_values](
+                   const Scene& s, std::size_t i) -> std::optional<Value> {
+      const auto current = value_of_condition(s, i);
+      if (!current || std::find(values.begin(), values.end(), current->text) == values.end()) return std::nullopt;
+      return value_of_key(s, i);
+    };
+  }
+}
+
 }  // namespace
 
 const std::vector<TableSpec>& scene_tables() {
-  static const std::vector<TableSpec> tables = build_tables();
+  static const std::vector<TableSpec> tables = [] {
+    std::vector<TableSpec> built = build_tables();
+    for (TableSpec& table : built) hide_keys_that_do_not_apply(table);
+    return built;
+  }();
   return tables;
 }
 
@@ -889,10 +987,10 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
     diagnostics.error(Place{scene.source, 0}, "",
                       "the scene has no grains: add a [[generators]] table or [[grains]] tables");
 
-  auto check_reference = [&](const std::string& path, const std::string& name) {
+  auto check_reference = [&](const std::string& path, const std::string& name, const std::string& key = "material") {
     if (material_names.empty()) return;
     if (std::find(material_names.begin(), material_names.end(), name) == material_names.end())
-      diagnostics.error(place_of(path), path + ".material",
+      diagnostics.error(place_of(path), path + "." + key,
                         "no material called \"" + name + "\" (did you mean \"" + nearest(name, material_names) +
                             "\"?)");
   };
@@ -906,10 +1004,11 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
   std::set<std::string> generator_names;
   for (std::size_t i = 0; i < scene.generators.size(); ++i) {
     const std::string path = "generators[" + std::to_string(i) + "]";
-    check_reference(path, scene.generators[i].material);
-    if (!generator_names.insert(scene.generators[i].name).second)
-      diagnostics.error(place_of(path), path + ".name",
-                        "generator \"" + scene.generators[i].name + "\" is defined twice");
+    const Generator& g = scene.generators[i];
+    check_reference(path, g.material);
+    if (g.type == GeneratorType::SphereBed && g.side_walls) check_reference(path, g.wall_material, "wall_material");
+    if (!generator_names.insert(g.name).second)
+      diagnostics.error(place_of(path), path + ".name", "generator \"" + g.name + "\" is defined twice");
   }
   for (std::size_t i = 0; i < scene.grains.size(); ++i) {
     const std::string path = "grains[" + std::to_string(i) + "]";

@@ -19,6 +19,7 @@ enum class ValueKind {
   Real,         // a number (TOML integer or float)
   RealOrAuto,   // a number or the string "auto"
   Integer,
+  Boolean,      // true or false (held as the text "true" or "false", which conditions name)
   String,       // free text, or one of `choices` when given
   Vector2,      // [x, y]
   Vector3,      // [x, y, z]
@@ -33,7 +34,7 @@ struct Value {
   double real = 0.0;
   bool is_auto = false;  // RealOrAuto given as "auto"
   std::int64_t integer = 0;
-  std::string text;
+  std::string text;                         // String, Boolean
   std::vector<double> numbers;              // Vector2, Vector3, Quaternion
   std::vector<std::string> texts;           // StringList
   std::vector<std::vector<double>> points;  // Vector2List, Vector3List
@@ -70,12 +71,14 @@ struct KeySpec {
   Range range;              // of the number, or of every component of a vector
   std::size_t min_count = 0;  // lists: at least this many entries
   std::vector<std::string> choices;
-  // The key applies only where the table's `condition_key` has one of these values.
+  // The key applies only where the table's `condition_key` applies and has
+  // one of these values; the condition key comes earlier in the table.
   std::string condition_key;
   std::vector<std::string> condition_values;
   std::string description;
   std::function<void(Scene&, std::size_t, const Value&)> set;
-  std::function<std::optional<Value>(const Scene&, std::size_t)> get;  // nullopt: not set (Optional keys)
+  // nullopt: not set (Optional keys), or the key does not apply to the element.
+  std::function<std::optional<Value>(const Scene&, std::size_t)> get;
 };
 
 // Errors and their places, collected so that one run reports all of them.

@@ -255,7 +255,8 @@ TEST(ResolvedScene, ReadsBackToItself) {
 TEST(ResolvedScene, ShippedConfigsParse) {
   for (const char* name : {"configs/default.toml", "configs/paper/square_5cm.toml", "configs/paper/triangle_6cm.toml",
                            "configs/paper/rect_6x3cm.toml", "configs/paper/rect_8x2cm.toml",
-                           "configs/paper/circle_equal_area.toml"}) {
+                           "configs/paper/circle_equal_area.toml", "configs/bench/sphere_bed_1e4.toml",
+                           "configs/bench/sphere_bed_1e5.toml", "configs/bench/sphere_bed_1e6.toml"}) {
     const std::string path = std::string(TALUS_SOURCE_DIR) + "/" + name;
     EXPECT_NO_THROW(talus::io::parse_scene_file(path)) << path;
   }
