@@ -29,6 +29,9 @@ class AllocationTracker {
   std::map<std::string, SpaceBytes> by_space() const;
   // The peak of one space (0 if it held nothing).
   std::int64_t peak_bytes(const std::string& space) const;
+  // The allocations of `space` held at its peak: label -> bytes (a label
+  // allocated several times is summed).
+  std::map<std::string, std::int64_t> at_peak(const std::string& space) const;
 
  private:
   bool tracking_ = false;

@@ -188,6 +188,10 @@ BenchResult run_bench(const Scene& scene, const BuiltScene& built, const BenchOp
 
   memory.stop();
   r.device_peak_bytes = static_cast<double>(memory.peak_bytes(r.device_space));
+  for (const auto& [label, bytes] : memory.at_peak(r.device_space)) r.allocations_at_peak.push_back({label, double(bytes)});
+  std::sort(r.allocations_at_peak.begin(), r.allocations_at_peak.end(),
+            [](const auto& a, const auto& b) { return a.second != b.second ? a.second > b.second : a.first < b.first; });
+  if (r.allocations_at_peak.size() > 10) r.allocations_at_peak.resize(10);
   r.device_bytes_per_grain = r.device_peak_bytes / grains;
   r.host_peak_bytes = host_peak_bytes();
   r.host_bytes_per_grain = r.host_peak_bytes / grains;
@@ -220,6 +224,12 @@ std::string format_bench(const BenchResult& r) {
   if (r.device_total_bytes > 0) out << ", of the device's " << mib(r.device_total_bytes);
   out << "); host peak resident " << mib(r.host_peak_bytes) << " (" << kib(r.host_bytes_per_grain)
       << " per grain)\n";
+  if (!r.allocations_at_peak.empty()) {
+    out << "largest    allocations held at the peak, per grain:";
+    for (const auto& [label, bytes] : r.allocations_at_peak)
+      out << " " << label << " " << std::setprecision(4) << bytes / std::max<double>(1, double(r.grains)) << " B;";
+    out << "\n";
+  }
   if (r.profile_steps > 0) {
     out << "kernels    " << r.profile_steps << " profiled steps, " << r.profiled_seconds_per_step * 1e3
         << " ms per step with a fence around each kernel; per step:\n";
@@ -288,6 +298,11 @@ std::string bench_json(const BenchResult& r) {
   number("device_total_bytes", r.device_total_bytes);
   number("host_peak_bytes", r.host_peak_bytes);
   number("host_bytes_per_grain", r.host_bytes_per_grain);
+  out << "  \"device_allocations_at_peak\": [";
+  for (std::size_t i = 0; i < r.allocations_at_peak.size(); ++i)
+    out << (i ? ", " : "") << "{\"label\": " << json_string(r.allocations_at_peak[i].first)
+        << ", \"bytes\": " << json_number(r.allocations_at_peak[i].second) << "}";
+  out << "],\n";
   integer("profiled_steps", r.profile_steps);
   number("profiled_seconds_per_step", r.profiled_seconds_per_step);
   out << "  \"kernels\": [";

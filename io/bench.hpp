@@ -18,6 +18,7 @@
 #include <functional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/checkpoint.hpp"
@@ -78,6 +79,8 @@ struct BenchResult {
   double device_peak_bytes = 0, device_bytes_per_grain = 0;
   double host_peak_bytes = 0, host_bytes_per_grain = 0;
   double device_total_bytes = 0;          // the device's memory (0 on a host backend)
+  // The largest allocations held at the device peak: label, bytes (at most 10).
+  std::vector<std::pair<std::string, double>> allocations_at_peak;
 };
 
 // Builds the engine for `built` (as talus run would), imports `options.from`

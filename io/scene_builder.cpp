@@ -352,15 +352,18 @@ BuiltScene build_scene(Scene& scene) {
 }
 
 double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
-  // State: 4 Vec3 + Quat + force, torque, inertia (Vec3) + mass, radius + 2 ints.
-  const double state = 8 * 3 * 8 + 4 * 8 + 2 * 8 + 2 * 4;
-  // Candidate pairs: two ints, a force record (two Vec3 + torque Vec3) and a history Vec3 per slot.
-  const double pairs = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8)) *
-                       (2 * 4 + 9 * 8 + 3 * 8);
-  // Polyhedra: listed feature pairs (two feature ids, a history Vec3 and a force record each).
-  const double features =
-      polyhedra ? static_cast<double>(scene.simulation.feature_pairs_per_grain) * (4 * 4 + 3 * 8 + 9 * 8) : 0.0;
-  return state + pairs + features;
+  // The step's footprint as its allocations measure it (talus bench: the
+  // largest allocations at the peak), rounded up; tests/io/memory_estimate_test.cpp
+  // holds the estimate within 25 % above the allocations of a run.
+  //   spheres: state and lists about 450 B a grain; a candidate pair slot
+  //     160 B (force record 72, two history buffers 48, dissipation 16, ids);
+  //   polyhedra: state, world-frame cache, motion and wall history about
+  //     5.5 KB a grain; a pair slot 140 B; a feature pair slot 195 B (two
+  //     lists of id, grain pair, clearance, history xi and contact point;
+  //     the contact geometry; the touch flags).
+  const double pair_slots = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8));
+  if (!polyhedra) return 512.0 + 160.0 * pair_slots;
+  return 8192.0 + 144.0 * pair_slots + 196.0 * static_cast<double>(scene.simulation.feature_pairs_per_grain);
 }
 
 double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {

@@ -1094,7 +1094,7 @@ const std::vector<std::string> kBenchFields = {
     "particle_steps_per_second", "pair_list_rebuilds_per_step", "feature_listings_per_step",
     "exact_evaluations_per_step", "candidate_pairs_per_grain", "touching_partners_per_grain",
     "wall_contacts_per_grain", "kinetic_energy", "max_overlap", "device_memory_space", "device_peak_bytes",
-    "device_bytes_per_grain", "device_total_bytes", "host_peak_bytes", "host_bytes_per_grain", "profiled_steps",
+    "device_bytes_per_grain", "device_total_bytes", "host_peak_bytes", "host_bytes_per_grain", "device_allocations_at_peak", "profiled_steps",
     "profiled_seconds_per_step", "kernels"};
 
 // Parses a bench JSON file with Python's json module (a strict parser) and

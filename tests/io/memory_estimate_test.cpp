@@ -1,0 +1,66 @@
+// The memory a run is refused or admitted by (io::estimated_device_bytes)
+// against the Kokkos allocations of the run itself, counted by
+// core::AllocationTracker from the engine's construction through steps that
+// relist every contact: the estimate is never below the peak and at most 25 %
+// above it, for sphero-polyhedra (a Voronoi column) and for spheres (a bed).
+#include "test_paths.hpp"
+#include <gtest/gtest.h>
+
+#include <Kokkos_Core.hpp>
+
+#include <string>
+
+#include "core/allocation_tracker.hpp"
+#include "io/engine_setup.hpp"
+#include "io/run_engine.hpp"
+#include "io/scene_builder.hpp"
+#include "io/scene_parser.hpp"
+
+namespace {
+
+struct Footprint {
+  double estimate = 0, peak = 0;
+  long grains = 0;
+};
+
+Footprint measure(const std::string& file, const std::vector<std::string>& overrides) {
+  talus::io::Scene scene = talus::io::parse_scene_file(std::string(TALUS_SOURCE_DIR) + "/" + file, overrides);
+  const talus::io::BuiltScene built = talus::io::prepare_scene(scene);
+  Footprint f;
+  f.estimate = talus::io::estimated_device_bytes(scene, built);
+  f.grains = static_cast<long>(built.grains.size());
+  talus::AllocationTracker tracker;
+  tracker.start();
+  {
+    talus::io::RunEngine engine(scene, built);
+    engine.run_steps(20);
+    engine.rebuild_now();
+    engine.run_steps(5);
+    Kokkos::fence();
+  }
+  tracker.stop();
+  f.peak = static_cast<double>(tracker.peak_bytes(talus::ExecSpace::memory_space::name()));
+  return f;
+}
+
+void expect_estimate_bounds(const Footprint& f) {
+  ASSERT_GT(f.peak, 0);
+  EXPECT_GE(f.estimate, f.peak) << f.grains << " grains: estimate " << f.estimate << " B, allocations " << f.peak;
+  EXPECT_LE(f.estimate, 1.25 * f.peak) << f.grains << " grains: estimate " << f.estimate << " B, allocations "
+                                       << f.peak;
+}
+
+TEST(MemoryEstimate, PolyhedralColumnWithinAQuarterAboveItsAllocations) {
+  // The default column (173 grains), and with larger buffers.
+  expect_estimate_bounds(measure("configs/default.toml", {}));
+  expect_estimate_bounds(measure("configs/default.toml", {"simulation.feature_pairs_per_grain=1500",
+                                                          "simulation.pairs_per_grain=24"}));
+}
+
+TEST(MemoryEstimate, SphereBedWithinAQuarterAboveItsAllocations) {
+  expect_estimate_bounds(measure("configs/bench/sphere_bed_1e4.toml", {"generators.bed.count=3000"}));
+  expect_estimate_bounds(measure("configs/bench/sphere_bed_1e4.toml",
+                                 {"generators.bed.count=3000", "simulation.pairs_per_grain=14"}));
+}
+
+}  // namespace
