@@ -1,18 +1,23 @@
 #!/usr/bin/env bash
 # Packs a build's test and bench binaries and talus (and the shared libraries
 # the GPU machine may lack) into .carry/NAME.tar.xz for bench/gpu/*.sh.
-#   bench/gpu/pack.sh [BUILD [NAME]]     (default build/cuda, gpu)
+#   bench/gpu/pack.sh [BUILD [NAME [talus]]]     (default build/cuda, gpu)
+# A third argument `talus` packs the talus command alone (a small carry, for
+# bench/gpu/bench_scenes.sh beside another build's tarball).
 # e.g. `bench/gpu/pack.sh build/gpu` (CUDA) and `bench/gpu/pack.sh build/poly
 # openmp` (the OpenMP build, for CPU runs on that machine).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$top/build/cuda}
 name=${2:-gpu}
+only_talus=${3:-}
 stage=$(mktemp -d)
 mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
 # Suites that run kernels (the host-only ones -- core geometry, analysis, io,
 # cli -- prove nothing on a GPU and look for the source tree by its path here).
-for f in "$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,core_step_pipeline} "$build"/bench/talus_* "$build"/app/talus; do
+binaries=("$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,core_step_pipeline} "$build"/bench/talus_* "$build"/app/talus)
+[ "$only_talus" = talus ] && binaries=("$build"/app/talus)
+for f in "${binaries[@]}"; do
   [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
 done
 # Libraries outside the C/C++ runtime and CUDA (HDF5, toml++, voro++ and theirs).

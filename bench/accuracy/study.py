@@ -1,0 +1,244 @@
+#!/usr/bin/python3
+"""The accuracy-cost study: the square column released to rest at a reference
+setting and at one knob changed at a time, each as a small seed ensemble, so
+that a change of the run-out is compared with the run-to-run scatter.
+
+  /usr/bin/python3 bench/accuracy/study.py run --scale cpu [--knobs stiffness,safety] [--seeds 3]
+        [--only SETTINGS] [--jobs 2] [--threads 1] [--talus BIN] [--out DIR] [--stop-after S] [--dry-run]
+  /usr/bin/python3 bench/accuracy/study.py report DIR      # DIR/report.md, DIR/error_vs_time.png
+
+Scales (both the paper's square column, configs/paper/square_5cm.toml):
+  cpu  side 2 cm, H = 2 cm, cells of d = 4 mm (about 100 grains): 2 CPU cores
+  gpu  side 5 cm, H = 10 cm, cells of d = 2 mm (about 25 000 grains): the paper's
+The reference is the paper-equivalent setting at the scale's d:
+Kn / (rho g d^2) = 1e6, Kt = Kn / 2, dt = 0.035 sqrt(m_min / Kn) (the automatic
+rule), e = 0.2, r = 0.1 d, the default listing margin. Each knob's values are
+in KNOBS below. Every run is `talus run` then `talus analyze` in
+DIR/<setting>/seed<k>/; its wall time, steps and state are in study.json
+there. A second call skips finished runs and resumes stopped ones (runs cut
+by --stop-after) from their checkpoints.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+TOP = Path(__file__).resolve().parents[2]
+SCENE = TOP / "configs/paper/square_5cm.toml"
+RHO, G = 2650.0, 9.81
+
+SCALES = {
+    "cpu": {"side": 0.02, "height": 0.02, "d": 0.004},
+    "gpu": {"side": 0.05, "height": 0.10, "d": 0.002},
+}
+
+# knob -> list of (setting name, changes from the reference)
+KNOBS = {
+    "stiffness": [(f"kn_ratio_{r:g}", {"kn_ratio": r}) for r in (1e5, 1e4, 1e3)],
+    "safety": [(f"safety_{s:g}", {"safety": s}) for s in (0.07, 0.15)],
+    "dt_rule": [("dt_mean_grain", {"dt_rule": "mean"})],
+    "restitution": [(f"restitution_{e:g}", {"restitution": e}) for e in (0.1, 0.4)],
+    "sphero_radius": [(f"sphero_{f:g}d", {"sphero": f}) for f in (0.05, 0.15)],
+    "margin": [(f"skin_{f:g}d", {"skin": f}) for f in (0.05, 0.2)],
+    "resolution": [("d_x0.75", {"d_factor": 0.75}), ("d_x1.25", {"d_factor": 1.25})],
+}
+REFERENCE = {"kn_ratio": 1e6, "safety": 0.035, "dt_rule": "min", "restitution": 0.2, "sphero": 0.1, "skin": None,
+             "d_factor": 1.0}
+
+
+def overrides(scale, setting, seed):
+    """The --set assignments of one run."""
+    s = dict(REFERENCE, **setting)
+    sc = SCALES[scale]
+    d = sc["d"] * s["d_factor"]
+    kn = s["kn_ratio"] * RHO * G * d * d
+    sets = [f"generators.column.side={sc['side']}", f"generators.column.height={sc['height']}",
+            f"generators.column.cell_size={d:.6g}", f"generators.column.sphero_radius={s['sphero'] * d:.6g}",
+            f"simulation.seed={seed}", "output.frame_interval=0.02", "output.checkpoint_interval=0.1",
+            "output.surfaces=none"]
+    for m in ("grain", "base"):
+        sets += [f"materials.{m}.normal_stiffness={kn:.6g}", f"materials.{m}.tangential_stiffness={kn / 2:.6g}",
+                 f"materials.{m}.restitution={s['restitution']:g}"]
+    sets.append(f"simulation.safety_factor={s['safety']:g}")
+    if s["skin"] is not None:
+        sets.append(f"simulation.skin={s['skin'] * d:.6g}")
+    return sets, s
+
+
+def talus_json(talus, args):
+    out = subprocess.run([talus] + args, capture_output=True, text=True, env=dict(os.environ, OMP_PROC_BIND="false"))
+    if out.returncode != 0:
+        raise RuntimeError(f"talus {' '.join(args[:2])}: {out.stdout}{out.stderr}")
+    return json.loads(out.stdout)
+
+
+def run_one(talus, scale, name, setting, seed, out, threads, stop_after, dry_run):
+    run_dir = out / name / f"seed{seed}"
+    record_path = run_dir / "study.json"
+    record = json.loads(record_path.read_text()) if record_path.exists() else {}
+    if record.get("state") == "analysed":
+        return f"{name} seed {seed}: done"
+    sets, resolved = overrides(scale, setting, seed)
+    if resolved["dt_rule"] == "mean":
+        # dt = safety sqrt(m_mean / Kn): the automatic rule with the mean grain for the lightest.
+        info = talus_json(talus, ["inspect", str(SCENE)] + sum((["--set", s] for s in sets), []) + ["--json"])
+        m_mean = info["total_mass"] / info["grains"]
+        kn = resolved["kn_ratio"] * RHO * G * (SCALES[scale]["d"] * resolved["d_factor"]) ** 2
+        sets.append(f"simulation.dt={resolved['safety'] * math.sqrt(m_mean / kn):.6g}")
+    set_args = sum((["--set", s] for s in sets), [])
+    base = [talus, "run", str(SCENE)] + set_args + ["--threads", str(threads)]
+    if stop_after:
+        base += ["--stop-after", str(stop_after)]
+    checkpoint = run_dir / "checkpoint.bin"
+    command = base + (["--resume", str(checkpoint)] if checkpoint.exists() else ["--out", str(run_dir)])
+    if dry_run:
+        return " ".join(command)
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    with open(out / name / f"seed{seed}.log", "a") as log:
+        rc = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT,
+                            env=dict(os.environ, OMP_PROC_BIND="false")).returncode
+    wall = record.get("wall_seconds", 0.0) + time.monotonic() - t0
+    record.update({"setting": name, "seed": seed, "scale": scale, "overrides": sets, "wall_seconds": wall,
+                   "threads": threads})
+    if rc == 75:
+        record["state"] = "stopped"
+    elif rc != 0:
+        record["state"] = f"failed (talus run exit {rc}, {out / name}/seed{seed}.log)"
+    else:
+        info = talus_json(talus, ["inspect", str(SCENE)] + set_args + ["--json"])
+        record.update({"dt": info["dt"], "grains": info["grains"]})
+        a = subprocess.run([talus, "analyze", str(run_dir), "--no-plots"], capture_output=True, text=True)
+        record["state"] = "analysed" if a.returncode == 0 else f"failed (talus analyze: {a.stderr.strip()})"
+    record_path.write_text(json.dumps(record, indent=1))
+    return f"{name} seed {seed}: {record['state']} after {wall:.0f} s"
+
+
+def cmd_run(a):
+    talus = a.talus or str(TOP / "build/openmp/app/talus")
+    out = Path(a.out or f"runs/accuracy_{a.scale}")
+    knobs = a.knobs.split(",") if a.knobs else list(KNOBS)
+    unknown = [k for k in knobs if k not in KNOBS]
+    if unknown:
+        sys.exit(f"study.py: unknown knob {', '.join(unknown)}; the knobs: {', '.join(KNOBS)}")
+    settings = [("reference", {})] + [s for k in knobs for s in KNOBS[k]]
+    if a.only:
+        settings = [s for s in settings if s[0] in a.only.split(",")]
+    jobs = [(name, setting, seed) for name, setting in settings for seed in range(1, a.seeds + 1)]
+    print(f"{len(jobs)} runs ({len(settings)} settings x {a.seeds} seeds) into {out}, {a.jobs} at a time", flush=True)
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        futures = [pool.submit(run_one, talus, a.scale, n, s, k, out, a.threads, a.stop_after, a.dry_run)
+                   for n, s, k in jobs]
+        for i, f in enumerate(futures):
+            print(f"[{i + 1}/{len(jobs)}] {f.result()}", flush=True)
+
+
+def direction_means(runout):
+    """Mean R_inf of the edge and of the vertex directions, and the deposit's height."""
+    by_kind = {}
+    for d in runout["directions"]:
+        by_kind.setdefault(d["kind"], []).append(d["R_inf"])
+    means = {k: sum(v) / len(v) for k, v in by_kind.items()}
+    means["height"] = max(runout["height_map"]["top"])
+    return means
+
+
+def mean_std(values):
+    m = sum(values) / len(values)
+    s = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else float("nan")
+    return m, s
+
+
+def cmd_report(a):
+    out = Path(a.dir)
+    rows = {}
+    for record_path in sorted(out.glob("*/seed*/study.json")):
+        r = json.loads(record_path.read_text())
+        if r.get("state") != "analysed":
+            continue
+        m = direction_means(json.loads((record_path.parent / "runout.json").read_text()))
+        final_time = json.loads((record_path.parent / "runout.json").read_text())["final_time"]
+        m.update({"wall": r["wall_seconds"] * r.get("threads", 1), "steps": final_time / r["dt"]})
+        rows.setdefault(r["setting"], []).append(m)
+    if "reference" not in rows:
+        sys.exit(f"study.py: no analysed reference run in {out}")
+    quantities = ["edge", "vertex", "height"]
+    ref = {q: mean_std([m[q] for m in rows["reference"]]) for q in quantities}
+    lines = [f"# Accuracy-cost study: {out}", "",
+             "Means over seeds; the change is relative to the reference mean, the scatter is the reference's "
+             "standard deviation over seeds relative to its mean. Core-seconds: wall time x threads.", "",
+             "| setting | seeds | steps | core-s to rest | R_inf edge | change | R_inf vertex | change | height | change |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    points = []
+    for name in ["reference"] + sorted(n for n in rows if n != "reference"):
+        ms = rows[name]
+        cells = [name, str(len(ms)), f"{mean_std([m['steps'] for m in ms])[0]:.3g}",
+                 f"{mean_std([m['wall'] for m in ms])[0]:.0f}"]
+        worst = 0.0
+        for q in quantities:
+            mean = mean_std([m[q] for m in ms])[0]
+            change = 100 * (mean - ref[q][0]) / ref[q][0]
+            cells += [f"{mean * 100:.2f} cm", "-" if name == "reference" else f"{change:+.1f} %"]
+            if q != "height":
+                worst = max(worst, abs(change))
+        lines.append("| " + " | ".join(cells) + " |")
+        if name != "reference":
+            points.append((name, mean_std([m["wall"] for m in ms])[0], worst))
+    scatter = {q: 100 * ref[q][1] / ref[q][0] for q in quantities}
+    lines += ["", "Reference scatter (std over seeds / mean): " +
+              ", ".join(f"{q} {scatter[q]:.1f} %" for q in quantities), ""]
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("no matplotlib: report.md only (the plot needs Debian's python3-matplotlib)")
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ref_wall = mean_std([m["wall"] for m in rows["reference"]])[0]
+    ax.axhspan(0, max(scatter["edge"], scatter["vertex"]), color="0.85", label="reference scatter over seeds")
+    for name, wall, worst in points:
+        ax.plot(wall, worst, "o")
+        ax.annotate(name, (wall, worst), textcoords="offset points", xytext=(4, 3), fontsize=8)
+    ax.axvline(ref_wall, color="k", lw=0.8, ls="--", label="reference")
+    ax.set_xscale("log")
+    ax.set_xlabel("core-seconds to rest (mean over seeds)")
+    ax.set_ylabel("largest |change| of mean R_inf (edge, vertex), %")
+    ax.legend(fontsize=8)
+    ax.set_title(f"Accuracy against cost: {out.name}")
+    fig.tight_layout()
+    fig.savefig(out / "error_vs_time.png", dpi=130)
+    print(f"wrote {out / 'report.md'}, {out / 'error_vs_time.png'}")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run (or go on with) the study's runs")
+    r.add_argument("--scale", choices=SCALES, default="cpu")
+    r.add_argument("--knobs", help="comma-separated, of: " + ", ".join(KNOBS) + " (default all)")
+    r.add_argument("--only", help="comma-separated setting names (reference, kn_ratio_1000, ...): these alone")
+    r.add_argument("--seeds", type=int, default=3)
+    r.add_argument("--jobs", type=int, default=2, help="runs at a time")
+    r.add_argument("--threads", type=int, default=1, help="threads per run")
+    r.add_argument("--talus", help="the talus binary (default build/openmp/app/talus)")
+    r.add_argument("--out", help="study directory (default runs/accuracy_<scale>)")
+    r.add_argument("--stop-after", type=float, help="wall seconds per run piece (resumed by the next call)")
+    r.add_argument("--dry-run", action="store_true", help="print the talus commands only")
+    r.set_defaults(func=cmd_run)
+    rep = sub.add_parser("report", help="tables and the error-against-time plot of a study directory")
+    rep.add_argument("dir")
+    rep.set_defaults(func=cmd_report)
+    a = p.parse_args()
+    a.func(a)
+
+
+if __name__ == "__main__":
+    main()
