@@ -27,13 +27,13 @@ int inspect_command(const InspectArguments& args) {
   try {
     io::Scene scene = io::parse_scene_file(args.scene, args.overrides);
     const io::BuiltScene built = io::prepare_scene(scene);
-    const io::SceneSummary summary = io::summarize(scene, built);
+    io::SceneSummary summary = io::summarize(scene, built);
+    const std::string cost =
+        predict_summary_cost(summary, summary.steps, scene.simulation.end == io::EndCondition::Rest);
     if (args.json) {
       std::cout << io::format_summary_json(summary);
     } else {
-      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency())
-                << predicted_cost_line(summary.grains, summary.shape_statistics.polyhedra > 0, summary.steps,
-                                       scene.simulation.end == io::EndCondition::Rest);
+      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency()) << cost;
     }
     return kExitOk;
   } catch (const io::SceneError& error) {

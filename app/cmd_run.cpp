@@ -90,12 +90,11 @@ int run_command(const RunArguments& args) {
 
   const std::string backend = default_execution_space();
   const std::int64_t threads = ExecSpace().concurrency();
-  const io::SceneSummary summary = io::summarize(scene, built);
+  io::SceneSummary summary = io::summarize(scene, built);
   const std::int64_t resumed_at = checkpoint.has("step") ? checkpoint.integer("step") : 0;
-  std::cout << io::format_summary(summary, backend, threads)
-            << predicted_cost_line(summary.grains, summary.shape_statistics.polyhedra > 0,
-                                   std::max<std::int64_t>(0, summary.steps - resumed_at),
-                                   scene.simulation.end == io::EndCondition::Rest)
+  const std::string cost = predict_summary_cost(summary, std::max<std::int64_t>(0, summary.steps - resumed_at),
+                                                scene.simulation.end == io::EndCondition::Rest);
+  std::cout << io::format_summary(summary, backend, threads) << cost
             << "output     " << out_dir
             << (args.resume.empty() ? "" : " (resuming from " + args.resume + ")") << "\n"
             << std::flush;

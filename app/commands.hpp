@@ -4,6 +4,8 @@
 // core/ (the time loop); these files only parse and wire.
 #include <CLI/CLI.hpp>
 
+#include "io/scene_summary.hpp"
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -52,9 +54,9 @@ int bench_command(const BenchArguments& args);
 // --threads N (validated: a whole number from 1 to 65536).
 void add_threads_option(CLI::App& command, int& threads);
 
-// The summary's "cost" line: the predicted wall time of `steps` steps of a
-// scene of `grains` grains on this device, from the cost model.
-std::string predicted_cost_line(std::int64_t grains, bool polyhedra, std::int64_t steps, bool at_most);
+// Fills the summary's predicted wall time of `steps` steps on this device
+// (from the cost model) and returns its "cost" line.
+std::string predict_summary_cost(io::SceneSummary& summary, std::int64_t steps, bool at_most);
 
 struct InspectArguments {
   std::string scene;

@@ -9,18 +9,21 @@
 
 namespace talus::app {
 
-std::string predicted_cost_line(std::int64_t grains, bool polyhedra, std::int64_t steps, bool at_most) {
+std::string predict_summary_cost(io::SceneSummary& summary, std::int64_t steps, bool at_most) {
   const std::string path = io::cost_model_path(TALUS_SOURCE_DIR);
-  const std::string family = polyhedra ? "polyhedra" : "spheres";
+  const std::string family = summary.shape_statistics.polyhedra > 0 ? "polyhedra" : "spheres";
   try {
     const std::vector<io::CostMeasurement> model = io::read_cost_model(path);
     const io::CostPrediction p = io::predict_cost(model, device_name(), default_execution_space(),
-                                                  ExecSpace().concurrency(), family, grains, steps);
-    return "cost       " +
-           io::format_cost(p, steps, at_most, device_name(), default_execution_space(), family, path) + "\n";
+                                                  ExecSpace().concurrency(), family, summary.grains, steps);
+    summary.cost_known = p.known;
+    summary.cost_low_seconds = p.low_seconds;
+    summary.cost_high_seconds = p.high_seconds;
+    summary.cost = io::format_cost(p, steps, at_most, device_name(), default_execution_space(), family, path);
   } catch (const std::exception& error) {
-    return std::string("cost       unknown: ") + error.what() + "\n";
+    summary.cost = std::string("unknown: ") + error.what();
   }
+  return "cost       " + summary.cost + "\n";
 }
 
 }  // namespace talus::app

@@ -179,7 +179,13 @@ std::string format_summary_json(const SceneSummary& s) {
       << "  \"steps\": " << s.steps << ",\n"
       << "  \"frames\": " << s.frames << ",\n"
       << "  \"memory_bytes\": {\"OpenMP\": " << json_number(s.device_bytes) << ", \"Cuda\": "
-      << json_number(s.device_bytes) << ", \"HIP\": " << json_number(s.device_bytes) << "}\n"
+      << json_number(s.device_bytes) << ", \"HIP\": " << json_number(s.device_bytes) << "},\n"
+      << "  \"predicted_wall_seconds\": "
+      << (s.cost_known ? "{\"low\": " + json_number(s.cost_low_seconds) + ", \"high\": " +
+                             json_number(s.cost_high_seconds) + "}"
+                       : std::string("null"))
+      << ",\n"
+      << "  \"cost\": " << json_string(s.cost) << "\n"
       << "}\n";
   return out.str();
 }

@@ -39,6 +39,11 @@ struct SceneSummary {
   std::int64_t steps = 0;  // planned (at most, for rest)
   std::int64_t frames = 0;
   double device_bytes = 0;
+  // The predicted wall time of the steps on this device (io/cost_model.hpp),
+  // filled by the command that knows the device; unknown: no measurement.
+  bool cost_known = false;
+  double cost_low_seconds = 0, cost_high_seconds = 0;
+  std::string cost;  // the summary's sentence
 };
 
 // Steps a run takes at most: the end condition's time in whole steps of dt.
