@@ -144,7 +144,7 @@ def direction_means(runout):
     for d in runout["directions"]:
         by_kind.setdefault(d["kind"], []).append(d["R_inf"])
     means = {k: sum(v) / len(v) for k, v in by_kind.items()}
-    means["height"] = max(runout["height_map"]["top"])
+    means["height"] = max(h for h in runout["height_map"]["top"] if h is not None)  # None: no grain over the cell
     return means
 
 
@@ -163,15 +163,17 @@ def cmd_report(a):
             continue
         m = direction_means(json.loads((record_path.parent / "runout.json").read_text()))
         final_time = json.loads((record_path.parent / "runout.json").read_text())["final_time"]
-        m.update({"wall": r["wall_seconds"] * r.get("threads", 1), "steps": final_time / r["dt"]})
+        m.update({"wall": r["wall_seconds"] * r.get("threads", 1), "steps": final_time / r["dt"], "seed": r["seed"]})
         rows.setdefault(r["setting"], []).append(m)
     if "reference" not in rows:
         sys.exit(f"study.py: no analysed reference run in {out}")
     quantities = ["edge", "vertex", "height"]
     ref = {q: mean_std([m[q] for m in rows["reference"]]) for q in quantities}
+    ref_by_seed = {m["seed"]: m for m in rows["reference"]}
     lines = [f"# Accuracy-cost study: {out}", "",
-             "Means over seeds; the change is relative to the reference mean, the scatter is the reference's "
-             "standard deviation over seeds relative to its mean. Core-seconds: wall time x threads.", "",
+             "Each seed is one packing, the same in every setting: a change is the mean over seeds of the change "
+             "from the reference run of the same seed, +- its standard deviation over seeds. Core-seconds: wall "
+             "time x threads.", "",
              "| setting | seeds | steps | core-s to rest | R_inf edge | change | R_inf vertex | change | height | change |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     points = []
@@ -182,15 +184,18 @@ def cmd_report(a):
         worst = 0.0
         for q in quantities:
             mean = mean_std([m[q] for m in ms])[0]
-            change = 100 * (mean - ref[q][0]) / ref[q][0]
-            cells += [f"{mean * 100:.2f} cm", "-" if name == "reference" else f"{change:+.1f} %"]
-            if q != "height":
+            paired = [100 * (m[q] - ref_by_seed[m["seed"]][q]) / ref_by_seed[m["seed"]][q]
+                      for m in ms if m["seed"] in ref_by_seed]
+            change, spread = mean_std(paired) if paired else (float("nan"), float("nan"))
+            cells += [f"{mean * 100:.2f} cm",
+                      "-" if name == "reference" else f"{change:+.1f} +- {spread:.1f} %"]
+            if q != "height" and paired:
                 worst = max(worst, abs(change))
         lines.append("| " + " | ".join(cells) + " |")
         if name != "reference":
             points.append((name, mean_std([m["wall"] for m in ms])[0], worst))
     scatter = {q: 100 * ref[q][1] / ref[q][0] for q in quantities}
-    lines += ["", "Reference scatter (std over seeds / mean): " +
+    lines += ["", "Scatter of the reference over seeds (std / mean: what one run of a setting may differ by): " +
               ", ".join(f"{q} {scatter[q]:.1f} %" for q in quantities), ""]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -210,7 +215,7 @@ def cmd_report(a):
     ax.axvline(ref_wall, color="k", lw=0.8, ls="--", label="reference")
     ax.set_xscale("log")
     ax.set_xlabel("core-seconds to rest (mean over seeds)")
-    ax.set_ylabel("largest |change| of mean R_inf (edge, vertex), %")
+    ax.set_ylabel("largest |paired change| of R_inf (edge, vertex), %")
     ax.legend(fontsize=8)
     ax.set_title(f"Accuracy against cost: {out.name}")
     fig.tight_layout()
