@@ -6,10 +6,6 @@ add_executable(talus_packing_figures packing_figures.cpp)
 target_link_libraries(talus_packing_figures PRIVATE talus_core)
 talus_warnings(talus_packing_figures)
 
-add_executable(talus_sphere_bed_bench sphere_bed_bench.cpp)
-target_link_libraries(talus_sphere_bed_bench PRIVATE talus_core benchmark::benchmark)
-talus_warnings(talus_sphere_bed_bench)
-
 add_executable(talus_polyhedra_column polyhedra_column.cpp)
 target_link_libraries(talus_polyhedra_column PRIVATE talus_core)
 talus_warnings(talus_polyhedra_column)

@@ -21,8 +21,13 @@ for t in "$bin"/test_*; do
   summary+=("$(printf '%-28s rc=%-3s ok=%-3s failed=%-3s %7d ms' "$name" "$rc" "$passed" "$failed" "$ms")")
   [ "$rc" -ne 0 ] && grep -E 'Failure|error|FAILED' "$out/$name.log" | head -5
 done
-if [ -x "$bin/talus_sphere_bed_bench" ]; then
-  timeout 400 "$bin/talus_sphere_bed_bench" > "$out/sphere_bed_bench.log" 2>&1; echo "sphere bed bench rc=$?"
+if [ -x "$bin/talus" ]; then
+  # The settled bed of 1e5 spheres (configs/bench/), poured to rest, then timed.
+  TALUS="$bin/talus" timeout 400 bash bench/make_bench_checkpoints.sh --talus "$bin/talus" --out "$out/runs" \
+    sphere_bed_1e5 > "$out/sphere_bed_checkpoint.log" 2>&1 &&
+    timeout 200 "$bin/talus" bench configs/bench/sphere_bed_1e5.toml --from "$out/runs/sphere_bed_1e5/checkpoint.bin" \
+      --json "$out/sphere_bed_1e5.json" > "$out/sphere_bed_bench.log" 2>&1
+  echo "sphere bed bench rc=$?"
   tail -15 "$out/sphere_bed_bench.log"
 fi
 if [ -x "$bin/talus_polyhedra_column" ]; then

@@ -140,7 +140,7 @@ TEST(SphereBedScene, WithoutSideWallsTheGeneratorAddsNone) {
 }
 
 // The engine's input from the scene file is the bed make_poured_sphere_bed
-// makes of the same spec (bench/sphere_bed_bench.cpp's): the same spheres,
+// makes of the same spec: the same spheres,
 // bit for bit, and the same base and side walls in the same order.
 TEST(SphereBedScene, EngineGetsTheCoreBed) {
   Scene scene = parse_scene_text(kBedScene, "scene.toml");
