@@ -12,6 +12,7 @@
 #include "app/commands.hpp"
 #include "app/version.hpp"
 #include "io/checkpoint.hpp"
+#include "io/disk_space.hpp"
 #include "io/run_driver.hpp"
 #include "io/engine_setup.hpp"
 #include "io/scene_parser.hpp"
@@ -155,6 +156,10 @@ int run_command(const RunArguments& args) {
   } catch (const std::exception& error) {
     std::cerr << "talus run: the run failed: " << error.what() << "\n";
     const std::string what = error.what();
+    const std::string full = io::full_disk_note(out_dir);
+    if (!full.empty())
+      std::cerr << "  (" << full << ": free some space, or give --out a directory on another disk; "
+                << out_dir << "/run.h5.part holds what was written, marked incomplete if it could be closed)\n";
     if (what.find("capacity") != std::string::npos || what.find("buffer") != std::string::npos)
       std::cerr << "  (the scene's capacities: simulation.pairs_per_grain = "
                 << scene.simulation.pairs_per_grain.value_or(0)

@@ -16,6 +16,7 @@ add_library(talus_scene STATIC
   checkpoint.cpp
   content_hash.cpp
   cost_model.cpp
+  disk_space.cpp
   json.cpp
   progress.cpp
 )

@@ -7,9 +7,16 @@ namespace talus::io::h5 {
 
 namespace {
 
-// HDF5 prints its own error stack by default; talus reports through exceptions.
+// HDF5 prints its own error stack by default; talus reports through
+// exceptions. Its exit handler is left out too: talus closes every file it
+// opens, and after a close that failed (a full disk) HDF5 1.10's handler
+// crashes on the half-closed file at exit. H5dont_atexit must come before
+// any other HDF5 call.
 struct SilenceHdf5 {
-  SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  SilenceHdf5() {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
 };
 const SilenceHdf5 silence_hdf5;
 

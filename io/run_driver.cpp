@@ -328,8 +328,14 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     // The engine stopped (a grain left the domain, a buffer is full): what
     // was written stays readable, marked incomplete with the reason.
     progress.finish(sim.time(), step, "failed");
-    writer.finish(false, std::string("failed at step ") + std::to_string(step) + ": " + error.what());
-    write_xdmf(dir + "/run.xdmf", xdmf_input());
+    const std::string what = error.what();
+    try {
+      writer.finish(false, std::string("failed at step ") + std::to_string(step) + ": " + what);
+      write_xdmf(dir + "/run.xdmf", xdmf_input());
+    } catch (const std::exception& closing) {
+      // A full disk fails the write and then the close: say both.
+      throw std::runtime_error(what + "; then " + closing.what());
+    }
     throw;
   }
   if (outcome.end_reason.empty())

@@ -1176,3 +1176,24 @@ TEST(Cli, BenchTimesTheStepsOfAScene) {
 }
 
 }  // namespace
+
+namespace {
+
+// A write that fails mid-run (here a file-size limit, which fails writes as a
+// full disk does, without root): talus says which write failed, exits 1
+// rather than crashing in HDF5's exit handler, and presents nothing as a
+// finished run (no run.h5, only the .part file).
+TEST(Cli, AWriteThatFailsMidRunEndsCleanly) {
+  const fs::path out = work_dir() / "write_fails";
+  const Result r = run_talus("trap '' XFSZ; ulimit -f 1024; env OMP_PROC_BIND=false",
+                             "run '" + std::string(TALUS_SOURCE_DIR) + "/configs/default.toml' --set "
+                             "output.frame_interval=0.0002 --set output.surfaces=none --out '" + out.string() + "'",
+                             "&1");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("talus run: the run failed: HDF5: cannot append to "), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "run.h5"));
+  EXPECT_TRUE(fs::exists(out / "run.h5.part"));
+  EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
+}
+
+}  // namespace
