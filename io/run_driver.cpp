@@ -121,7 +121,14 @@ void check_output_directory(const std::string& dir, bool force) {
 void check_resumable(const Checkpoint& c, const std::string& path, const std::string& scene_toml, double dt,
                      const std::string& physics, const RunOptions& options) {
   const std::string head = path + ": cannot resume: ";
-  const std::string difference = scene_difference(c.text("scene"), scene_toml, "the checkpoint", "this run");
+  // Output settings do not change the steps: the checkpoint interval may
+  // change in any resume; the rest of [output] too where the resume starts a
+  // new run.h5 (--out elsewhere).
+  const std::vector<std::string> output_keys =
+      options.resume_in_place ? std::vector<std::string>{"output.checkpoint_interval"}
+                              : std::vector<std::string>{"output.*"};
+  const std::string difference =
+      scene_difference(c.text("scene"), scene_toml, "the checkpoint", "this run", output_keys);
   if (!difference.empty())
     throw CheckpointError(head + "the checkpoint was written for another scene (" + difference +
                           "); give the scene and --set overrides of the interrupted run");

@@ -538,13 +538,25 @@ toml::table parse_toml(const std::string& text, const std::string& source_name) 
 }  // namespace
 
 std::string scene_difference(const std::string& a, const std::string& b, const std::string& name_a,
-                             const std::string& name_b) {
-  // The bodies: comment lines name the source file, which may move between runs.
-  auto body = [](const std::string& text) {
+                             const std::string& name_b, const std::vector<std::string>& ignored) {
+  // The bodies: comment lines name the source file, which may move between
+  // runs; the keys `ignored` names ("output.checkpoint_interval", or
+  // "output.*" for a whole table) are left out of both.
+  auto ignored_key = [&](const std::string& table, const std::string& line) {
+    const std::string key = line.substr(0, line.find(" = "));
+    for (const std::string& k : ignored)
+      if (k == table + ".*" || k == table + "." + key) return true;
+    return false;
+  };
+  auto body = [&](const std::string& text) {
     std::istringstream in(text);
-    std::string line, out;
-    while (std::getline(in, line))
-      if (line.rfind("#", 0) != 0) out += line + "\n";
+    std::string line, out, table;
+    while (std::getline(in, line)) {
+      if (line.rfind("#", 0) == 0) continue;
+      if (line.rfind("[", 0) == 0) table = line.substr(line.find_first_not_of('['), line.find(']') - line.find_first_not_of('['));
+      else if (!line.empty() && ignored_key(table, line)) continue;
+      out += line + "\n";
+    }
     return out;
   };
   std::istringstream ia(body(a)), ib(body(b));

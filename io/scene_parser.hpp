@@ -36,8 +36,9 @@ Scene parse_scene_text(const std::string& text, const std::string& source_name,
 // Where two resolved scenes differ, comment lines aside: "" if nowhere, else
 // the first differing line ("resolved scene line N: NAME_A has '...', NAME_B
 // has '...'").
+// `ignored`: keys left out of the comparison, as "table.key" or "table.*".
 std::string scene_difference(const std::string& a, const std::string& b, const std::string& name_a,
-                             const std::string& name_b);
+                             const std::string& name_b, const std::vector<std::string>& ignored = {});
 
 // A scene recorded by a run (run.h5's resolved scene), possibly by an
 // earlier talus: keys since retired are dropped, everything else is held to

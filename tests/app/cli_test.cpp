@@ -620,6 +620,27 @@ void check_periodic_resume(const ResumeCase& c) {
   EXPECT_NE(scene_differs.output.find("another scene (resolved scene line"), std::string::npos)
       << scene_differs.output;
   EXPECT_NE(scene_differs.output.find("restitution"), std::string::npos) << scene_differs.output;
+
+  // Output settings do not change the steps: resumed into a new directory
+  // with other frame and checkpoint intervals, the run ends in the same
+  // engine state, bit for bit.
+  const fs::path output_dir = work_dir() / (c.name + "_output");
+  const Result output_changed =
+      talus("run '" + scene.string() + "' --resume '" + half_checkpoint.string() + "' --set output.frame_interval=" +
+            std::to_string(c.half / 2) + " --set output.checkpoint_interval=0 --out '" + output_dir.string() + "'");
+  ASSERT_EQ(output_changed.code, 0) << output_changed.output;
+  const talus::io::Checkpoint end_whole = talus::io::read_checkpoint((whole / "checkpoint.bin").string());
+  const talus::io::Checkpoint end_changed = talus::io::read_checkpoint((output_dir / "checkpoint.bin").string());
+  int engine_blocks = 0;
+  for (const std::string& name : end_whole.names()) {
+    if (name.rfind("engine.", 0) != 0) continue;
+    ++engine_blocks;
+    if (end_whole.is_doubles(name))
+      EXPECT_EQ(end_whole.doubles(name), end_changed.doubles(name)) << name;
+    else
+      EXPECT_EQ(end_whole.integers(name), end_changed.integers(name)) << name;
+  }
+  EXPECT_GT(engine_blocks, 3);
 }
 
 TEST(Cli, PolyhedralRunResumesFromAPeriodicCheckpointBitForBit) {
