@@ -20,3 +20,14 @@ talus_warnings(talus_kernel_timer)
 add_executable(talus_run_frames tools/run_frames.cpp)
 target_link_libraries(talus_run_frames PRIVATE talus_io)
 talus_warnings(talus_run_frames)
+
+# Narrow-phase micro-benchmarks: the feature distance routines, one grain
+# pair's listing and evaluation, steps with and without a relisting.
+add_executable(talus_narrow_phase_bench narrow_phase_bench.cpp)
+target_link_libraries(talus_narrow_phase_bench PRIVATE talus_core benchmark::benchmark)
+talus_warnings(talus_narrow_phase_bench)
+
+# Broad-phase micro-benchmarks: binning and the candidate pair list build.
+add_executable(talus_binning_bench binning_bench.cpp)
+target_link_libraries(talus_binning_bench PRIVATE talus_core benchmark::benchmark)
+talus_warnings(talus_binning_bench)
