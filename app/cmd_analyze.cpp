@@ -219,9 +219,15 @@ int analyze_command(const AnalyzeArguments& args) {
     const fs::path out_dir = h5_path.parent_path().empty() ? fs::path(".") : h5_path.parent_path();
     const bool complete = pieces.back().complete;
     const io::Scene scene = io::parse_recorded_scene_text(first.scene_text, first.path.string() + " (resolved scene)");
-    if (scene.generators.size() != 1) {
-      std::cerr << "talus analyze: the run's scene has " << scene.generators.size()
-                << " column generators; the run-out analysis needs exactly one column\n";
+    if (scene.generators.size() != 1 || scene.generators.front().type != io::GeneratorType::Column) {
+      std::cerr << "talus analyze: " << first.path.string() << ": the run's scene has "
+                << (scene.generators.size() == 1 ? std::string("a ") +
+                                                       (scene.generators.front().type == io::GeneratorType::SphereBed
+                                                            ? "sphere_bed"
+                                                            : "column") +
+                                                       " generator"
+                                                 : std::to_string(scene.generators.size()) + " generators")
+                << "; the run-out analysis measures the collapse of one column (a generator of type \"column\")\n";
       return kExitFailure;
     }
     const io::ColumnGenerator& column = scene.generators.front();

@@ -1218,3 +1218,43 @@ TEST(Cli, AWriteThatFailsMidRunEndsCleanly) {
 }
 
 }  // namespace
+
+namespace {
+
+// The run-out analysis measures a column: a run of a sphere bed is refused
+// with what its scene holds, and nothing is written.
+TEST(Cli, AnalyzeRefusesARunThatIsNotAColumn) {
+  const fs::path scene = write_file("bed.toml", R"([simulation]
+end = "duration"
+duration = 0.002
+[[materials]]
+name = "glass"
+density = 2650
+normal_stiffness = 100
+restitution = 0.2
+friction = 0.4
+[[walls]]
+name = "base"
+material = "glass"
+[[generators]]
+type = "sphere_bed"
+name = "bed"
+count = 40
+diameter = 0.002
+across = 4
+material = "glass"
+[output]
+frame_interval = 0.001
+)");
+  const fs::path out = work_dir() / "bed_run";
+  ASSERT_EQ(talus("run '" + scene.string() + "' --out '" + out.string() + "'").code, 0);
+  const Result analyze = talus("analyze '" + out.string() + "'");
+  EXPECT_EQ(analyze.code, 1) << analyze.output;
+  EXPECT_NE(analyze.output.find("the run's scene has a sphere_bed generator; the run-out analysis measures the "
+                                "collapse of one column"),
+            std::string::npos)
+      << analyze.output;
+  EXPECT_FALSE(fs::exists(out / "runout.json"));
+}
+
+}  // namespace
