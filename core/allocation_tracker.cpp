@@ -75,8 +75,6 @@ void AllocationTracker::stop() {
   tracking_ = false;
 }
 
-std::map<std::string, SpaceBytes> AllocationTracker::by_space() const { return state().spaces; }
-
 std::map<std::string, std::int64_t> AllocationTracker::at_peak(const std::string& space) const {
   const auto it = state().at_peak.find(space);
   return it == state().at_peak.end() ? std::map<std::string, std::int64_t>{} : it->second;

@@ -26,7 +26,6 @@ class AllocationTracker {
   // Throws std::logic_error when another tracker is tracking.
   void start();
   void stop();
-  std::map<std::string, SpaceBytes> by_space() const;
   // The peak of one space (0 if it held nothing).
   std::int64_t peak_bytes(const std::string& space) const;
   // The allocations of `space` held at its peak: label -> bytes (a label
