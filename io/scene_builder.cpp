@@ -220,8 +220,8 @@ namespace {
 constexpr double kBuildBytesPerGrain = 16 * 1024;
 
 // Host bytes a sphere of a bed takes while a scene is built: its BuiltGrain
-// and the engine description's copies (about 350 measured: talus inspect of
-// 1e6 spheres), with room.
+// and the engine description's copies, with room (bench/README.md, "Memory
+// per grain, measured").
 constexpr double kBuildBytesPerSphere = 1024;
 
 // A generator whose grains alone cannot fit in this machine's memory is
@@ -352,15 +352,11 @@ BuiltScene build_scene(Scene& scene) {
 }
 
 double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
-  // The step's footprint as its allocations measure it (talus bench: the
-  // largest allocations at the peak), rounded up; tests/io/memory_estimate_test.cpp
-  // holds the estimate within 25 % above the allocations of a run.
-  //   spheres: state and lists about 450 B a grain; a candidate pair slot
-  //     160 B (force record 72, two history buffers 48, dissipation 16, ids);
-  //   polyhedra: state, world-frame cache, motion and wall history about
-  //     5.5 KB a grain; a pair slot 140 B; a feature pair slot 195 B (two
-  //     lists of id, grain pair, clearance, history xi and contact point;
-  //     the contact geometry; the touch flags).
+  // The step's footprint per grain, per candidate pair slot and per feature
+  // pair slot, rounded up from its allocations (bench/README.md, "Memory per
+  // grain, measured"); tests/io/memory_estimate_test.cpp holds the estimate
+  // within 25 % above a run's allocations, so a change of the buffers that
+  // outgrows these constants fails there.
   const double pair_slots = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8));
   if (!polyhedra) return 512.0 + 160.0 * pair_slots;
   return 8192.0 + 144.0 * pair_slots + 196.0 * static_cast<double>(scene.simulation.feature_pairs_per_grain);
