@@ -21,6 +21,10 @@ add_executable(talus
   cmd_bench.cpp
   cmd_inspect.cpp
   cmd_run.cpp
+  cmd_sweep.cpp
+  sweep_task.cpp
+  sweep_local.cpp
+  child_process.cpp
 )
 target_include_directories(talus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(talus PRIVATE talus_io talus_analysis CLI11::CLI11)

@@ -75,6 +75,34 @@ struct AnalyzeArguments {
 CLI::App* add_analyze_command(CLI::App& app, AnalyzeArguments& args);
 int analyze_command(const AnalyzeArguments& args);
 
+struct SweepArguments {
+  std::string action;  // run, status, task, slurm: the subcommand given
+  std::string sweep;   // the sweep file
+  std::string dir;     // the sweep directory
+  int jobs = 1;
+  int threads = 0;     // per run; 0: this machine's cores shared by the jobs
+  bool retry_failed = false;
+  std::string id;      // sweep task: the run's id, or
+  long index = -1;     // its line in the manifest, from 0 (a Slurm array index)
+  double stop_after = 0;
+  // sweep slurm
+  std::string partition, time = "24:00:00", account;
+  int gpus_per_task = 0, cpus_per_task = 1;
+  double margin = 300;  // s of the time limit left for the checkpoint and the requeue
+};
+CLI::App* add_sweep_command(CLI::App& app, SweepArguments& args);
+// Whether the subcommand needs Kokkos (planning predicts costs on this device).
+bool sweep_needs_kokkos(const SweepArguments& args);
+int sweep_command(const SweepArguments& args);
+
+// One run of a sweep directory, in child processes (talus run, talus
+// analyze): its state file says how it ended. Returns 0 (done), 75 (stopped
+// on time: run it again to resume), 130 (interrupted), 1 (failed).
+int run_sweep_task(const std::string& dir, const std::string& id, double stop_after, int threads);
+// The sweep directory's runs that are not done, `jobs` tasks at a time,
+// with one progress line for the whole sweep.
+int run_sweep_locally(const std::string& dir, int jobs, int threads, bool retry_failed);
+
 CLI::App* add_scene_reference_command(CLI::App& app);
 int scene_reference_command();
 

@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
   auto* inspect = talus::app::add_inspect_command(app, inspect_args);
   talus::app::AnalyzeArguments analyze_args;
   auto* analyze = talus::app::add_analyze_command(app, analyze_args);
+  talus::app::SweepArguments sweep_args;
+  auto* sweep = talus::app::add_sweep_command(app, sweep_args);
   auto* reference = talus::app::add_scene_reference_command(app);
 
   // A first word that names no command: the nearest one, rather than CLI11's
@@ -107,6 +109,7 @@ int main(int argc, char** argv) {
   }
   if (reference->parsed()) return talus::app::scene_reference_command();
   if (analyze->parsed()) return talus::app::analyze_command(analyze_args);  // host only: no Kokkos
+  if (sweep->parsed() && !talus::app::sweep_needs_kokkos(sweep_args)) return talus::app::sweep_command(sweep_args);
   // Kokkos takes its own options from this argument list; --threads becomes one.
   std::vector<std::string> kokkos_args{argv[0]};
   const int threads = run->parsed() ? run_args.threads : bench->parsed() ? bench_args.threads : 0;
@@ -123,5 +126,6 @@ int main(int argc, char** argv) {
   if (run->parsed()) return talus::app::run_command(run_args);
   if (bench->parsed()) return talus::app::bench_command(bench_args);
   if (inspect->parsed()) return talus::app::inspect_command(inspect_args);
+  if (sweep->parsed()) return talus::app::sweep_command(sweep_args);
   return 0;
 }

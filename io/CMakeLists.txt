@@ -19,6 +19,8 @@ add_library(talus_scene STATIC
   disk_space.cpp
   json.cpp
   progress.cpp
+  sweep.cpp
+  slurm_script.cpp
 )
 target_include_directories(talus_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(talus_scene PUBLIC talus_geometry tomlplusplus::tomlplusplus HDF5::HDF5)

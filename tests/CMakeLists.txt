@@ -66,3 +66,6 @@ talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS 
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_core)
 talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene)
 add_dependencies(test_app_cli talus)
+talus_add_host_test(test_app_sweep SOURCES app/sweep_cli_test.cpp LIBS talus_scene)
+add_dependencies(test_app_sweep talus)
+talus_add_host_test(test_io_sweep SOURCES io/sweep_test.cpp LIBS talus_scene)
