@@ -37,6 +37,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The sector rule beside the ray rule (app/analysis/runout.hpp), and the
+// link factors R_inf is also measured with: how far the result owes to the rules.
+constexpr double kSectorHalfWidth = 5.0 * kPi / 180.0;
+constexpr double kSectorQuantile = 0.95;
+constexpr double kOtherLinkFactors[] = {1.05, 1.5};
+
 struct NamedDirection {
   double theta;
   std::string kind;  // "edge", "vertex", "long edge", "short edge", "any"
@@ -275,13 +281,19 @@ int analyze_command(const AnalyzeArguments& args) {
     rule.link_factor = args.link_factor;
     const auto directions = measured_directions(section);
 
-    // Fronts against time: the same rule on every frame.
-    std::vector<std::vector<double>> fronts(directions.size());
+    // Fronts against time: the same rules on every frame; the polar
+    // histogram of every frame.
+    std::vector<std::vector<double>> fronts(directions.size()), sector_fronts(directions.size());
+    std::vector<std::vector<double>> histograms;
     for (std::size_t f = 0; f < times.size(); ++f) {
       const auto pts = frame_points(f);
       const auto member = analysis::deposit_membership(pts, rule);
-      for (std::size_t k = 0; k < directions.size(); ++k)
+      for (std::size_t k = 0; k < directions.size(); ++k) {
         fronts[k].push_back(analysis::runout_along(pts, member, axis_x, axis_y, directions[k].theta));
+        sector_fronts[k].push_back(analysis::runout_in_sector(pts, member, axis_x, axis_y, directions[k].theta,
+                                                              kSectorHalfWidth, kSectorQuantile));
+      }
+      histograms.push_back(analysis::polar_histogram(pts, axis_x, axis_y));
     }
     const auto initial = frame_points(0);
     const auto final_pts = frame_points(times.size() - 1);
@@ -289,6 +301,16 @@ int analyze_command(const AnalyzeArguments& args) {
     const auto map = analysis::deposit_height_map(final_pts, final_member, column.cell_size);
     std::size_t excluded = 0;
     for (auto m : final_member) excluded += m ? 0 : 1;
+    // How far R_inf moves with the deposit rule's link factor.
+    std::vector<std::pair<double, std::vector<double>>> link_variants;
+    for (const double factor : kOtherLinkFactors) {
+      analysis::DepositRule other = rule;
+      other.link_factor = factor;
+      const auto member = analysis::deposit_membership(final_pts, other);
+      std::vector<double> r;
+      for (const auto& d : directions) r.push_back(analysis::runout_along(final_pts, member, axis_x, axis_y, d.theta));
+      link_variants.emplace_back(factor, std::move(r));
+    }
 
     std::vector<analysis::DirectionMeasures> measures;
     for (std::size_t k = 0; k < directions.size(); ++k) {
@@ -313,6 +335,8 @@ int analyze_command(const AnalyzeArguments& args) {
          << ",\n \"mu_w\": " << json_number(scaling.mu_w) << ", \"mu_p\": " << json_number(scaling.mu_p)
          << ",\n \"rule\": {\"link_factor\": " << json_number(rule.link_factor)
          << ", \"runout\": \"farthest point of the ray in a deposit grain's plan-view disc\""
+         << ", \"sector\": {\"half_width_deg\": " << json_number(kSectorHalfWidth * 180 / kPi)
+         << ", \"quantile\": " << json_number(kSectorQuantile) << "}"
          << ", \"grain_radius\": \"volume-equivalent\"}"
          << ",\n \"grains\": " << members.size() << ", \"excluded_from_deposit\": " << excluded
          << ",\n \"directions\": [\n";
@@ -322,15 +346,24 @@ int analyze_command(const AnalyzeArguments& args) {
            << ", \"R_i\": " << json_number(m.R_i) << ", \"R_inf\": " << json_number(m.R_inf)
            << ", \"alpha\": " << json_number(m.alpha) << ", \"alpha_eff\": " << json_number(m.alpha_eff)
            << ", \"Rn\": " << json_number(m.Rn) << ", \"Rt\": " << json_number(m.Rt) << ", \"fss_y\": " << json_number(m.fss_y)
-           << ", \"fss_x\": " << (m.fss_x ? json_number(*m.fss_x) : "null") << "}"
-           << (k + 1 < measures.size() ? ",\n" : "\n");
+           << ", \"fss_x\": " << (m.fss_x ? json_number(*m.fss_x) : "null")
+           << ", \"R_inf_sector\": " << json_number(sector_fronts[k].back()) << ", \"R_inf_link\": {";
+      for (std::size_t v = 0; v < link_variants.size(); ++v)
+        json << (v ? ", " : "") << "\"" << json_number(link_variants[v].first)
+             << "\": " << json_number(link_variants[v].second[k]);
+      json << "}}" << (k + 1 < measures.size() ? ",\n" : "\n");
     }
     json << " ],\n \"polar_histogram\": {\"initial\": " << json_array(analysis::polar_histogram(initial, axis_x, axis_y))
-         << ",\n  \"final\": " << json_array(analysis::polar_histogram(final_pts, axis_x, axis_y)) << "},\n";
+         << ",\n  \"final\": " << json_array(analysis::polar_histogram(final_pts, axis_x, axis_y))
+         << ",\n  \"frames\": {\"time\": " << json_array(times) << ", \"histograms\": [";
+    for (std::size_t f = 0; f < histograms.size(); ++f) json << (f ? ",\n   " : "") << json_array(histograms[f]);
+    json << "]}},\n";
     json << " \"fronts\": {\"time\": " << json_array(times) << ", \"theta_deg\": [";
     for (std::size_t k = 0; k < directions.size(); ++k) json << (k ? "," : "") << json_number(directions[k].theta * 180 / kPi);
     json << "], \"front\": [";
     for (std::size_t k = 0; k < fronts.size(); ++k) json << (k ? "," : "") << json_array(fronts[k]);
+    json << "], \"front_sector\": [";
+    for (std::size_t k = 0; k < sector_fronts.size(); ++k) json << (k ? "," : "") << json_array(sector_fronts[k]);
     json << "]},\n \"height_map\": {\"x0\": " << json_number(map.x0) << ", \"y0\": " << json_number(map.y0)
          << ", \"cell\": " << json_number(map.cell) << ", \"nx\": " << map.nx << ", \"ny\": " << map.ny
          << ", \"top\": " << json_array(map.top) << "}\n}\n";

@@ -102,6 +102,27 @@ double runout_along(const std::vector<GrainPoint>& grains, const std::vector<uns
   return farthest < 0.0 ? std::numeric_limits<double>::quiet_NaN() : farthest;
 }
 
+double runout_in_sector(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                        double axis_x, double axis_y, double theta, double half_width, double quantile) {
+  if (in_deposit.size() != grains.size())
+    throw std::invalid_argument("runout_in_sector: membership flags and grains differ in length");
+  if (!(half_width > 0.0) || !(quantile > 0.0 && quantile <= 1.0))
+    throw std::invalid_argument("runout_in_sector: half_width must be > 0 and the quantile in (0, 1]");
+  std::vector<double> outer;
+  for (std::size_t a = 0; a < grains.size(); ++a) {
+    if (!in_deposit[a]) continue;
+    const double dx = grains[a].x - axis_x, dy = grains[a].y - axis_y;
+    // Angle between the centre's direction and theta, in [0, pi].
+    const double off = std::fabs(std::remainder(std::atan2(dy, dx) - theta, kTwoPi));
+    if (off <= half_width) outer.push_back(std::hypot(dx, dy) + grains[a].radius);
+  }
+  if (outer.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(quantile * static_cast<double>(outer.size())));
+  const std::size_t k = std::min(outer.size(), std::max<std::size_t>(rank, 1)) - 1;
+  std::nth_element(outer.begin(), outer.begin() + static_cast<std::ptrdiff_t>(k), outer.end());
+  return outer[k];
+}
+
 std::vector<double> polar_histogram(const std::vector<GrainPoint>& grains, double axis_x, double axis_y,
                                     int bins) {
   if (bins <= 0) throw std::invalid_argument("polar_histogram: bins must be positive");

@@ -16,6 +16,11 @@
 //     rule — the farthest centre within +-w of theta — depends on w and finds
 //     nothing when grains are coarse; the ray rule has no parameter.)
 //  3. A ray that meets no deposit grain has no run-out (reported as NaN).
+// Beside it, as a check of how much R_inf owes to the rule, a sector rule:
+// the given quantile of the deposit grains' outer radial distances
+// (|centre - axis| in plan + radius) among the grains whose centre lies
+// within +-half_width of theta. A single grain that leaves or rejoins the
+// front moves a high quantile by little, the ray's farthest point by a grain.
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -37,6 +42,11 @@ std::vector<unsigned char> deposit_membership(const std::vector<GrainPoint>& gra
 // R_inf(theta) by rules 2 and 3; `in_deposit` from deposit_membership.
 double runout_along(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
                     double axis_x, double axis_y, double theta);
+
+// The sector rule above; NaN where no deposit grain's centre is in the sector.
+// The quantile is the nearest-rank one: the ceil(q n)-th smallest of n.
+double runout_in_sector(const std::vector<GrainPoint>& grains, const std::vector<unsigned char>& in_deposit,
+                        double axis_x, double axis_y, double theta, double half_width, double quantile);
 
 // Fraction of grains (all grains, as the paper's figures) whose centre's angle
 // lies in each of `bins` equal sectors (theta_k, theta_k + 2 pi / bins],

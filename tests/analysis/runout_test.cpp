@@ -16,6 +16,7 @@ using talus::analysis::GrainPoint;
 using talus::analysis::measure_direction;
 using talus::analysis::polar_histogram;
 using talus::analysis::runout_along;
+using talus::analysis::runout_in_sector;
 using talus::analysis::ScalingParameters;
 
 using talus::kPi;
@@ -74,6 +75,35 @@ TEST(Runout, RayThatMeetsNoGrainHasNoRunout) {
   const auto member = deposit_membership(grains, DepositRule{});
   EXPECT_TRUE(std::isnan(runout_along(grains, member, 0.0, 0.0, kPi / 2)));
   EXPECT_TRUE(std::isnan(runout_along(grains, member, 0.0, 0.0, kPi)));  // behind the axis
+}
+
+TEST(Runout, SectorRuleTakesTheQuantileOfTheOuterDistancesInTheSector) {
+  // Twenty grains of radius r on the +x axis at 1..20 cm, in the deposit;
+  // grains outside the +-5 degree sector (at 10 degrees, and behind the
+  // axis) and a grain outside the deposit do not count.
+  const double r = 0.001;
+  std::vector<GrainPoint> grains;
+  for (int k = 1; k <= 20; ++k) grains.push_back({0.01 * k, 0.0, 0.0, r});
+  grains.push_back({0.5 * std::cos(10 * kPi / 180), 0.5 * std::sin(10 * kPi / 180), 0.0, r});
+  grains.push_back({-0.5, 0.0, 0.0, r});
+  grains.push_back({0.6, 0.0, 0.0, r});
+  std::vector<unsigned char> member(grains.size(), 1);
+  member.back() = 0;
+  const double w = 5 * kPi / 180;
+  // Nearest rank: ceil(0.95 * 20) = 19th smallest of 1..20 cm, plus r.
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, w, 0.95), 0.19 + r, 1e-12);
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, w, 1.0), 0.20 + r, 1e-12);
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, w, 0.01), 0.01 + r, 1e-12);
+  // The sector wraps around 2 pi; the ray rule would see the grain at 10 degrees only with a wider sector.
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 2 * kPi - 1e-9, w, 1.0), 0.20 + r, 1e-12);
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, 11 * kPi / 180, 1.0), 0.5 + r, 1e-12);
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, kPi, w, 1.0), 0.5 + r, 1e-12);
+  // One grain that joins the front moves the 95 % quantile by one rank, the farthest point by the whole gap.
+  member.back() = 1;
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, w, 0.95), 0.20 + r, 1e-12);
+  EXPECT_NEAR(runout_in_sector(grains, member, 0.0, 0.0, 0.0, w, 1.0), 0.6 + r, 1e-12);
+  EXPECT_TRUE(std::isnan(runout_in_sector(grains, member, 0.0, 0.0, kPi / 2, w, 0.95)));
+  EXPECT_THROW(runout_in_sector(grains, member, 0.0, 0.0, 0.0, 0.0, 0.95), std::invalid_argument);
 }
 
 TEST(Runout, NonFiniteGrainIsAnError) {
