@@ -12,7 +12,7 @@
 // A run's state lives in its own state file, written by the one process that
 // runs it (a local `talus sweep run` or a Slurm task): the manifest is a view
 // of those files, rewritten from them, so no two processes write one file.
-// Keys of the sweep file: io/scene_reference.md, "Sweep files".
+// The sweep file, the directory and the states: docs/sweeps.md.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
