@@ -22,6 +22,7 @@ add_executable(talus
   cmd_inspect.cpp
   cmd_run.cpp
   cmd_sweep.cpp
+  cmd_report.cpp
   sweep_task.cpp
   sweep_local.cpp
   child_process.cpp

@@ -103,6 +103,16 @@ int run_sweep_task(const std::string& dir, const std::string& id, double stop_af
 // with one progress line for the whole sweep.
 int run_sweep_locally(const std::string& dir, int jobs, int threads, bool retry_failed);
 
+struct ReportArguments {
+  std::vector<std::string> inputs;  // a sweep directory, or run directories
+  std::string out;
+  std::optional<double> alpha_c_inf;
+  std::string heights;
+  bool no_figures = false;
+};
+CLI::App* add_report_command(CLI::App& app, ReportArguments& args);
+int report_command(const ReportArguments& args);  // host only: no Kokkos
+
 CLI::App* add_scene_reference_command(CLI::App& app);
 int scene_reference_command();
 

@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
   auto* inspect = talus::app::add_inspect_command(app, inspect_args);
   talus::app::AnalyzeArguments analyze_args;
   auto* analyze = talus::app::add_analyze_command(app, analyze_args);
+  talus::app::ReportArguments report_args;
+  auto* report = talus::app::add_report_command(app, report_args);
   talus::app::SweepArguments sweep_args;
   auto* sweep = talus::app::add_sweep_command(app, sweep_args);
   auto* reference = talus::app::add_scene_reference_command(app);
@@ -109,6 +111,7 @@ int main(int argc, char** argv) {
   }
   if (reference->parsed()) return talus::app::scene_reference_command();
   if (analyze->parsed()) return talus::app::analyze_command(analyze_args);  // host only: no Kokkos
+  if (report->parsed()) return talus::app::report_command(report_args);
   if (sweep->parsed() && !talus::app::sweep_needs_kokkos(sweep_args)) return talus::app::sweep_command(sweep_args);
   // Kokkos takes its own options from this argument list; --threads becomes one.
   std::vector<std::string> kokkos_args{argv[0]};
