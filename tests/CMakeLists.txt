@@ -69,3 +69,7 @@ add_dependencies(test_app_cli talus)
 talus_add_host_test(test_app_sweep SOURCES app/sweep_cli_test.cpp LIBS talus_scene)
 add_dependencies(test_app_sweep talus)
 talus_add_host_test(test_io_sweep SOURCES io/sweep_test.cpp LIBS talus_scene)
+# The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
+find_program(TALUS_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(TALUS_TEST_PYTHON NAMES python3)
+add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -137,6 +138,18 @@ TEST(Sweep, RunsEveryPointAndStatusListsThem) {
   const Result again = talus("sweep run '" + sweep.string() + "' --out '" + out.string() + "'");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_EQ(again.output.find("start "), std::string::npos) << again.output;
+
+  // The report's table: a row per (run, direction), 8 directions of a square, with the run's id.
+  const Result report = talus("report '" + out.string() + "' --no-figures");
+  ASSERT_EQ(report.code, 0) << report.output;
+  const std::string table = read_file(out / "report" / "runout_directions.csv");
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 3 * 8) << table;
+  for (const char* id : kIds) EXPECT_NE(table.find(std::string(id) + ","), std::string::npos) << id;
+  EXPECT_TRUE(fs::exists(out / "report" / "fss.json"));
+  // A run directory without a run-out analysis is refused, named.
+  const Result bare = talus("report '" + (out / "scenes").string() + "'");
+  EXPECT_EQ(bare.code, 2) << bare.output;
+  EXPECT_NE(bare.output.find("holds no runout.json"), std::string::npos) << bare.output;
 }
 
 TEST(Sweep, AnInterruptedSweepEndsWithTheResultsOfAnUninterruptedOne) {
