@@ -72,4 +72,8 @@ talus_add_host_test(test_io_sweep SOURCES io/sweep_test.cpp LIBS talus_scene)
 # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
 find_program(TALUS_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(TALUS_TEST_PYTHON NAMES python3)
+# A sweep through a real Slurm started for the test (tests/slurm/README.md): ctest -L slurm.
+add_test(NAME Slurm.SweepRequeuesAndMatchesALocalSweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:talus>)
+set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
