@@ -76,4 +76,8 @@ find_program(TALUS_TEST_PYTHON NAMES python3)
 add_test(NAME Slurm.SweepRequeuesAndMatchesALocalSweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:talus>)
 set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900)
+# The paper's qualitative findings on a coarse square column at three heights (configs/sweeps/ci_reduced.toml).
+add_test(NAME Reproduction.ReducedSquareStudy
+         COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
+set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction TIMEOUT 900)
 add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
