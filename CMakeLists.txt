@@ -13,6 +13,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TALUS_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TALUS_BUILD_HOST_TESTS "Build the suites of host-only code too (off: the Kokkos suites only)" ON)
 option(TALUS_BUILD_BENCH "Build the benchmarks" ON)
 option(TALUS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 

@@ -27,9 +27,18 @@ endfunction()
 # talus_add_host_test(name SOURCES ... LIBS ...): a suite of host-only code
 # (no Kokkos): plain GoogleTest main, so GPU builds compile it with the host
 # compiler instead of nvcc/hipcc.
+# Left out where TALUS_BUILD_HOST_TESTS is off (.ci/run's GPU variants: the
+# host compiler alone compiles them, as in the OpenMP build). DEPENDS: targets
+# the suite runs (the talus executable).
 function(talus_add_host_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  if(NOT TALUS_BUILD_HOST_TESTS)
+    return()
+  endif()
   add_executable(${name} ${T_SOURCES})
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   talus_warnings(${name})
@@ -64,20 +73,20 @@ talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIB
 talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_core)
-talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene)
-add_dependencies(test_app_cli talus)
-talus_add_host_test(test_app_sweep SOURCES app/sweep_cli_test.cpp LIBS talus_scene)
-add_dependencies(test_app_sweep talus)
+talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene DEPENDS talus)
+talus_add_host_test(test_app_sweep SOURCES app/sweep_cli_test.cpp LIBS talus_scene DEPENDS talus)
 talus_add_host_test(test_io_sweep SOURCES io/sweep_test.cpp LIBS talus_scene)
-# The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
-find_program(TALUS_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-find_program(TALUS_TEST_PYTHON NAMES python3)
-# A sweep through a real Slurm started for the test (tests/slurm/README.md): ctest -L slurm.
-add_test(NAME Slurm.SweepRequeuesAndMatchesALocalSweep
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:talus>)
-set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900)
-# The paper's qualitative findings on a coarse square column at three heights (configs/sweeps/ci_reduced.toml).
-add_test(NAME Reproduction.ReducedSquareStudy
-         COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
-set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction TIMEOUT 900)
-add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+if(TALUS_BUILD_HOST_TESTS)
+  find_program(TALUS_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(TALUS_TEST_PYTHON NAMES python3)
+  # A sweep through a real Slurm started for the test (tests/slurm/README.md): ctest -L slurm.
+  add_test(NAME Slurm.SweepRequeuesAndMatchesALocalSweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:talus>)
+  set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900)
+  # The paper's qualitative findings on a coarse square column at three heights (configs/sweeps/ci_reduced.toml).
+  add_test(NAME Reproduction.ReducedSquareStudy
+           COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
+  set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction TIMEOUT 900)
+  # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
+  add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+endif()
