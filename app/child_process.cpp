@@ -19,7 +19,13 @@ std::string own_executable() {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find the talus executable (/proc/self/exe): " + ec.message());
-  return self.string();
+  // An executable replaced on disk while it runs (a rebuild) reads "PATH (deleted)":
+  // the new file at PATH is the one to start.
+  std::string path = self.string();
+  const std::string deleted = " (deleted)";
+  if (path.size() > deleted.size() && path.compare(path.size() - deleted.size(), deleted.size(), deleted) == 0)
+    path.resize(path.size() - deleted.size());
+  return path;
 }
 
 pid_t start_child(const std::vector<std::string>& arguments, const std::string& log) {
