@@ -1125,6 +1125,48 @@ def fig_fss(out_dir, classes, fss, style, written, notes):
 # ------------------------------------------------------------------------------------------------- main
 
 
+def lube_rn(alpha):
+    """Lube et al. (2004), axisymmetric columns: Rn = 1.24 alpha below alpha = 1.7, 1.6 alpha^(1/2) above."""
+    alpha = np.asarray(alpha, dtype=float)
+    return np.where(alpha < 1.7, 1.24 * alpha, 1.6 * np.sqrt(alpha))
+
+
+def lube_check(out_dir, classes, style, written, no_figures):
+    """The classic check: circular columns' Rn against alpha beside Lube et al. (2004)."""
+    circle = sorted((c for c in classes if c["shape"] == "circle" and math.isfinite(c["Rn_mean"])),
+                    key=lambda c: (c["mu_p"], c["alpha"]))
+    if not circle:
+        return None
+    points = [{"id": c["ids"], "mu_p": c["mu_p"], "H": c["H"], "alpha": c["alpha"], "Rn": c["Rn_mean"],
+               "Rn_std": c["Rn_std"], "Rn_lube": float(lube_rn(c["alpha"])),
+               "ratio": c["Rn_mean"] / float(lube_rn(c["alpha"]))} for c in circle]
+    ratios = np.array([p["ratio"] for p in points])
+    result = {"law": "Lube et al. (2004): Rn = 1.24 alpha (alpha < 1.7), 1.6 alpha^(1/2) (alpha > 1.7)",
+              "points": points, "ratio_mean": float(ratios.mean()), "ratio_min": float(ratios.min()),
+              "ratio_max": float(ratios.max())}
+    atomic_write_text(os.path.join(out_dir, "lube.json"), json.dumps(jsonable(result), indent=1) + "\n")
+    written.append("lube.json")
+    if not no_figures:
+        fig, ax = plt.subplots(figsize=(5.6, 4.4))
+        a = np.geomspace(max(0.1, min(p["alpha"] for p in points) / 1.5), max(p["alpha"] for p in points) * 1.5, 200)
+        ax.plot(a, lube_rn(a), "k--", lw=1, label="Lube et al. (2004)")
+        for mu in sorted({p["mu_p"] for p in points}):
+            sel = [p for p in points if p["mu_p"] == mu]
+            ax.errorbar([p["alpha"] for p in sel], [p["Rn"] for p in sel], yerr=[p["Rn_std"] for p in sel],
+                        fmt="h", color=style.colour(mu), mec="k", capsize=2,
+                        label=f"circle, $\\mu_p$ = {mu:g}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"initial aspect ratio $\alpha = H_i/R_i$")
+        ax.set_ylabel(r"$\mathcal{R} = (R_\infty - R_i)/R_i$")
+        ax.set_title(f"circular columns against Lube et al. (2004): Rn / law {ratios.min():.2f} to {ratios.max():.2f}",
+                     fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(True, which="both", alpha=0.3)
+        save_figure(fig, out_dir, "figL_circle_lube", written)
+    return result
+
+
 def parse_args(argv):
     p = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs_tsv", metavar="RUNS_TSV")
@@ -1242,6 +1284,7 @@ def report(args, heights):
         fig_deposits(out_dir, by_shape, chosen8, written, notes)
         fig_rtilde(out_dir, order, classes, style, written)
         fig_fss(out_dir, classes, fss, style, written, notes)
+    lube = lube_check(out_dir, classes, Style(), written, args.no_figures)
 
     rn_ranges = {}
     for shape in order:
@@ -1281,6 +1324,9 @@ def report(args, heights):
     else:
         print(f"{PROG}: FSS: alpha_c_inf given = {a:g}; scatter of ln y "
               + (f"{fss['scatter_min']:.3g}" if fss.get("scatter_min") is not None else "n/a"))
+    if lube:
+        print(f"{PROG}: circular columns against Lube et al. (2004): Rn / law {lube['ratio_min']:.3g} to "
+              f"{lube['ratio_max']:.3g} (mean {lube['ratio_mean']:.3g}) over {len(lube['points'])} points (lube.json)")
     for shape, kinds in rn_ranges.items():
         parts = [f"{KIND_SHORT.get(k, k)} {v[0]:.3g}..{v[1]:.3g}" for k, v in kinds.items() if v]
         print(f"{PROG}: Rn range, {shape}: " + "; ".join(parts))
