@@ -28,6 +28,12 @@ std::string own_executable() {
   return path;
 }
 
+std::string host_name() {
+  char name[256] = {};
+  ::gethostname(name, sizeof(name) - 1);
+  return name;
+}
+
 pid_t start_child(const std::vector<std::string>& arguments, const std::string& log) {
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot open " + log + " for the output of " + arguments[0] + ": " +

@@ -11,6 +11,8 @@ namespace talus::app {
 
 // The path of the running talus executable.
 std::string own_executable();
+// This machine's host name (where a sweep's running state says a run runs).
+std::string host_name();
 
 // Starts `arguments` (arguments[0] the program) with standard output and
 // error appended to `log` (created if missing). Returns the pid; throws

@@ -34,12 +34,6 @@ struct Running {
   Clock::time_point start;
 };
 
-std::string host_name() {
-  char name[256] = {};
-  ::gethostname(name, sizeof(name) - 1);
-  return name;
-}
-
 // A "running" state left by a task on this host that is gone (killed, the
 // machine restarted): the run can go on from its checkpoint. A task on
 // another host, or alive here, is left alone.

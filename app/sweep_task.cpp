@@ -38,12 +38,6 @@ extern "C" void pass_signal_to_child(int sig) {
   if (current_child > 0) ::kill(static_cast<pid_t>(current_child), sig);
 }
 
-std::string host_name() {
-  char name[256] = {};
-  ::gethostname(name, sizeof(name) - 1);
-  return name;
-}
-
 std::string now_utc() {
   const std::time_t t = std::time(nullptr);
   char text[32];
