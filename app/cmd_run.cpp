@@ -17,6 +17,7 @@
 #include "io/engine_setup.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"
+#include "io/watchdog.hpp"
 #include "kernels/backend_info.hpp"
 #include "kernels/config.hpp"
 
@@ -149,6 +150,22 @@ int run_command(const RunArguments& args) {
       return outcome.stopped_on_time ? kExitStoppedOnTime : kExitInterrupted;
     }
     return kExitOk;
+  } catch (const io::RunUnstable& error) {
+    std::cerr << "talus run: " << error.what() << "\n";
+    const std::string checkpoint = out_dir + "/checkpoint.bin";
+    std::error_code ec;
+    if (std::filesystem::exists(checkpoint, ec)) {
+      const io::Checkpoint last = io::read_checkpoint(checkpoint);
+      std::cerr << "  " << out_dir << "/run.h5 is marked failed; " << checkpoint << " holds the last good state (step "
+                << last.integer("step") << ", t = " << last.real("time") << " s), which the unstable one did not "
+                << "overwrite\n";
+    } else if (std::filesystem::exists(out_dir + "/run.h5", ec)) {
+      std::cerr << "  " << out_dir << "/run.h5 is marked failed; no checkpoint was written before (set "
+                << "output.checkpoint_interval to keep one)\n";
+    } else {
+      std::cerr << "  nothing was run: " << out_dir << " holds the resolved scene only\n";
+    }
+    return kExitUnstable;
   } catch (const io::CheckpointError& error) {
     // A checkpoint that cannot continue this run: refused before anything is written.
     std::cerr << "talus run: " << error.what() << "\n";

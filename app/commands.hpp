@@ -19,6 +19,7 @@ enum ExitCode : int {
   kExitFailure = 1,      // the run failed (engine error, I/O error)
   kExitBadScene = 2,     // the scene or an override is wrong: nothing was written
   kExitOutputExists = 3, // the output directory exists and --force was not given
+  kExitUnstable = 4,     // the watchdog stopped the run (io/watchdog.hpp): run.h5 marked failed, last good checkpoint kept
   kExitUsage = 64,       // the command line names no talus command (sysexits' EX_USAGE)
   kExitStoppedOnTime = 75, // --stop-after or --stop-at reached: checkpoint written, run.h5 marked incomplete; resume it
   kExitInterrupted = 130 // Ctrl-C or SIGTERM: checkpoint written, run.h5 marked incomplete

@@ -32,6 +32,7 @@ add_library(talus_io STATIC
   engine_setup.cpp
   run_engine.cpp
   run_driver.cpp
+  watchdog.cpp
   bench.cpp
 )
 target_link_libraries(talus_io PUBLIC talus_scene talus_core)

@@ -1,4 +1,5 @@
 #include "io/run_driver.hpp"
+#include "io/watchdog.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -194,6 +195,17 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       scene.output.checkpoint_interval > 0 ? steps_for(scene.output.checkpoint_interval, dt) : 0;
   const bool until_rest = scene.simulation.end == EndCondition::Rest;
 
+  double smallest_sphero_radius = 0;
+  for (const core::Shape& shape : built.shapes)
+    if (shape.sphero_radius > 0 && (smallest_sphero_radius == 0 || shape.sphero_radius < smallest_sphero_radius))
+      smallest_sphero_radius = shape.sphero_radius;
+  const Watchdog watchdog(sim.energy(), smallest_sphero_radius);
+  auto check_health = [&](const EnergyReport& e) {
+    if (auto found = watchdog.check(e, [&] { return frame_of(sim, true); })) throw RunUnstable(*found, step, sim.time());
+  };
+  // Input that cannot run (cores overlapping) is refused before run.h5 is made.
+  if (!resume) check_health(sim.energy());
+
   RunInfo info;
   info.scene_toml = scene_toml;
   info.talus_version = options.talus_version;
@@ -258,6 +270,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   // holds is what a resumed engine rebuilds from, so both go on alike.
   auto write_checkpoint_now = [&] {
     const std::string path = dir + "/checkpoint.bin";
+    check_health(sim.energy());  // a checkpoint on disk holds a state that passed
     sim.rebuild_now();
     write_checkpoint(path, checkpoint_of(scene_toml, sim, options, physics, peak_kinetic));
     outcome.checkpoint_path = path;
@@ -295,6 +308,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       bool at_rest = false;
       if (step % series_steps == 0 || step == end_steps) {
         const EnergyReport e = sim.energy();
+        check_health(e);
         writer.append_series(sample_of(sim, e));
         peak_kinetic = std::max(peak_kinetic, e.kinetic());
         at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
@@ -342,6 +356,12 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     } catch (const std::exception& closing) {
       // A full disk fails the write and then the close: say both.
       throw std::runtime_error(what + "; then " + closing.what());
+    }
+    // A grain outside the domain: NaN state first shows so; name what the state says.
+    if (const auto* outside = dynamic_cast<const GrainLeftDomain*>(&error)) {
+      if (auto found = watchdog.check(sim.energy(), [&] { return frame_of(sim, true); }))
+        throw RunUnstable(*found, step, sim.time());
+      throw RunUnstable(left_domain(what, outside->grain()), step, sim.time());
     }
     throw;
   }

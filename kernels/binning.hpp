@@ -16,6 +16,17 @@
 
 namespace talus {
 
+// A grain outside the domain at a rebuild (the host's error; the run's
+// watchdog reports it as an instability, io/watchdog.hpp).
+class GrainLeftDomain : public std::runtime_error {
+ public:
+  GrainLeftDomain(const std::string& message, int grain) : std::runtime_error(message), grain_(grain) {}
+  int grain() const { return grain_; }
+
+ private:
+  int grain_;
+};
+
 struct GridSpec {
   Vec3 lo;
   Vec3 hi;

@@ -316,7 +316,7 @@ class Step final : public StepEngine {
           << ") m left the simulation domain [(" << settings_.domain_lo.x << ", " << settings_.domain_lo.y << ", "
           << settings_.domain_lo.z << "), (" << settings_.domain_hi.x << ", " << settings_.domain_hi.y << ", "
           << settings_.domain_hi.z << ")]; enlarge the domain or contain the grains with walls";
-      throw std::runtime_error(msg.str());
+      throw GrainLeftDomain(msg.str(), outside);
     }
     PairList& fresh = lists_[1 - current_];
     const int needed = build_pair_list(bins_, s_.position, s_.bounding_radius, settings_.skin, fresh);

@@ -1258,3 +1258,71 @@ frame_interval = 0.001
 }
 
 }  // namespace
+
+namespace {
+
+// The watchdog through talus run (io/watchdog.hpp): input whose cores
+// overlap is refused before anything runs, and a grain that leaves the
+// domain stops the run with exit 4, run.h5 marked failed and the last
+// periodic checkpoint, taken before it, kept.
+TEST(Cli, TheWatchdogStopsARunThatGoesWrong) {
+  const std::string two_spheres = R"([simulation]
+end = "duration"
+duration = 0.01
+[[materials]]
+name = "glass"
+density = 2500
+normal_stiffness = 100
+restitution = 0.5
+friction = 0.3
+[[walls]]
+name = "base"
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0, 0, 0.002]
+material = "glass"
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0.0008, 0, 0.002]
+material = "glass"
+[output]
+frame_interval = 0.005
+)";
+  const fs::path overlapping = write_file("overlapping.toml", two_spheres);
+  const fs::path out = work_dir() / "overlapping_run";
+  const Result refused = talus("run '" + overlapping.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(refused.code, 4) << refused.output;
+  EXPECT_NE(refused.output.find("the run went unstable at step 0 (t = 0 s): a contact overlaps by 0.0012 m, more "
+                                "than 1 times the smallest sphero-radius 0.001 m"),
+            std::string::npos)
+      << refused.output;
+  EXPECT_NE(refused.output.find("grains 0, 1."), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(out / "run.h5")) << "nothing is run";
+
+  // One sphere thrown up at 10 m/s out of a 5 cm tall domain, checkpoints every 1 ms.
+  std::string thrown = replaced(two_spheres, "duration = 0.01", "duration = 0.5\ncheckpoint_interval_unused = 0");
+  thrown = replaced(thrown, "checkpoint_interval_unused = 0", "[domain]\nlo = [-0.01, -0.01, -0.001]\nhi = [0.01, 0.01, 0.05]");
+  thrown = replaced(thrown, "position = [0.0008, 0, 0.002]", "position = [0.005, 0, 0.001]");
+  thrown = replaced(thrown, "position = [0, 0, 0.002]\nmaterial", "position = [0, 0, 0.002]\nvelocity = [0, 0, 10]\nmaterial");
+  thrown = replaced(thrown, "frame_interval = 0.005", "frame_interval = 0.005\ncheckpoint_interval = 0.001");
+  const fs::path scene = write_file("thrown.toml", thrown);
+  const fs::path thrown_out = work_dir() / "thrown_run";
+  const Result stopped = talus("run '" + scene.string() + "' --out '" + thrown_out.string() + "'");
+  EXPECT_EQ(stopped.code, 4) << stopped.output;
+  EXPECT_NE(stopped.output.find("left the simulation domain"), std::string::npos) << stopped.output;
+  EXPECT_NE(stopped.output.find("; grains 0. A grain flung out fast"), std::string::npos) << stopped.output;
+  EXPECT_NE(stopped.output.find("holds the last good state"), std::string::npos) << stopped.output;
+  auto file = h5::open_file((thrown_out / "run.h5").string(), false);
+  EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
+  EXPECT_NE(h5::read_string_attribute(file.id(), "end_reason").find("failed at step"), std::string::npos);
+  // The checkpoint kept is a state from inside the domain, before the failure (at 10 m/s the
+  // sphere needs about 5 ms to leave it).
+  const talus::io::Checkpoint last = talus::io::read_checkpoint((thrown_out / "checkpoint.bin").string());
+  EXPECT_GT(last.real("time"), 0.0);
+  EXPECT_LT(last.real("time"), 0.006);
+}
+
+}  // namespace
