@@ -17,7 +17,6 @@
 
 #include "app/child_process.hpp"
 #include "app/commands.hpp"
-#include "io/checkpoint.hpp"
 #include "io/h5_file.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"
@@ -118,17 +117,11 @@ int run_sweep_task(const std::string& dir, const std::string& id, double stop_af
   std::error_code ec;
   if (!run_file_complete(run_dir)) {
     std::vector<std::string> command{self, "run", scene_file};
-    if (fs::exists(checkpoint, ec)) {
-      // A resume is bitwise only on the thread count the checkpoint was written with.
+    if (fs::exists(checkpoint, ec))
       command.insert(command.end(), {"--resume", checkpoint});
-      const io::Checkpoint c = io::read_checkpoint(checkpoint);
-      const std::string backend = c.text("backend");
-      if (backend == "OpenMP" || backend == "Serial" || backend == "Threads")
-        command.insert(command.end(), {"--threads", std::to_string(c.integer("threads"))});
-    } else {
+    else
       command.insert(command.end(), {"--out", run_dir, "--force"});
-      if (threads > 0) command.insert(command.end(), {"--threads", std::to_string(threads)});
-    }
+    if (threads > 0) command.insert(command.end(), {"--threads", std::to_string(threads)});
     if (stop_after > 0) command.insert(command.end(), {"--stop-after", io::schema::format_number(stop_after)});
     const std::streamoff offset = file_size(log);
     const ChildEnd end = run_child(command, log);

@@ -138,19 +138,21 @@ void check_resumable(const Checkpoint& c, const std::string& path, const std::st
                           schema_number(dt) + " s");
   if (c.text("physics") != physics)
     throw CheckpointError(head + "its step variant " + c.text("physics") + " differs from this run's " + physics);
-  if (c.text("backend") != options.backend || c.integer("threads") != options.threads) {
-    // A resume is bitwise only on the same backend and thread count. On a
-    // host backend --threads sets the count; a GPU's is its concurrency.
-    const std::string written = c.text("backend"), threads = std::to_string(c.integer("threads"));
-    const bool host = written == "OpenMP" || written == "Serial" || written == "Threads";
+  // A run is bitwise the same on any thread count of a host backend (no
+  // floating-point atomics; the determinism suite runs 1 and 2 threads):
+  // there the thread count may change. Another backend, or another device
+  // (a GPU's count is its concurrency), steps differently.
+  const std::string written = c.text("backend"), threads = std::to_string(c.integer("threads"));
+  const bool host = written == "OpenMP" || written == "Serial" || written == "Threads";
+  if (written != options.backend || (!host && c.integer("threads") != options.threads)) {
     const std::string fix = written != options.backend
                                 ? "resume it with a talus built for " + written +
-                                      (host ? " and --threads " + threads : " on a device of " + threads + " threads")
-                                : (host ? "use --threads " + threads
-                                        : "resume it on a device of " + threads + " threads (the same model)");
+                                      (host ? "" : " on a device of " + threads + " threads")
+                                : "resume it on a device of " + threads + " threads (the same model)";
     throw CheckpointError(head + "it was written on " + written + " with " + threads + " threads, this run is on " +
                           options.backend + " with " + std::to_string(options.threads) +
-                          " (a resume is bitwise only on the same backend and thread count: " + fix + ")");
+                          " (a resume is bitwise only on the same backend" + (host ? "" : " and device") + ": " + fix +
+                          ")");
   }
   if (c.text("talus_version") != options.talus_version)
     throw CheckpointError(head + "it was written by talus " + c.text("talus_version") + ", this is talus " +

@@ -606,13 +606,28 @@ void check_periodic_resume(const ResumeCase& c) {
     EXPECT_EQ(h5::read_int_attribute(file.id(), "resumed_at_step"), half_step);
   }
 
-  // Refused, naming the file and what differs: another thread count, another scene.
+  // Another thread count of the host backend continues it bit for bit: the
+  // second half on 2 threads ends in the engine state of the whole run on 1.
+  const fs::path threads_dir = work_dir() / (c.name + "_threads");
   const Result threads = talus("run '" + scene.string() + "' --threads 2 --resume '" + half_checkpoint.string() +
-                               "' --out '" + (work_dir() / (c.name + "_threads")).string() + "'");
-  EXPECT_NE(threads.code, 0);
-  EXPECT_NE(threads.output.find(half_checkpoint.string() + ": cannot resume"), std::string::npos) << threads.output;
-  EXPECT_NE(threads.output.find("1 threads"), std::string::npos) << threads.output;
-  EXPECT_NE(threads.output.find("use --threads 1)"), std::string::npos) << threads.output;  // the fix, on OpenMP
+                               "' --out '" + threads_dir.string() + "'");
+  ASSERT_EQ(threads.code, 0) << threads.output;
+  {
+    const talus::io::Checkpoint end_whole = talus::io::read_checkpoint((whole / "checkpoint.bin").string());
+    const talus::io::Checkpoint end_threads = talus::io::read_checkpoint((threads_dir / "checkpoint.bin").string());
+    EXPECT_EQ(end_threads.integer("threads"), 2);
+    int blocks = 0;
+    for (const std::string& name : end_whole.names()) {
+      if (name.rfind("engine.", 0) != 0) continue;
+      ++blocks;
+      if (end_whole.is_doubles(name))
+        EXPECT_EQ(end_whole.doubles(name), end_threads.doubles(name)) << name;
+      else
+        EXPECT_EQ(end_whole.integers(name), end_threads.integers(name)) << name;
+    }
+    EXPECT_GT(blocks, 3);
+  }
+  // Refused, naming the file and what differs: another scene.
   const fs::path changed = write_file(c.name + "_changed.toml", replaced(c.scene, "restitution = ", "restitution = 0.9 #"));
   const Result scene_differs = talus("run '" + changed.string() + "' --resume '" + half_checkpoint.string() +
                                      "' --out '" + (work_dir() / (c.name + "_changed")).string() + "'");
