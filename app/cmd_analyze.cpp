@@ -28,6 +28,7 @@
 #include "app/commands.hpp"
 #include "core/cross_section.hpp"
 #include "io/h5_file.hpp"
+#include "io/atomic_file.hpp"
 #include "io/h5_writer.hpp"
 #include "io/json.hpp"
 #include "io/scene_parser.hpp"

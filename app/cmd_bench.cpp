@@ -14,7 +14,7 @@
 #include "io/bench.hpp"
 #include "io/cost_model.hpp"
 #include "io/engine_setup.hpp"
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/scene_parser.hpp"
 
 namespace talus::app {

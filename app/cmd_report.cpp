@@ -14,7 +14,7 @@
 #include "app/child_process.hpp"
 #include "app/commands.hpp"
 #include "app/version.hpp"
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/scene_schema.hpp"
 #include "io/sweep.hpp"
 

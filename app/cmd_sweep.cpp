@@ -20,7 +20,7 @@
 #include "app/child_process.hpp"
 #include "app/commands.hpp"
 #include "io/engine_setup.hpp"
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"

@@ -2,9 +2,11 @@
 # checkpoints, progress. Host code only, no Kokkos: GPU builds compile it
 # with the host compiler (toml++ does not get through nvcc).
 add_library(talus_scene STATIC
+  atomic_file.cpp
   scene.cpp
   scene_schema.cpp
   scene_parser.cpp
+  toml_text.cpp
   scene_writer.cpp
   scene_reference.cpp
   scene_builder.cpp

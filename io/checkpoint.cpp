@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "io/content_hash.hpp"
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 
 namespace talus::io {
 

@@ -334,16 +334,5 @@ void RunFileWriter::finish(bool complete, const std::string& end_reason) {
     throw std::runtime_error("cannot rename " + part_path_ + " to " + path_);
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string part = path + ".part";
-  {
-    std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + part);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + part + " (disk full?)");
-  }
-  if (std::rename(part.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + part + " to " + path);
-}
 
 }  // namespace talus::io

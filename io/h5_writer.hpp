@@ -120,8 +120,5 @@ class RunFileWriter {
   bool finished_ = false;
 };
 
-// Writes a file atomically: `write(tmp_path)` fills PATH.part, which then
-// replaces PATH. Used by the checkpoint, the XDMF and the resolved scene.
-void write_text_atomically(const std::string& path, const std::string& text);
 
 }  // namespace talus::io

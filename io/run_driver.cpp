@@ -11,6 +11,7 @@
 
 #include "io/run_engine.hpp"
 #include "io/scene_summary.hpp"
+#include "io/atomic_file.hpp"
 #include "io/h5_writer.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"

@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "io/scene_schema.hpp"
+#include "io/toml_text.hpp"
 
 namespace talus::io {
 
@@ -419,10 +420,17 @@ void SceneReader::apply_override(toml::table& root, const std::string& assignmen
   // (needed to switch kinds, e.g. simulation.end=rest with duration=).
   const bool remove = text.empty();
   // The value: TOML if it parses as one, else a bare string ("auto", "rest").
+  // (Text outside ASCII is no TOML value unless quoted: it is not handed to toml++ bare, io/toml_text.hpp.)
   toml::table holder;
-  try {
-    holder = toml::parse("value = " + text, "--set " + assignment);
-  } catch (const toml::parse_error&) {
+  bool parsed = false;
+  if (non_ascii_outside_strings(text).line == 0) {
+    try {
+      holder = toml::parse("value = " + text, "--set " + assignment);
+      parsed = true;
+    } catch (const toml::parse_error&) {
+    }
+  }
+  if (!parsed) {
     std::string quoted = "\"";
     for (const char c : text) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
     try {
@@ -528,6 +536,10 @@ Scene parse_with_overrides(toml::table root, const std::string& source_name, con
 
 namespace {
 toml::table parse_toml(const std::string& text, const std::string& source_name) {
+  if (const TextPlace at = non_ascii_outside_strings(text); at.line > 0)
+    throw SceneError({source_name + ":" + std::to_string(at.line) + ": not valid TOML: a character outside ASCII at "
+                      "column " + std::to_string(at.column) + ", outside a string or comment (TOML allows one only "
+                      "there: quote the value)"});
   try {
     return toml::parse(text, source_name);
   } catch (const toml::parse_error& error) {

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <sys/stat.h>
 
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/scene_schema.hpp"
 
 namespace talus::io {

@@ -10,8 +10,9 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "io/h5_writer.hpp"
+#include "io/atomic_file.hpp"
 #include "io/scene_schema.hpp"
+#include "io/toml_text.hpp"
 
 namespace talus::io {
 
@@ -196,6 +197,9 @@ SweepFile read_sweep_file(const std::string& path) {
   text << in.rdbuf();
   sweep.text = text.str();
   toml::table root;
+  if (const TextPlace place = non_ascii_outside_strings(sweep.text); place.line > 0)
+    throw SweepError(path + " line " + std::to_string(place.line) + ": not valid TOML: a character outside ASCII at "
+                     "column " + std::to_string(place.column) + ", outside a string or comment (quote the value)");
   try {
     root = toml::parse(sweep.text, path);
   } catch (const toml::parse_error& error) {

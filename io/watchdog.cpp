@@ -79,7 +79,7 @@ Instability Watchdog::describe(Finding f, const EnergyReport& now, const GrainFr
     case Finding::Overlap: {
       i.what = "a contact overlaps by " + number(now.max_overlap) + " m, more than " + number(kMaxOverlapRatio) +
                " times the smallest sphero-radius " + number(smallest_sphero_radius_) +
-               " m: the grains' cores interpenetrate";
+               " m: the grains' cores meet";
       // The pair pressed hardest: the deepest overlap where the stiffness is one.
       std::size_t deepest = frame.contact_forces.size();
       for (std::size_t k = 0; k < frame.contact_forces.size(); ++k)

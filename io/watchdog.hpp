@@ -3,10 +3,10 @@
 // writing nonsense. Checked at every energy sample and before every
 // checkpoint, so a checkpoint on disk always holds a state that passed:
 //   - non-finite state: a position, velocity or energy is NaN or infinite;
-//   - overlap beyond the rounding: the deepest contact overlap exceeds
-//     kMaxOverlapRatio times the smallest sphero-radius (a sphere's: its
-//     radius), where the cores interpenetrate and the contact law no longer
-//     holds;
+//   - cores meeting: the deepest contact overlap exceeds kMaxOverlapRatio
+//     times the smallest sphero-radius (a sphere's: its radius), twice it
+//     being where two grains' cores meet (the overlap is 2 r less the cores'
+//     distance) and the contact normal is lost;
 //   - energy from nowhere: kinetic plus elastic energy exceeds
 //     kEnergyFactor times what the run had to give (the kinetic and
 //     elastic energy at its start plus the work gravity has done since),
@@ -24,7 +24,7 @@
 
 namespace talus::io {
 
-inline constexpr double kMaxOverlapRatio = 1.0;
+inline constexpr double kMaxOverlapRatio = 2.0;
 inline constexpr double kEnergyFactor = 2.0;
 
 struct Instability {

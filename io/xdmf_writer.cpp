@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "io/atomic_file.hpp"
 #include "io/scene_schema.hpp"
 
 namespace talus::io {

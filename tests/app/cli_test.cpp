@@ -1300,8 +1300,8 @@ position = [0, 0, 0.002]
 material = "glass"
 [[grains]]
 shape = "sphere"
-radius = 0.001
-position = [0.0008, 0, 0.002]
+radius = 0.002
+position = [0.0005, 0, 0.002]
 material = "glass"
 [output]
 frame_interval = 0.005
@@ -1310,8 +1310,9 @@ frame_interval = 0.005
   const fs::path out = work_dir() / "overlapping_run";
   const Result refused = talus("run '" + overlapping.string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(refused.code, 4) << refused.output;
-  EXPECT_NE(refused.output.find("the run went unstable at step 0 (t = 0 s): a contact overlaps by 0.0012 m, more "
-                                "than 1 times the smallest sphero-radius 0.001 m"),
+  // Radii 1 and 2 mm, centres 0.5 mm apart: an overlap of 2.5 mm, beyond twice the smaller radius.
+  EXPECT_NE(refused.output.find("the run went unstable at step 0 (t = 0 s): a contact overlaps by 0.0025 m, more "
+                                "than 2 times the smallest sphero-radius 0.001 m: the grains' cores meet"),
             std::string::npos)
       << refused.output;
   EXPECT_NE(refused.output.find("grains 0, 1."), std::string::npos) << refused.output;
@@ -1320,7 +1321,7 @@ frame_interval = 0.005
   // One sphere thrown up at 10 m/s out of a 5 cm tall domain, checkpoints every 1 ms.
   std::string thrown = replaced(two_spheres, "duration = 0.01", "duration = 0.5\ncheckpoint_interval_unused = 0");
   thrown = replaced(thrown, "checkpoint_interval_unused = 0", "[domain]\nlo = [-0.01, -0.01, -0.001]\nhi = [0.01, 0.01, 0.05]");
-  thrown = replaced(thrown, "position = [0.0008, 0, 0.002]", "position = [0.005, 0, 0.001]");
+  thrown = replaced(thrown, "position = [0.0005, 0, 0.002]", "position = [0.006, 0, 0.002]");
   thrown = replaced(thrown, "position = [0, 0, 0.002]\nmaterial", "position = [0, 0, 0.002]\nvelocity = [0, 0, 10]\nmaterial");
   thrown = replaced(thrown, "frame_interval = 0.005", "frame_interval = 0.005\ncheckpoint_interval = 0.001");
   const fs::path scene = write_file("thrown.toml", thrown);

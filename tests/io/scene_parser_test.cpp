@@ -96,6 +96,29 @@ TEST(SceneParser, UnknownTopLevelTableSuggestsTheNearest) {
   EXPECT_NE(message.find("outptu: unknown key (did you mean 'output'?)"), std::string::npos) << message;
 }
 
+// Found by tests/fuzz/run_fuzz.sh (corpus: control_character_in_key.toml):
+// a control character where a key starts is invalid TOML, refused with its line.
+TEST(SceneParser, AControlCharacterWhereAKeyStartsIsRefusedWithItsLine) {
+  const std::string message = error_of(std::string(kSphereScene) + "\n\x13\x00 = 1\n");
+  EXPECT_NE(message.find("not valid TOML"), std::string::npos) << message;
+  EXPECT_NE(message.find("scene.toml:"), std::string::npos) << message;
+}
+
+// Found by tests/fuzz/run_fuzz.sh (corpus: non_ascii_value.toml): toml++ 3.3
+// reaches undefined behaviour on some bytes outside ASCII where a value
+// starts; TOML allows them only in strings and comments, so they are refused
+// there before toml++ sees them, and accepted in strings and comments.
+TEST(SceneParser, CharactersOutsideAsciiOnlyInStringsAndComments) {
+  const std::string bare = error_of(std::string(kSphereScene) + "\n[output]\nframe_interval = \xcf\xbd\n");
+  EXPECT_NE(bare.find("scene.toml:25: not valid TOML: a character outside ASCII at column 18"), std::string::npos)
+      << bare;
+  std::string quoted = std::string(kSphereScene);
+  quoted.replace(quoted.find("name = \"base\""), 13, "name = \"base \xc2\xb5\" # \xc3\xa9t\xc3\xa9 '\"");
+  EXPECT_EQ(error_of(quoted), "") << "a name in quotes and a comment may hold them";
+  // A --set value outside ASCII is a plain word, as any word that is no TOML value.
+  EXPECT_EQ(error_of(kSphereScene, {"materials.glass.name=\xcf\xbd"}).find("outside ASCII"), std::string::npos);
+}
+
 TEST(SceneParser, WrongTypeNamesWhatIsAccepted) {
   std::string text = kSphereScene;
   text.replace(text.find("density = 2500"), 14, "density = \"heavy\"");

@@ -40,7 +40,7 @@ TEST(Watchdog, AHealthyRunPasses) {
   EnergyReport falling = at_rest(0.4);
   falling.translational_kinetic = 0.55;
   falling.elastic = 0.05;
-  falling.max_overlap = 0.9e-4;
+  falling.max_overlap = 1.9e-4;
   falling.max_speed = 3;
   EXPECT_FALSE(dog.check(falling, frame));
   EXPECT_FALSE(dog.check(at_rest(1.0), frame));
@@ -64,18 +64,18 @@ TEST(Watchdog, NonFiniteStateNamesTheGrains) {
   EXPECT_NE(std::string(error.what()).find("grains 3, 4"), std::string::npos) << error.what();
 }
 
-TEST(Watchdog, OverlapBeyondTheRoundingNamesThePairPressedHardest) {
+TEST(Watchdog, CoresMeetingNamesThePairPressedHardest) {
   const Watchdog dog(at_rest(1.0), 1e-4);
   GrainFrame f = frame_of(6);
   f.contact_pairs = {{0, 1}, {2, 5}, {3, 4}};
   f.contact_forces = {{0, 0, 1}, {0, 3, 0}, {2, 0, 0}};
   EnergyReport e = at_rest(1.0);
-  e.max_overlap = 1.01e-4;
+  e.max_overlap = 2.01e-4;  // beyond 2 r: the cores meet
   const auto found = dog.check(e, [&] { return f; });
   ASSERT_TRUE(found);
   EXPECT_EQ(found->grains, (std::vector<long>{2, 5}));
-  EXPECT_NE(found->what.find("cores interpenetrate"), std::string::npos) << found->what;
-  e.max_overlap = 0.99e-4;
+  EXPECT_NE(found->what.find("cores meet"), std::string::npos) << found->what;
+  e.max_overlap = 1.99e-4;
   EXPECT_FALSE(dog.check(e, [&] { return f; }));
 }
 
