@@ -24,7 +24,8 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 packages=(build-essential cmake pkg-config ca-certificates
           libeigen3-dev libhdf5-dev libcli11-dev libgtest-dev libgmock-dev
           libbenchmark-dev voro++-dev libtomlplusplus-dev
-          python3 python3-numpy python3-matplotlib python3-h5py)
+          python3 python3-numpy python3-matplotlib python3-h5py
+          clang libclang-rt-14-dev)  # clang: libFuzzer for tests/fuzz/run_fuzz.sh
 for v in "${variants[@]}"; do
   case "$v" in
     openmp|cuda) ;;
