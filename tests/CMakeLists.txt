@@ -40,7 +40,7 @@ function(talus_add_host_test name)
     add_dependencies(${name} ${T_DEPENDS})
   endif()
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
   talus_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")

@@ -6,6 +6,7 @@
 // numbers are the packing's.
 #include <kernels/constants.hpp>
 #include "test_paths.hpp"
+#include "work_files.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -36,38 +37,9 @@ namespace {
 namespace fs = std::filesystem;
 namespace h5 = talus::io::h5;
 
-fs::path work_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("talus_cli_test_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-// The work directory goes when every test passed; a failure leaves it to look at.
-class RemoveWorkDirectoryOnSuccess : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (::testing::UnitTest::GetInstance()->Passed()) fs::remove_all(work_dir());
-  }
-};
-::testing::Environment* const kWorkDirectoryCleanup =
-    ::testing::AddGlobalTestEnvironment(new RemoveWorkDirectoryOnSuccess);
-
-fs::path write_file(const std::string& name, const std::string& text) {
-  const fs::path path = work_dir() / name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using talus::test::read_file;
+using talus::test::work_dir;
+using talus::test::write_file;
 
 struct Result {
   int code = -1;

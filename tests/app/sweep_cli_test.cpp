@@ -4,6 +4,7 @@
 // with its reason and the others go on; bad sweep files and directories are
 // refused before anything runs, naming the file, the line and the key.
 #include "test_paths.hpp"
+#include "work_files.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -28,37 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path work_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("talus_sweep_test_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-class RemoveWorkDirectoryOnSuccess : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (::testing::UnitTest::GetInstance()->Passed()) fs::remove_all(work_dir());
-  }
-};
-::testing::Environment* const kWorkDirectoryCleanup =
-    ::testing::AddGlobalTestEnvironment(new RemoveWorkDirectoryOnSuccess);
-
-fs::path write_file(const std::string& name, const std::string& text) {
-  const fs::path path = work_dir() / name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using talus::test::read_file;
+using talus::test::work_dir;
+using talus::test::write_file;
 
 struct Result {
   int code = -1;

@@ -1,6 +1,7 @@
 // Sweep files: the grid's expansion (order, ids, overrides, seeds), the
 // manifest's round trip and run states, the Slurm scripts' time limits.
 #include "test_paths.hpp"
+#include "work_files.hpp"
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,28 +17,9 @@ namespace {
 namespace fs = std::filesystem;
 using talus::io::RunState;
 
-fs::path work_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("talus_sweep_io_test_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-fs::path write_file(const std::string& name, const std::string& text) {
-  const fs::path path = work_dir() / name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using talus::test::read_file;
+using talus::test::work_dir;
+using talus::test::write_file;
 
 const std::string kScene = std::string(TALUS_SOURCE_DIR) + "/configs/default.toml";
 
