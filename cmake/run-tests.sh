@@ -5,7 +5,11 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$top"
 bash cmake/bootstrap.sh openmp
-cmake --preset openmp -DTALUS_BUILD_TESTS=ON -DTALUS_WARNINGS_AS_ERRORS=ON
-cmake --build --preset openmp -j "$(nproc)"
-export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(nproc)} OMP_PROC_BIND=false
-ctest --preset openmp -j 1 --timeout 900
+# Each suite that runs the engine uses $threads OpenMP threads and takes as
+# many of ctest's slots; one-core checks share the rest (tests/CMakeLists.txt).
+cores=$(nproc)
+threads=${OMP_NUM_THREADS:-$(( cores < 2 ? cores : 2 ))}
+cmake --preset openmp -DTALUS_BUILD_TESTS=ON -DTALUS_WARNINGS_AS_ERRORS=ON -DTALUS_TEST_THREADS="$threads"
+cmake --build --preset openmp -j "$cores"
+export OMP_NUM_THREADS=$threads OMP_PROC_BIND=false
+ctest --preset openmp -j "$cores" --timeout 900

@@ -87,4 +87,6 @@ for table in runout_directions.csv runout_classes.csv; do
   cmp "$work/on_slurm/report/$table" "$work/local/report/$table" || fail "the reports' $table differ"
 done
 echo "sweep_on_slurm: passed (Slurm part ${slurm_seconds} s, all $(( $(date +%s) - start )) s)"
+# The daemons' pid files live under $work: stop them before it goes.
+cleanup; trap - EXIT
 rm -rf "$work"
