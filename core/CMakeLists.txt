@@ -22,6 +22,7 @@ talus_warnings(talus_geometry)
 add_library(talus_core STATIC
   scene_description.cpp
   simulation.cpp
+  impact_bound.cpp
   sphere_step.cpp
   polyhedral_step.cpp
   polyhedral_grains.cpp

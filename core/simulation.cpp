@@ -43,18 +43,29 @@ TimeStepBounds bounds_of(const SceneDescription& scene) {
       t.stability_limit =
           std::min(t.stability_limit, critical_step(law.normal_stiffness, t.lightest_mass, law.damping_ratio));
     }
+  t.impact = impact_bound(scene);
   return t;
 }
 
-// The time step the settings ask for, checked against the scene's limit.
-double chosen_time_step(const SimulationSettings& settings, double time_scale, double limit) {
-  const double automatic = settings.time_step_safety * time_scale;
+// The time step the settings ask for, checked against the scene's limits:
+// the explicit scheme's and, unless the springs alone are too soft for the
+// fastest impact (then no dt helps; inspect says so), the impact's travel.
+double chosen_time_step(const SimulationSettings& settings, const TimeStepBounds& bounds) {
+  const double limit = bounds.stability_limit;
+  const ImpactBound& impact = bounds.impact;
+  const double automatic = settings.time_step_safety * bounds.time_scale;
   std::ostringstream why;
   if (settings.time_step > 0 && std::isfinite(settings.time_step)) {
     if (settings.time_step > limit) {
       why << "time step " << settings.time_step << " s is above the stability limit " << limit
           << " s of the scene's stiffest and lightest contact; give at most that, or time_step = 0 for the automatic "
           << automatic << " s";
+      throw std::invalid_argument(why.str());
+    }
+    if (!impact.too_soft() && settings.time_step > impact.time_step_limit) {
+      why << "time step " << settings.time_step << " s would let the fastest impact carry a grain's core through a "
+          << "contact (" << impact.describe() << "; one step may add speed x dt): give at most "
+          << impact.time_step_limit << " s, or time_step = 0 for the automatic step";
       throw std::invalid_argument(why.str());
     }
     return settings.time_step;
@@ -67,7 +78,7 @@ double chosen_time_step(const SimulationSettings& settings, double time_scale, d
           << " s, above the stability limit " << limit << " s; lower the safety factor";
       throw std::invalid_argument(why.str());
     }
-    return automatic;
+    return impact.too_soft() ? automatic : std::min(automatic, impact.time_step_limit);
   }
   throw std::invalid_argument("time_step must be finite and > 0, or 0 for the automatic time step (the stability limit "
                               "of this scene is " + std::to_string(limit) + " s)");
@@ -143,7 +154,7 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   out.physics = resolve_physics(scene, settings);
   const TimeStepBounds bounds = bounds_of(scene);
   out.stability_limit = bounds.stability_limit;
-  out.time_step = chosen_time_step(settings, bounds.time_scale, bounds.stability_limit);
+  out.time_step = chosen_time_step(settings, bounds);
 
   const long n = static_cast<long>(scene.grains.size());
   const int pairs_per_grain =

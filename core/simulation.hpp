@@ -8,6 +8,7 @@
 // and builds the step variant. A Simulation holds that step and runs stages
 // (a fixed time, or until the kinetic energy falls below a threshold),
 // calling analysis hooks every N steps.
+#include "core/impact_bound.hpp"
 #include "core/scene_description.hpp"
 
 #include <kernels/energy.hpp>
@@ -61,6 +62,7 @@ struct TimeStepBounds {
   double stiffest = 0;         // largest normal stiffness of a grain or wall material, N/m
   double time_scale = 0;       // s
   double stability_limit = 0;  // s
+  ImpactBound impact;          // the fastest impact's depth and the dt that keeps it held (core/impact_bound.hpp)
 };
 TimeStepBounds time_step_bounds(const SceneDescription& scene);
 

@@ -79,6 +79,7 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
   t.stiffest = bounds.stiffest;
   t.time_scale = bounds.time_scale;
   t.stability_limit = bounds.stability_limit;
+  t.impact = bounds.impact;
   const std::string scale_text = "sqrt(m_min / Kn_max) = sqrt(" + short_number(t.lightest_mass) + " kg / " +
                                  short_number(t.stiffest) + " N/m) = " + short_number(t.time_scale) + " s";
   if (scene.simulation.dt) {
@@ -92,9 +93,19 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
                         short_number(kMaxSafetyFactor * t.time_scale) +
                         " s): lower dt to at most that or write dt = \"auto\""});
     t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
+    if (!t.impact.too_soft() && t.dt > t.impact.time_step_limit)
+      throw SceneError({scene.place_of("simulation.dt") + ": simulation.dt: dt = " + schema::format_real(t.dt) +
+                        " s would let the fastest impact carry a grain's core through a contact (" +
+                        t.impact.describe() + "; one step adds up to speed x dt): lower dt to at most " +
+                        short_number(t.impact.time_step_limit) + " s or write dt = \"auto\""});
   } else {
     t.dt = scene.simulation.safety_factor * t.time_scale;
     t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
+    if (!t.impact.too_soft() && t.dt > t.impact.time_step_limit) {
+      t.dt = t.impact.time_step_limit;
+      t.reason = "auto: the fastest impact's limit (depth + speed x dt within the sphero-radius), below " +
+                 short_number(scene.simulation.safety_factor) + " x " + scale_text;
+    }
   }
   if (t.dt > t.stability_limit) {
     const std::string key = scene.simulation.dt ? "simulation.dt" : "simulation.safety_factor";

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/impact_bound.hpp"
 #include "core/packing_report.hpp"
 #include "core/shape.hpp"
 #include "io/scene.hpp"
@@ -39,6 +40,7 @@ struct TimeStepChoice {
   double stiffest = 0.0;            // largest normal stiffness of a material in use, N/m
   double time_scale = 0.0;          // sqrt(m_min / Kn_max), s
   double stability_limit = 0.0;     // one-contact limit of the explicit scheme, s
+  ImpactBound impact;               // the fastest impact and the dt that keeps it held
   std::string reason;               // one line: how dt was chosen
 };
 

@@ -77,6 +77,7 @@ SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
   s.dt = built.time_step.dt;
   s.time_scale = built.time_step.time_scale;
   s.stability_limit = built.time_step.stability_limit;
+  s.impact = built.time_step.impact;
   s.dt_reason = built.time_step.reason;
   if (scene.simulation.end == EndCondition::Duration) {
     s.end = "duration " + schema::format_number(scene.simulation.duration) + " s";
@@ -133,6 +134,13 @@ std::string format_summary(const SceneSummary& s, const std::string& backend, st
         << g(gs.equivalent_diameter_mean) << " +- " << g(gs.equivalent_diameter_std) << " m\n";
   out << "dt         " << g(s.dt) << " s (" << s.dt_reason << "; one-contact limit " << g(s.stability_limit)
       << " s)\n"
+      << "impact     up to " << g(s.impact.speed) << " m/s: " << g(s.impact.depth) << " m deep into the softest "
+      << (s.impact.wall ? "wall" : "grain") << " contact, of the " << g(s.impact.sphero_radius)
+      << " m before cores meet; "
+      << (s.impact.too_soft() ? "too soft for one contact to stop it (Kn " + g(s.impact.stiffness_needed()) +
+                                    " N/m would): a grain landing on one vertex or edge may reach its core"
+                              : "dt limit " + g(s.impact.time_step_limit) + " s")
+      << "\n"
       << "end        " << s.end << ": " << s.steps << " steps" << (s.end.rfind("rest", 0) == 0 ? " at most" : "")
       << ", " << s.frames << " frames\n"
       << "backend    " << backend << ", " << threads << " threads\n"
@@ -175,6 +183,10 @@ std::string format_summary_json(const SceneSummary& s) {
       << "  \"dt_reason\": " << json_string(s.dt_reason) << ",\n"
       << "  \"time_scale\": " << json_number(s.time_scale) << ",\n"
       << "  \"stability_limit\": " << json_number(s.stability_limit) << ",\n"
+      << "  \"impact\": {\"speed\": " << json_number(s.impact.speed) << ", \"depth\": " << json_number(s.impact.depth)
+      << ", \"sphero_radius\": " << json_number(s.impact.sphero_radius)
+      << ", \"time_step_limit\": " << json_number(s.impact.time_step_limit)
+      << ", \"too_soft\": " << (s.impact.too_soft() ? "true" : "false") << "},\n"
       << "  \"end\": " << json_string(s.end) << ",\n"
       << "  \"steps\": " << s.steps << ",\n"
       << "  \"frames\": " << s.frames << ",\n"

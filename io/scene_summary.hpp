@@ -34,6 +34,7 @@ struct SceneSummary {
   ShapeStatistics shape_statistics;
   std::vector<GeneratorSummary> generators;
   double dt = 0, time_scale = 0, stability_limit = 0;
+  ImpactBound impact;
   std::string dt_reason;
   std::string end;  // "duration 0.6 s" or "rest (E_kin < 1e-06 of peak), at most 5 s"
   std::int64_t steps = 0;  // planned (at most, for rest)

@@ -270,6 +270,65 @@ TEST(Cli, UnsafeTimeStepNamesTheLineOfTheKey) {
       << set.output;
 }
 
+// A sphere thrown at the base so fast that one contact stops it only 0.9 of
+// its radius deep: an explicit dt with speed x dt beyond the remaining 0.1 r
+// (yet below the 0.3 x time scale cap) is refused naming the largest dt that
+// holds (core/impact_bound.hpp); the automatic dt runs to its end, its
+// watchdog passing.
+TEST(Cli, AnExplicitDtThatAFastImpactWouldGoThroughIsRefused) {
+  const double r = 0.001, density = 2500, kn = 2000, g = 9.81, height = 0.051;
+  const double mass = 4.0 / 3.0 * talus::kPi * r * r * r * density;
+  const double s = std::sqrt(mass / (kn / 2));  // grain on the wall: stiffness in series
+  const double speed = 0.9 * r / s, thrown = speed - std::sqrt(2 * g * height);
+  const double limit = (r - 0.9 * r) / speed, cap = 0.3 * std::sqrt(mass / kn);
+  ASSERT_LT(limit, cap);
+  const std::string text = R"([simulation]
+end = "duration"
+duration = 0.002
+safety_factor = 0.05
+
+[domain]
+lo = [-0.05, -0.05, -0.001]
+hi = [0.05, 0.05, 0.05]
+
+[[materials]]
+name = "steel"
+density = 2500
+normal_stiffness = 2000
+restitution = 0.5
+friction = 0.3
+
+[[walls]]
+name = "base"
+material = "steel"
+
+[[grains]]
+shape = "sphere"
+radius = 0.001
+position = [0, 0, 0.0012]
+velocity = [0, 0, -)" + std::to_string(thrown) + R"(]
+material = "steel"
+
+[output]
+frame_interval = 0.001
+)";
+  const fs::path scene = write_file("fast_impact.toml", text);
+  const std::string dt = std::to_string(0.5 * (limit + cap));
+  const Result refused = talus("inspect '" + scene.string() + "' --set simulation.dt=" + dt);
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--set simulation.dt=" + dt + ":1: simulation.dt: dt = "), std::string::npos)
+      << refused.output;
+  EXPECT_NE(refused.output.find("would let the fastest impact carry a grain's core through a contact"),
+            std::string::npos)
+      << refused.output;
+  const std::size_t at = refused.output.find("lower dt to at most ");
+  ASSERT_NE(at, std::string::npos) << refused.output;
+  EXPECT_NEAR(std::stod(refused.output.substr(at + 20)), limit, 1e-3 * limit) << refused.output;
+  // The automatic dt is below the limit.
+  const Result run = talus("run '" + scene.string() + "' --out '" + (work_dir() / "fast_impact_run").string() + "' --force");
+  EXPECT_EQ(run.code, 0) << run.output;
+}
+
 TEST(Cli, ExistingOutputDirectoryNeedsForce) {
   const fs::path scene = write_file("exists.toml", kSpheres);
   const fs::path out = work_dir() / "exists_out";
