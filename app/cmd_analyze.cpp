@@ -128,6 +128,14 @@ RunPiece read_piece(const fs::path& h5_path) {
   p.steps = io::h5::read_dataset<std::int64_t>(file.id(), "frames/step");
   std::vector<hsize_t> dims;
   p.positions = io::h5::read_dataset<double>(file.id(), "frames/position", &dims);
+  if (!p.complete && dims.size() == 3) {
+    // An unfinished file may hold a frame's time without its positions.
+    const std::size_t frames = std::min({p.times.size(), p.steps.size(), static_cast<std::size_t>(dims[0])});
+    p.times.resize(frames);
+    p.steps.resize(frames);
+    dims[0] = frames;
+    p.positions.resize(frames * dims[1] * dims[2]);
+  }
   if (dims.size() != 3 || dims[0] != p.times.size() || dims[1] != p.generator.size() || dims[2] != 3 ||
       p.steps.size() != p.times.size())
     throw std::runtime_error("holds no frames of grain positions");
@@ -206,7 +214,13 @@ int analyze_command(const AnalyzeArguments& args) {
   std::vector<RunPiece> pieces;
   for (const std::string& run : args.runs) {
     const fs::path given(run);
-    const fs::path h5_path = fs::is_directory(given) ? given / "run.h5" : given;
+    fs::path h5_path = fs::is_directory(given) ? given / "run.h5" : given;
+    // A killed run leaves run.h5.part, readable up to its last frame.
+    if (!fs::exists(h5_path) && fs::is_directory(given) && fs::exists(given / "run.h5.part")) {
+      h5_path = given / "run.h5.part";
+      std::cerr << "talus analyze: " << h5_path.string() << ": the run never finished (it was killed, or is still "
+                << "running): analysing the frames it holds, as an incomplete run\n";
+    }
     if (!fs::exists(h5_path)) {
       std::cerr << "talus analyze: " << h5_path.string() << " does not exist; give the output directory of "
                 << "`talus run` or its run.h5\n";

@@ -123,12 +123,13 @@ void check_output_directory(const std::string& dir, bool force) {
 void check_resumable(const Checkpoint& c, const std::string& path, const std::string& scene_toml, double dt,
                      const std::string& physics, const RunOptions& options) {
   const std::string head = path + ": cannot resume: ";
-  // Output settings do not change the steps: the checkpoint interval may
+  // Output settings do not change the steps: the checkpoint intervals may
   // change in any resume; the rest of [output] too where the resume starts a
   // new run.h5 (--out elsewhere).
   const std::vector<std::string> output_keys =
-      options.resume_in_place ? std::vector<std::string>{"output.checkpoint_interval"}
-                              : std::vector<std::string>{"output.*"};
+      options.resume_in_place
+          ? std::vector<std::string>{"output.checkpoint_interval", "output.checkpoint_wall_interval"}
+          : std::vector<std::string>{"output.*"};
   const std::string difference =
       scene_difference(c.text("scene"), scene_toml, "the checkpoint", "this run", output_keys);
   if (!difference.empty())
@@ -225,6 +226,14 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     if (!std::filesystem::exists(from.existing))
       throw CheckpointError(options.resume_path + ": cannot resume in place: " + h5_path +
                             " is missing; resume into a new directory with --out");
+    // A run that ends in any way but a kill finishes run.h5; an unfinished
+    // run.h5.part holds frames past the checkpoint, which a continuation
+    // would repeat.
+    if (from.existing != h5_path)
+      throw CheckpointError(options.resume_path + ": cannot resume in place: " + from.existing +
+                            " was never finished (the run was killed); resume into a new directory instead: " +
+                            resume_command(scene.source, options.resume_path, options.overrides) + " --out " + dir +
+                            "-resumed");
     from.resume_step = step;
     from.frame_steps = frame_steps;
     from.series_steps = series_steps;
@@ -263,11 +272,13 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     writer.append_frame(first);
     writer.append_series(sample_of(sim, initial));
     if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, first);
+    writer.flush();
   }
   // A resumed run's frame at its checkpoint step is the interrupted run's
   // (in place) or not written (in a new directory).
   std::int64_t last_frame_step = resume ? std::max(step, writer.last_frame_step()) : 0;
   std::int64_t last_checkpoint_step = resume ? step : -1;
+  auto last_checkpoint_wall = std::chrono::steady_clock::now();
 
   // Every checkpoint follows a forced rebuild of the lists: the state it
   // holds is what a resumed engine rebuilds from, so both go on alike.
@@ -278,6 +289,8 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     write_checkpoint(path, checkpoint_of(scene_toml, sim, options, physics, peak_kinetic));
     outcome.checkpoint_path = path;
     last_checkpoint_step = sim.step_count();
+    last_checkpoint_wall = std::chrono::steady_clock::now();
+    writer.flush();
   };
   auto next_multiple = [](std::int64_t s, std::int64_t every) { return (s / every + 1) * every; };
 
@@ -317,7 +330,12 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
         at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
       }
       const bool frame_due = step % frame_steps == 0;
-      const bool checkpoint_due = checkpoint_steps > 0 && step % checkpoint_steps == 0 && step != end_steps;
+      const bool wall_checkpoint_due =
+          scene.output.checkpoint_wall_interval > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_wall).count() >=
+              scene.output.checkpoint_wall_interval;
+      const bool checkpoint_due =
+          step != end_steps && ((checkpoint_steps > 0 && step % checkpoint_steps == 0) || wall_checkpoint_due);
       const bool out_of_time =
           options.stop_after_seconds > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >=
@@ -329,6 +347,8 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
         writer.append_frame(frame);
         last_frame_step = step;
         if (scene.output.surfaces == SurfaceFrames::Every) writer.write_surfaces(built, frame);
+        // On disk at every frame: a killed run leaves a readable run.h5.part.
+        writer.flush();
       }
       if (checkpoint_due && !at_rest && !stop) write_checkpoint_now();
       progress.update(sim.time(), step);

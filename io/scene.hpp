@@ -129,6 +129,7 @@ struct OutputSettings {
   double series_interval = 0.0;   // s between energy/contact samples (resolved to frame_interval / 10 if absent)
   std::vector<std::string> fields{"position", "quaternion", "velocity", "angular_velocity"};
   double checkpoint_interval = 0.0;  // s of simulated time; 0: only at the end or on interruption
+  double checkpoint_wall_interval = 600.0;  // s of wall time between checkpoints; 0: none by wall time
   SurfaceFrames surfaces = SurfaceFrames::FirstAndLast;
 };
 

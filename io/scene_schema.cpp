@@ -911,6 +911,13 @@ std::vector<TableSpec> build_tables() {
                          .unit("s")
                          .by_default(make(0.0))
                          .non_negative());
+    t.keys.push_back(field(output_at, &OutputSettings::checkpoint_wall_interval, ValueKind::Real,
+                           "checkpoint_wall_interval",
+                           "Wall time between checkpoints, so that a run killed (SIGKILL, a lost node) loses at most "
+                           "this much; 0: none by wall time.")
+                         .unit("s")
+                         .by_default(make(600.0))
+                         .non_negative());
     t.keys.push_back(enum_field(output_at, &OutputSettings::surfaces,
                                 {{"none", SurfaceFrames::None},
                                  {"first_and_last", SurfaceFrames::FirstAndLast},

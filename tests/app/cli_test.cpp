@@ -827,6 +827,44 @@ TEST(Cli, KilledRunResumesIntoANewDirectory) {
   EXPECT_GE(h5::read_int_attribute(file.id(), "frame_count"), 1);
 }
 
+// After SIGKILL: the last checkpoint by wall time (output.checkpoint_wall_interval,
+// no simulated-time interval set) is there, the frames written so far are
+// readable, and analyze reads them and says the run is incomplete.
+TEST(Cli, AKilledRunKeepsItsWallTimeCheckpointAndReadableFrames) {
+  std::string text = replaced(kSpheres, "duration = 0.3", "duration = 100.0");
+  text = replaced(text, "frame_interval = 0.05", "frame_interval = 0.01\ncheckpoint_wall_interval = 0.3");
+  text = with_side_walls(text);
+  const fs::path scene = write_file("killed_wall.toml", text);
+  const fs::path out = work_dir() / "killed_wall_out";
+  const int status = run_until_signalled(scene, out, work_dir() / "killed_wall_log.txt", "checkpoint.bin", SIGKILL, 700);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed: " << read_file(work_dir() / "killed_wall_log.txt");
+  ASSERT_FALSE(fs::exists(out / "run.h5"));
+  ASSERT_TRUE(fs::exists(out / "run.h5.part"));
+  const talus::io::Checkpoint last = talus::io::read_checkpoint((out / "checkpoint.bin").string());
+  EXPECT_GT(last.integer("step"), 0);
+  {
+    auto file = h5::open_file((out / "run.h5.part").string(), false);
+    EXPECT_EQ(h5::read_int_attribute(file.id(), "complete"), 0);
+    EXPECT_GE(dataset(out / "run.h5.part", "frames/time").size(), 2u);
+  }
+  // The run-out analysis needs a column: a killed column run is analysed.
+  const fs::path column = write_file("killed_column.toml", replaced(read_file(fs::path(TALUS_SOURCE_DIR) / "configs/default.toml"),
+                                                                    "duration = 0.3", "duration = 100.0"));
+  const fs::path column_out = work_dir() / "killed_column_out";
+  const int column_status =
+      run_until_signalled(column, column_out, work_dir() / "killed_column_log.txt", "run.h5.part", SIGKILL, 1500);
+  ASSERT_TRUE(WIFSIGNALED(column_status)) << read_file(work_dir() / "killed_column_log.txt");
+  const Result analysed = talus("analyze '" + column_out.string() + "' --no-plots");
+  EXPECT_EQ(analysed.code, 0) << analysed.output;
+  EXPECT_NE(analysed.output.find("run.h5.part: the run never finished"), std::string::npos) << analysed.output;
+  EXPECT_NE(analysed.output.find("INCOMPLETE run"), std::string::npos) << analysed.output;
+  // Continuing the unfinished file in place is refused with the command that resumes elsewhere.
+  const Result in_place = talus("run '" + scene.string() + "' --resume '" + (out / "checkpoint.bin").string() + "'");
+  EXPECT_EQ(in_place.code, 2) << in_place.output;
+  EXPECT_NE(in_place.output.find("run.h5.part was never finished (the run was killed)"), std::string::npos)
+      << in_place.output;
+}
+
 TEST(Cli, StopAfterWallTimeWritesACheckpointAndResumes) {
   std::string text = replaced(kSpheres, "duration = 0.3", "duration = 8.0");
   text = with_side_walls(text);
