@@ -52,7 +52,7 @@ Watchdog::Finding Watchdog::assess(const EnergyReport& now) const {
   if (!std::isfinite(now.kinetic()) || !std::isfinite(now.gravitational_potential) || !std::isfinite(now.elastic) ||
       !std::isfinite(now.max_speed) || !std::isfinite(now.max_overlap))
     return Finding::NonFinite;
-  if (smallest_sphero_radius_ > 0 && now.max_overlap > kMaxOverlapRatio * smallest_sphero_radius_)
+  if (smallest_sphero_radius_ > 0 && now.max_overlap >= kMaxOverlapRatio * smallest_sphero_radius_)
     return Finding::Overlap;
   const double gravity_work = std::max(0.0, static_cast<double>(start_.gravitational_potential - now.gravitational_potential));
   const double available = start_.kinetic() + start_.elastic + gravity_work;
@@ -77,7 +77,7 @@ Instability Watchdog::describe(Finding f, const EnergyReport& now, const GrainFr
       break;
     }
     case Finding::Overlap: {
-      i.what = "a contact overlaps by " + number(now.max_overlap) + " m, more than " + number(kMaxOverlapRatio) +
+      i.what = "a contact overlaps by " + number(now.max_overlap) + " m, at least " + number(kMaxOverlapRatio) +
                " times the smallest sphero-radius " + number(smallest_sphero_radius_) +
                " m: the grains' cores meet";
       // The pair pressed hardest: the deepest overlap where the stiffness is one.

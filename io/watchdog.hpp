@@ -3,7 +3,7 @@
 // writing nonsense. Checked at every energy sample and before every
 // checkpoint, so a checkpoint on disk always holds a state that passed:
 //   - non-finite state: a position, velocity or energy is NaN or infinite;
-//   - cores meeting: the deepest contact overlap exceeds kMaxOverlapRatio
+//   - cores meeting: the deepest contact overlap reaches kMaxOverlapRatio
 //     times the smallest sphero-radius (a sphere's: its radius), twice it
 //     being where two grains' cores meet (the overlap is 2 r less the cores'
 //     distance) and the contact normal is lost;

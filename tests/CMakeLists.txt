@@ -3,6 +3,13 @@
 # Discovery happens when ctest runs, so a CUDA build links here without a GPU.
 include(GoogleTest)
 
+# ctest -j N schedules by PROCESSORS: a suite that steps the engine (or runs
+# talus) uses TALUS_TEST_THREADS OpenMP threads and is given that many slots,
+# so it runs beside nothing on a machine of that many cores; the one-core
+# checks (fuzzing, the report, the Slurm test, which mostly waits on its
+# scheduler) take one slot and run side by side.
+set(TALUS_TEST_THREADS 2 CACHE STRING "ctest slots of a suite that runs the engine (cmake/run-tests.sh sets OMP_NUM_THREADS to match)")
+
 # Paths the suites need, as a generated header rather than -D string flags
 # (Kokkos' compiler launcher drops the quotes of string definitions).
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.hpp CONTENT
@@ -15,14 +22,21 @@ add_library(talus_test_main STATIC kokkos_main.cpp)
 target_link_libraries(talus_test_main PUBLIC GTest::gtest talus_kernels)
 
 function(talus_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE talus_test_main ${T_LIBS})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_include_directories(${name} PRIVATE ${PROJECT_BINARY_DIR}/tests/generated)
   talus_warnings(${name})
+  set(label)
+  if(T_LABEL)
+    set(label LABELS ${T_LABEL})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" PROCESSORS ${TALUS_TEST_THREADS} ${label})
 endfunction()
+
+# talus_add_test(... LABEL stability), and talus_add_host_test's, labels
+# every test of the suite.
 
 # talus_add_host_test(name SOURCES ... LIBS ...): a suite of host-only code
 # (no Kokkos): plain GoogleTest main, so GPU builds compile it with the host
@@ -31,7 +45,7 @@ endfunction()
 # host compiler alone compiles them, as in the OpenMP build). DEPENDS: targets
 # the suite runs (the talus executable).
 function(talus_add_host_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS;DEPENDS" ${ARGN})
   if(NOT TALUS_BUILD_HOST_TESTS)
     return()
   endif()
@@ -40,10 +54,14 @@ function(talus_add_host_test name)
     add_dependencies(${name} ${T_DEPENDS})
   endif()
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_BINARY_DIR}/tests/generated ${PROJECT_SOURCE_DIR}/tests)
   talus_warnings(${name})
+  set(label)
+  if(T_LABEL)
+    set(label LABELS ${T_LABEL})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+                       PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" PROCESSORS ${TALUS_TEST_THREADS} ${label})
 endfunction()
 
 talus_add_test(test_backend SOURCES backend_test.cpp)
@@ -74,6 +92,7 @@ talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIB
 talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_core)
+add_subdirectory(stability)
 talus_add_host_test(test_app_cli SOURCES app/cli_test.cpp LIBS talus_scene DEPENDS talus)
 talus_add_host_test(test_app_sweep SOURCES app/sweep_cli_test.cpp LIBS talus_scene DEPENDS talus)
 talus_add_host_test(test_io_sweep SOURCES io/sweep_test.cpp LIBS talus_scene)
@@ -83,14 +102,15 @@ if(TALUS_BUILD_HOST_TESTS)
   # A sweep through a real Slurm started for the test (tests/slurm/README.md): ctest -L slurm.
   add_test(NAME Slurm.SweepRequeuesAndMatchesALocalSweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_on_slurm.sh $<TARGET_FILE:talus>)
-  set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 900)
+  set_tests_properties(Slurm.SweepRequeuesAndMatchesALocalSweep PROPERTIES LABELS slurm PROCESSORS 1 TIMEOUT 900)
   # The paper's qualitative findings on a coarse square column at three heights (configs/sweeps/ci_reduced.toml).
   add_test(NAME Reproduction.ReducedSquareStudy
            COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
-  set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction TIMEOUT 900)
+  set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction PROCESSORS ${TALUS_TEST_THREADS} TIMEOUT 900)
   # The scene parser and the checkpoint reader fuzzed for 20 s each (tests/fuzz/run_fuzz.sh; Debian's clang).
   add_test(NAME Fuzz.SceneParserAndCheckpointReader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh 20)
-  set_tests_properties(Fuzz.SceneParserAndCheckpointReader PROPERTIES LABELS fuzz TIMEOUT 600)
+  set_tests_properties(Fuzz.SceneParserAndCheckpointReader PROPERTIES LABELS fuzz PROCESSORS 1 TIMEOUT 600)
   # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
   add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+  set_tests_properties(Report.SyntheticStudy PROPERTIES PROCESSORS 1)
 endif()

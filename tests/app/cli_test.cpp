@@ -1380,8 +1380,8 @@ frame_interval = 0.005
   const Result refused = talus("run '" + overlapping.string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(refused.code, 4) << refused.output;
   // Radii 1 and 2 mm, centres 0.5 mm apart: an overlap of 2.5 mm, beyond twice the smaller radius.
-  EXPECT_NE(refused.output.find("the run went unstable at step 0 (t = 0 s): a contact overlaps by 0.0025 m, more "
-                                "than 2 times the smallest sphero-radius 0.001 m: the grains' cores meet"),
+  EXPECT_NE(refused.output.find("the run went unstable at step 0 (t = 0 s): a contact overlaps by 0.0025 m, at "
+                                "least 2 times the smallest sphero-radius 0.001 m: the grains' cores meet"),
             std::string::npos)
       << refused.output;
   EXPECT_NE(refused.output.find("grains 0, 1."), std::string::npos) << refused.output;
