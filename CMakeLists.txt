@@ -18,6 +18,7 @@ option(TALUS_BUILD_BENCH "Build the benchmarks" ON)
 option(TALUS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 find_package(Kokkos REQUIRED)
+include(cmake/CheckKokkosViewMove.cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Eigen is host-only in talus (core/): keep nvcc and hipcc from annotating it
 # for the device, which only yields warnings and slower compiles.
