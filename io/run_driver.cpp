@@ -187,7 +187,11 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   if (options.engine_ready) options.engine_ready();
   if (!in_place) {
     check_output_directory(dir, options.force);
-    std::filesystem::create_directories(dir);
+    std::error_code made;
+    std::filesystem::create_directories(dir, made);
+    if (made)
+      throw std::runtime_error("cannot create the output directory " + dir + " (" + made.message() +
+                               "): give --out a directory you can write");
     for (const std::string& name : run_output_files()) std::filesystem::remove(dir + "/" + name);
     for (const std::string& name : analysis_output_files()) std::filesystem::remove(dir + "/" + name);
   }

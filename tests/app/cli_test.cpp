@@ -329,6 +329,20 @@ frame_interval = 0.001
   EXPECT_EQ(run.code, 0) << run.output;
 }
 
+// An output directory that cannot be made (under a regular file; under
+// /proc) is named with the reason and the fix, not blamed on a full disk.
+TEST(Cli, AnOutputDirectoryThatCannotBeMadeIsNamed) {
+  const fs::path scene = write_file("unwritable.toml", kSpheres);
+  const fs::path file = write_file("a_file", "not a directory");
+  for (const fs::path& out : {file / "run", fs::path("/proc/talus_cannot_write_here")}) {
+    const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+    EXPECT_EQ(run.code, 1) << run.output;
+    EXPECT_NE(run.output.find("cannot create the output directory " + out.string()), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("give --out a directory you can write"), std::string::npos) << run.output;
+    EXPECT_EQ(run.output.find("is full"), std::string::npos) << run.output;
+  }
+}
+
 TEST(Cli, ExistingOutputDirectoryNeedsForce) {
   const fs::path scene = write_file("exists.toml", kSpheres);
   const fs::path out = work_dir() / "exists_out";
@@ -1295,7 +1309,10 @@ TEST(Cli, AWriteThatFailsMidRunEndsCleanly) {
                              "output.frame_interval=0.0002 --set output.surfaces=none --out '" + out.string() + "'",
                              "&1");
   EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("talus run: the run failed: HDF5: cannot append to "), std::string::npos) << r.output;
+  // The write that fails: a frame's append, or its flush to disk.
+  EXPECT_TRUE(r.output.find("talus run: the run failed: HDF5: cannot append to ") != std::string::npos ||
+              r.output.find("talus run: the run failed: HDF5: cannot flush ") != std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(out / "run.h5"));
   EXPECT_TRUE(fs::exists(out / "run.h5.part"));
   EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
