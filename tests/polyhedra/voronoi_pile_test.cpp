@@ -9,9 +9,7 @@
 // docs/contact_model.md) and dt = 0.035 sqrt(m_mean / Kn) (the paper-equivalent factor;
 // 0.1 leaves a kinetic energy floor of about 5e-6 of the peak: the several
 // vertex contacts of one face-to-face contact stiffen it beyond Kn).
-#include "polyhedra_helpers.hpp"
-
-#include "core/voronoi_packing.hpp"
+#include "tests/polyhedra/voronoi_column.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,36 +19,19 @@
 namespace talus::test {
 namespace {
 
-constexpr double kD = 0.002, kG = 9.81;
+constexpr double kD = kColumnCell;
 
-struct Pile {
-  SceneDescription scene;
-  SimulationSettings settings;
-};
+using Pile = Column;
 
 Pile make_pile(std::uint64_t seed) {
-  core::PackingParams params;
-  params.section = core::CrossSection::square(0.01);
-  params.height = 0.012;
-  params.cell_size = kD;
-  params.seed = seed;
-  const core::Packing packing = core::generate_voronoi_packing(params);
-  Pile p;
-  p.scene = open_scene({0, 0, -kG}, 0.05);
-  p.scene.domain_lo[2] = -0.005;
-  const double kn = 1e3 * kDensity * kG * kD * kD;
-  const Material m = make_material(kn, 0.5 * kn, 0.2, 0.4);
-  p.scene.materials = {m};
-  p.scene.walls = {base_wall(m)};
-  p.scene.skin = 0.1 * kD;
-  add_voronoi_packing(p.scene, packing, kDensity);
-  double m_mean = 0;
-  for (const auto& g : p.scene.grains) m_mean += g.mass;
-  m_mean /= p.scene.grains.size();
-  double m_min = m_mean;
-  for (const auto& g : p.scene.grains) m_min = std::min(m_min, g.mass);
+  Pile p = make_column(seed);
+  double m_mean = 0, m_min = p.scene.grains.front().mass;
+  for (const auto& g : p.scene.grains) {
+    m_mean += g.mass;
+    m_min = std::min(m_min, g.mass);
+  }
+  m_mean /= static_cast<double>(p.scene.grains.size());
   std::printf("pile: %zu grains, m_min / m_mean = %.3f\n", p.scene.grains.size(), m_min / m_mean);
-  p.settings.time_step = 0.035 * std::sqrt(m_mean / kn);
   return p;
 }
 

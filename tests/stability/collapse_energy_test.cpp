@@ -4,7 +4,7 @@
 // drop of potential energy) must equal kinetic + elastic + dissipated
 // (normal damping and tangential slip) within 1 % of that work, at every
 // sample once the column has fallen (work above a tenth of its final value).
-#include "tests/stability/voronoi_column.hpp"
+#include "tests/polyhedra/voronoi_column.hpp"
 
 #include <gtest/gtest.h>
 

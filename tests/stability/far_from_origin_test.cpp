@@ -8,7 +8,7 @@
 // and the mean height of the grains agree within 2 % of the cell size, and
 // no grain has gone below the base in either run. talus computes in double
 // precision only (there is no mixed-precision path to bound).
-#include "tests/stability/voronoi_column.hpp"
+#include "tests/polyhedra/voronoi_column.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 #pragma once
-// The stability suite's reduced column: a 1 cm x 1 cm x 1.2 cm Voronoi
-// column of d = 2 mm cells (about 120 grains, r = 0.1 d, 20 % removed) on the
-// base, Kn = 1e3 rho g d^2, at dt = 0.035 sqrt(m_mean / Kn) (as
-// tests/polyhedra/voronoi_pile_test.cpp), optionally moved rigidly by
-// `offset` (grains, base and domain together).
+// The reduced column of the polyhedral and stability suites: a 1 cm x 1 cm
+// x 1.2 cm Voronoi column of d = 2 mm cells (about 120 grains, r = 0.1 d,
+// 20 % removed) on the base, Kn = 1e3 rho g d^2, at dt = 0.035
+// sqrt(m_mean / Kn), optionally moved rigidly by `offset` (grains, base and
+// domain together).
 #include "tests/polyhedra/polyhedra_helpers.hpp"
 
 #include "core/voronoi_packing.hpp"
