@@ -176,6 +176,21 @@ material = "glass"
       // A column sunk into the base: accepted before, failing later blaming the domain.
       {replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002\nbase_z = -0.004"),
        "start with their core behind wall \"base\""},
+      // Every input class of a number: out of range, zero, not finite.
+      {replaced(kSpheres, "friction = 0.3", "friction = -0.1"), "friction: -0.1 is out of range: accepted [0, inf)"},
+      {replaced(kSpheres, "restitution = 0.5", "restitution = 0.0"), "0.0 is out of range: accepted (0, 1]"},
+      {replaced(kSpheres, "density = 2500", "density = 0"), "density: 0.0 kg/m^3 is out of range: accepted (0, inf)"},
+      {replaced(kSpheres, "normal_stiffness = 20", "normal_stiffness = nan"), "normal_stiffness: must be a finite number"},
+      {replaced(kSpheres, "normal_stiffness = 20", "normal_stiffness = inf"), "normal_stiffness: must be a finite number"},
+      {replaced(kSpheres, "position = [0, 0, 0.0015]", "position = [0, nan, 0.0015]"),
+       "grains[0].position: component 1 = must be a finite number"},
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\nnormal = [0, 0, 0]"),
+       "walls[0].normal: the normal must be a non-zero vector"},
+      {replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002\nremoval_fraction = 1.0"),
+       "removal_fraction: 1.0 is out of range: accepted [0, 1)"},
+      {replaced(replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002"), "cell_size = 0.002",
+                "cell_size = 0.02"),
+       "impossible geometry: cell_size 0.02 m must be smaller than"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
@@ -341,6 +356,31 @@ TEST(Cli, AnOutputDirectoryThatCannotBeMadeIsNamed) {
     EXPECT_NE(run.output.find("give --out a directory you can write"), std::string::npos) << run.output;
     EXPECT_EQ(run.output.find("is full"), std::string::npos) << run.output;
   }
+}
+
+// Random bytes given as the checkpoint to resume, or as the run file to
+// analyse, are refused by name, and nothing is written.
+TEST(Cli, RandomBytesAsACheckpointOrARunFileAreRefused) {
+  std::string bytes(4096, '\0');
+  std::uint32_t x = 12345;
+  for (char& c : bytes) {
+    x = x * 1664525u + 1013904223u;
+    c = static_cast<char>(x >> 24);
+  }
+  const fs::path scene = write_file("random.toml", kSpheres);
+  const fs::path checkpoint = write_file("random.bin", bytes);
+  const fs::path out = work_dir() / "random_out";
+  const Result resume = talus("run '" + scene.string() + "' --resume '" + checkpoint.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(resume.code, 2) << resume.output;
+  EXPECT_NE(resume.output.find(checkpoint.string() + ": not a talus checkpoint"), std::string::npos) << resume.output;
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path run_dir = work_dir() / "random_run";
+  fs::create_directories(run_dir);
+  std::ofstream(run_dir / "run.h5", std::ios::binary) << bytes;
+  const Result analysed = talus("analyze '" + run_dir.string() + "'");
+  EXPECT_EQ(analysed.code, 1) << analysed.output;
+  EXPECT_NE(analysed.output.find("(is it an HDF5 file?)"), std::string::npos) << analysed.output;
+  EXPECT_FALSE(fs::exists(run_dir / "runout.json"));
 }
 
 TEST(Cli, ExistingOutputDirectoryNeedsForce) {
