@@ -33,6 +33,9 @@ struct ImpactBound {
   double time_step_limit = 0;
 
   bool too_soft() const { return depth >= sphero_radius; }
+  // Whether `dt` would let the fastest impact through. Never where the
+  // springs alone are too soft: no dt helps there (inspect says so).
+  bool refuses(double dt) const { return !too_soft() && dt > time_step_limit; }
   // The normal stiffness the worst contact law needs so that depth is half
   // its sphero-radius: m (2 v / r)^2.
   double stiffness_needed() const {

@@ -48,8 +48,7 @@ TimeStepBounds bounds_of(const SceneDescription& scene) {
 }
 
 // The time step the settings ask for, checked against the scene's limits:
-// the explicit scheme's and, unless the springs alone are too soft for the
-// fastest impact (then no dt helps; inspect says so), the impact's travel.
+// the explicit scheme's and the fastest impact's (ImpactBound::refuses).
 double chosen_time_step(const SimulationSettings& settings, const TimeStepBounds& bounds) {
   const double limit = bounds.stability_limit;
   const ImpactBound& impact = bounds.impact;
@@ -62,7 +61,7 @@ double chosen_time_step(const SimulationSettings& settings, const TimeStepBounds
           << automatic << " s";
       throw std::invalid_argument(why.str());
     }
-    if (!impact.too_soft() && settings.time_step > impact.time_step_limit) {
+    if (impact.refuses(settings.time_step)) {
       why << "time step " << settings.time_step << " s would let the fastest impact carry a grain's core through a "
           << "contact (" << impact.describe() << "; one step may add speed x dt): give at most "
           << impact.time_step_limit << " s, or time_step = 0 for the automatic step";
@@ -78,7 +77,7 @@ double chosen_time_step(const SimulationSettings& settings, const TimeStepBounds
           << " s, above the stability limit " << limit << " s; lower the safety factor";
       throw std::invalid_argument(why.str());
     }
-    return impact.too_soft() ? automatic : std::min(automatic, impact.time_step_limit);
+    return impact.refuses(automatic) ? impact.time_step_limit : automatic;
   }
   throw std::invalid_argument("time_step must be finite and > 0, or 0 for the automatic time step (the stability limit "
                               "of this scene is " + std::to_string(limit) + " s)");

@@ -93,7 +93,7 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
                         short_number(kMaxSafetyFactor * t.time_scale) +
                         " s): lower dt to at most that or write dt = \"auto\""});
     t.reason = "explicit: " + short_number(ratio) + " x " + scale_text;
-    if (!t.impact.too_soft() && t.dt > t.impact.time_step_limit)
+    if (t.impact.refuses(t.dt))
       throw SceneError({scene.place_of("simulation.dt") + ": simulation.dt: dt = " + schema::format_real(t.dt) +
                         " s would let the fastest impact carry a grain's core through a contact (" +
                         t.impact.describe() + "; one step adds up to speed x dt): lower dt to at most " +
@@ -101,7 +101,7 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
   } else {
     t.dt = scene.simulation.safety_factor * t.time_scale;
     t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
-    if (!t.impact.too_soft() && t.dt > t.impact.time_step_limit) {
+    if (t.impact.refuses(t.dt)) {
       t.dt = t.impact.time_step_limit;
       t.reason = "auto: the fastest impact's limit (depth + speed x dt within the sphero-radius), below " +
                  short_number(scene.simulation.safety_factor) + " x " + scale_text;

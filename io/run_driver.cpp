@@ -294,7 +294,6 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     outcome.checkpoint_path = path;
     last_checkpoint_step = sim.step_count();
     last_checkpoint_wall = std::chrono::steady_clock::now();
-    writer.flush();
   };
   auto next_multiple = [](std::int64_t s, std::int64_t every) { return (s / every + 1) * every; };
 

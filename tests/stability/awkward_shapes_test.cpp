@@ -150,8 +150,7 @@ TEST(AwkwardShapes, ElongatedBoxDroppedOnTheBaseComesToRest) {
 
 TEST(AwkwardShapes, FlatBoxDroppedOnTheBaseComesToRest) {
   // An 8:8:1 box (16 x 16 x 2 mm, r = 0.2 mm), tilted and dropped as above;
-  // at rest within 0.2 s. Measured margin: at rest up to 2.4 times the
-  // automatic dt, not by 0.2 s from 2.8 times.
+  // at rest within 0.2 s (its dt margin: tests/stability/README.md).
   SceneDescription scene = base_scene();
   add_box(scene, {0.016, 0.016, 0.002, 0.0002}, kTilt, 0, 0, 0.0002);
   expect_settles(settle(scene, {0.016}, 0.2), 0.2, "flat 8:8:1");
@@ -161,9 +160,8 @@ TEST(AwkwardShapes, SliverDroppedOnTheBaseComesToRest) {
   // A sliver: core 7.8 x 7.8 mm and 0.1 um thick (1e-3 r), r = 0.1 mm (8 x
   // 8 x 0.2 mm outside, 40:40:1), tilted and dropped as above. Lying flat,
   // its top and bottom vertices are all within r of the base: eight springs
-  // instead of four. At rest within 0.2 s. Measured margin: at rest up to
-  // 1.5 times the automatic dt; energy from nowhere from 2 times (16 times
-  // what gravity gave at 2.4 times).
+  // instead of four, which is why its dt margin is the smallest
+  // (tests/stability/README.md). At rest within 0.2 s.
   SceneDescription scene = base_scene();
   add_box(scene, {0.008, 0.008, 0.0002 + 1e-7, 0.0001}, kTilt, 0, 0, 0.0002);
   expect_settles(settle(scene, {0.008}, 0.2), 0.2, "sliver 40:40:1");

@@ -2,7 +2,7 @@
 // through the degenerate point, taken through the whole step as in
 // tests/polyhedra/placed_contacts_test.cpp: make_step_engine lists and
 // evaluates the feature pairs and gathers the forces of t = 0, then kSteps
-// steps run. Measured: the total force on the moving grain.
+// steps run. Checked: the total force on the moving grain.
 //
 // Geometry: rounded cubes of outer edge a = 1 cm, sphero-radius r = 0.5 mm,
 // core half-edge h = a/2 - r; contacts placed at overlap delta = 10 um (core
@@ -141,11 +141,10 @@ TEST(DegenerateGeometry, TwistedParallelEdgesHandOverOnceFromTheTwoEndsToTheCros
   // changes between neighbouring twists by at most 2 Kn rho |dtheta| (1 + 2
   // delta / d) + 1e-9 F1 (rho = h, the farthest end from the pivot), except
   // at one hand-over per sense where it may fall by at most the factor 2.
-  // Measured: the hand-over is that factor exactly (the line-to-point limit
-  // of docs/narrow_phase.md), at theta_h = sqrt(kTieTolerance L / s) = 2.45e-5
-  // rad (L = 2 h the edge, s = 1.5 mm the lower end's distance from the
-  // crossing), where the torque on the upper cube also drops from 3 mm F1
-  // to 0.
+  // The factor 2 is the line-to-point limit of docs/narrow_phase.md: two end
+  // contacts hand over to one crossing contact at theta_h =
+  // sqrt(kTieTolerance L / s) (L = 2 h the edge, s the lower end's distance
+  // from the crossing); what was measured is in tests/stability/README.md.
   std::vector<double> angles{0};
   for (int p = -120; p <= -20; p += 2) angles.push_back(std::pow(10.0, p / 10.0));
   for (int k = 1; k <= 30; ++k) angles.push_back(0.05 * k);
@@ -305,8 +304,8 @@ TEST(DegenerateGeometry, CoincidentFacesTwistedHandOverOnceToTheOctagon) {
   // about the normal by 0, +-1e-15 .. 1e-2 rad (3 per decade): finite,
   // total force along z (lateral below 1e-9 F1), between 4 F1 and 8 F1; it
   // changes between neighbours by at most 8 Kn a |dtheta| (1 + 2 delta / d)
-  // + 1e-9 F1, except at one hand-over per sense. Measured: 4 F1 (the
-  // square's corners) up to theta_h, then 8 F1 centred (6 F1 offset): each
+  // + 1e-9 F1, except at one hand-over per sense: 4 F1 (the square's
+  // corners) up to theta_h, then up to 8 F1 centred: each
   // pair of coinciding sides, twisted, crosses in its middle, a corner of the
   // overlap octagon with the full overlap delta (the line-to-point limit of
   // docs/narrow_phase.md); theta_h = sqrt(kTieTolerance L / s) = 1.4e-5 rad
@@ -394,9 +393,8 @@ TEST(DegenerateGeometry, VeryShortEdgesGiveFiniteForcesAndOneContactJumpsAtMost)
   //    neighbours (at most one corner of the overlap polygon appears or goes
   //    at a time, at full overlap) and |F| <= 5 F1 (the most corners that
   //    overlap of a triangle with a face's corner has).
-  // Measured: jumps of exactly F1 (3 -> 4 -> 3 F1 over a side, 3 -> 4 -> 5
-  // -> 4 -> 3 -> 2 -> 1 F1 over a corner) within e of motion, for every e:
-  // the force does not converge to the sharp corner's F1 as e -> 0.
+  // Each jump is one corner of the overlap polygon at full overlap, so the
+  // force does not converge to the sharp corner's F1 as e -> 0.
   for (const double e : {1e-4, 1e-6, 1e-10}) {
     SCOPED_TRACE(::testing::Message() << "e = " << e);
     const Sample flat = sample(triangle_over_face(e, 0, 0.0005, 0.0003, false), 1);
