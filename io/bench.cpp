@@ -159,6 +159,10 @@ BenchResult run_bench(const Scene& scene, const BuiltScene& built, const BenchOp
   const EnergyReport energy = sim.energy();
   const double grains = static_cast<double>(std::max<std::int64_t>(r.grains, 1));
   r.candidate_pairs_per_grain = sim.candidate_pairs() / grains;
+  const ContactWork listing = sim.contact_work();
+  r.listed_feature_pairs_per_grain = static_cast<double>(listing.listed_feature_pairs) / grains;
+  r.feature_pair_slots_per_grain = static_cast<double>(listing.feature_pair_slots) / grains;
+  r.feature_pair_growths = listing.feature_pair_growths;
   r.touching_pairs_per_grain = 2.0 * energy.pair_contacts / grains;
   r.wall_contacts_per_grain = energy.wall_contacts / grains;
   r.kinetic_energy = energy.kinetic();
@@ -214,7 +218,9 @@ std::string format_bench(const BenchResult& r) {
   out << "lists      " << r.rebuilds_per_step << " pair list rebuilds per step";
   if (r.polyhedra)
     out << ", " << r.feature_listings_per_step << " feature listings per step, " << r.exact_evaluations_per_step
-        << " exact feature pair evaluations per step";
+        << " exact feature pair evaluations per step; " << r.listed_feature_pairs_per_grain
+        << " feature pairs listed per grain, " << r.feature_pair_slots_per_grain
+        << " slots per grain in the two lists (grown " << r.feature_pair_growths << " times)";
   out << "\n";
   out << "contacts   " << r.touching_pairs_per_grain << " touching partners per grain, " << r.wall_contacts_per_grain
       << " wall contacts per grain, " << r.candidate_pairs_per_grain << " candidate pairs per grain; max overlap "
@@ -287,6 +293,9 @@ std::string bench_json(const BenchResult& r) {
   number("pair_list_rebuilds_per_step", r.rebuilds_per_step);
   number("feature_listings_per_step", r.feature_listings_per_step);
   number("exact_evaluations_per_step", r.exact_evaluations_per_step);
+  number("listed_feature_pairs_per_grain", r.listed_feature_pairs_per_grain);
+  number("feature_pair_slots_per_grain", r.feature_pair_slots_per_grain);
+  integer("feature_pair_growths", r.feature_pair_growths);
   number("candidate_pairs_per_grain", r.candidate_pairs_per_grain);
   number("touching_partners_per_grain", r.touching_pairs_per_grain);
   number("wall_contacts_per_grain", r.wall_contacts_per_grain);

@@ -65,6 +65,10 @@ struct BenchResult {
   bool stopped_early = false;  // stop() ended the bench in its timed window
   double wall_seconds = 0, seconds_per_step = 0, particle_steps_per_second = 0;
   double rebuilds_per_step = 0, feature_listings_per_step = 0, exact_evaluations_per_step = 0;
+  // The feature pair listing when the timing ended: entries listed, and the
+  // slots the two alternating lists hold (they grow as listings need).
+  double listed_feature_pairs_per_grain = 0, feature_pair_slots_per_grain = 0;
+  std::int64_t feature_pair_growths = 0;
   // At the end of the timed window.
   double candidate_pairs_per_grain = 0;   // pair list rows (each pair once) per grain
   double touching_pairs_per_grain = 0;    // 2 x touching grain pairs / grains: partners per grain

@@ -630,9 +630,10 @@ std::vector<TableSpec> build_tables() {
                          .range(1.0, 4096.0, true, true));
     t.keys.push_back(field(simulation_at, &SimulationSettings::feature_pairs_per_grain, ValueKind::Integer,
                            "feature_pairs_per_grain",
-                           "Listed feature pair slots per grain for sphero-polyhedra (a fresh Voronoi packing of "
-                           "the paper's 2 mm cells lists about 930 to 1040, hence 1400 in configs/paper); a full "
-                           "buffer stops the run and says how many are needed.")
+                           "Listed feature pair slots per grain the run starts with, for sphero-polyhedra (a fresh "
+                           "Voronoi packing of the paper's 2 mm cells lists about 930 to 1040, hence 1400 in "
+                           "configs/paper); a listing that needs more grows the buffers to a quarter more than it "
+                           "needs, which changes no result, only memory.")
                          .unit("-")
                          .by_default(make(std::int64_t{1000}))
                          .range(1.0, 1e6, true, true));

@@ -90,6 +90,7 @@ SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
       std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(scene.output.frame_interval / s.dt)));
   s.frames = 1 + s.steps / frame_steps + (s.steps % frame_steps != 0 ? 1 : 0);
   s.device_bytes = estimated_device_bytes(scene, built);
+  s.feature_pairs_per_grain = scene.simulation.feature_pairs_per_grain;
   return s;
 }
 
@@ -145,7 +146,11 @@ std::string format_summary(const SceneSummary& s, const std::string& backend, st
       << ", " << s.frames << " frames\n"
       << "backend    " << backend << ", " << threads << " threads\n"
       << "memory     about " << mib(s.device_bytes) << " of " << (backend == "OpenMP" || backend == "Serial" ? "host" : "device")
-      << " memory for the run (state, pair buffers, shapes)\n";
+      << " memory for the run (state, pair buffers, shapes"
+      << (st.polyhedra > 0 ? ", " + std::to_string(s.feature_pairs_per_grain) +
+                                 " feature pair slots per grain, grown to a quarter more than a listing needs"
+                           : std::string())
+      << ")\n";
   return out.str();
 }
 
@@ -192,6 +197,7 @@ std::string format_summary_json(const SceneSummary& s) {
       << "  \"frames\": " << s.frames << ",\n"
       << "  \"memory_bytes\": {\"OpenMP\": " << json_number(s.device_bytes) << ", \"Cuda\": "
       << json_number(s.device_bytes) << ", \"HIP\": " << json_number(s.device_bytes) << "},\n"
+      << "  \"feature_pair_slots_per_grain\": " << s.feature_pairs_per_grain << ",\n"
       << "  \"predicted_wall_seconds\": "
       << (s.cost_known ? "{\"low\": " + json_number(s.cost_low_seconds) + ", \"high\": " +
                              json_number(s.cost_high_seconds) + "}"

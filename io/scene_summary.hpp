@@ -40,6 +40,7 @@ struct SceneSummary {
   std::int64_t steps = 0;  // planned (at most, for rest)
   std::int64_t frames = 0;
   double device_bytes = 0;
+  std::int64_t feature_pairs_per_grain = 0;  // the slots a run starts with (polyhedra)
   // The predicted wall time of the steps on this device (io/cost_model.hpp),
   // filled by the command that knows the device; unknown: no measurement.
   bool cost_known = false;

@@ -11,11 +11,15 @@ namespace talus {
 
 // Narrow-phase work done since the step was built (diagnostics for the
 // benchmarks): feature pair listings, and the feature pairs evaluated
-// exactly (not skipped by their clearance) summed over the steps. Zero for
-// spheres.
+// exactly (not skipped by their clearance) summed over the steps, the
+// listed feature pairs now, the entries the two lists have room for and how
+// often a listing grew them. Zero for spheres.
 struct ContactWork {
   long feature_listings = 0;
   long exact_evaluations = 0;
+  long listed_feature_pairs = 0;
+  long feature_pair_slots = 0;
+  long feature_pair_growths = 0;
 };
 
 struct EnergyReport {

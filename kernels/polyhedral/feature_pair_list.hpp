@@ -34,6 +34,21 @@ struct FeaturePairList {
       last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
     }
   }
+
+  // Room for feature_capacity entries; the entries held are lost (a
+  // relisting fills the list afresh). Offsets and pair clearances are kept.
+  void reserve_entries(int feature_capacity) {
+    capacity = feature_capacity;
+    count = 0;
+    Kokkos::realloc(id, feature_capacity);
+    Kokkos::realloc(pair_of, feature_capacity);
+    Kokkos::realloc(clearance, feature_capacity);
+    if (xi.data() != nullptr) {
+      Kokkos::realloc(xi, feature_capacity);
+      Kokkos::realloc(touching, feature_capacity);
+      Kokkos::realloc(last_point, feature_capacity);
+    }
+  }
 };
 
 }  // namespace talus

@@ -34,7 +34,9 @@
 #include <kernels/shape_table.hpp>
 #include <kernels/state.hpp>
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -152,7 +154,10 @@ class PolyhedralContacts {
   }
 
   // Diagnostics of the current listing.
-  ContactWork work() const { return {relists_, exact_evaluations_}; }
+  ContactWork work() const {
+    return {relists_, exact_evaluations_, lists_[current_].count,
+            static_cast<long>(lists_[0].capacity) + lists_[1].capacity, growths_};
+  }
   const FeaturePairList& feature_pairs() const { return lists_[current_]; }
 
   // Checkpoints (history_io.hpp).
@@ -183,12 +188,7 @@ class PolyhedralContacts {
     const int np = new_pairs.pair_count;
     polyhedral::count_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, counts_);
     const int total = detail::exclusive_scan(counts_, fresh.offset, np);
-    if (total > fresh.capacity)
-      throw std::runtime_error("feature pair buffer full: " + std::to_string(np) + " candidate grain pairs list " +
-                               std::to_string(total) + " feature pairs, capacity is " +
-                               std::to_string(fresh.capacity) +
-                               "; raise the feature pair capacity (feature pairs per grain) to at least " +
-                               std::to_string(total) + " slots");
+    if (total > fresh.capacity) grow_entries(fresh, total);
     polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh);
     fresh.count = total;
     if constexpr (Physics::friction)
@@ -197,6 +197,34 @@ class PolyhedralContacts {
     polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
+  }
+
+  // A listing needs more entries than `list` holds: room for a quarter more
+  // (so that growth is rare), and the per-entry scratch of a step to match.
+  // Capacities never change a run's arithmetic: the bits are those of a run
+  // that had the room from the start.
+  void grow_entries(FeaturePairList& list, const int needed) {
+    const long wanted = static_cast<long>(needed) + needed / 4;
+    const int capacity = static_cast<int>(std::min<long>(wanted, std::numeric_limits<int>::max()));
+    const long entry_bytes = sizeof(FeaturePairId) + sizeof(int) + sizeof(Real) +
+                             (Physics::friction ? 2 * sizeof(Vec3) + 1 : 0) + 1 + sizeof(PolyhedralContactGeometry) +
+                             sizeof(int);
+    try {
+      list.reserve_entries(capacity);
+      if (static_cast<long>(touches_.extent(0)) < capacity) {
+        Kokkos::realloc(touches_, capacity);
+        Kokkos::realloc(geometry_, capacity);
+        if (parallelism_ == GrainPairParallelism::TeamPerPair) Kokkos::realloc(exact_.entry, capacity);
+      }
+    } catch (const std::exception& e) {
+      throw std::runtime_error("feature pair buffer: the listing needs " + std::to_string(needed) +
+                               " feature pairs and room for " + std::to_string(capacity) + " (about " +
+                               std::to_string(static_cast<long>(capacity) * entry_bytes / (1 << 20)) +
+                               " MiB) could not be allocated (" + e.what() +
+                               "); the run is larger than this device's memory: run fewer grains or on a "
+                               "device with more memory");
+    }
+    ++growths_;
   }
 
   GrainState state_;  // the step's state views (shared handles)
@@ -209,6 +237,7 @@ class PolyhedralContacts {
   int current_ = 0;
   long relists_ = 0;
   long exact_evaluations_ = 0;
+  long growths_ = 0;
   FeaturePairList lists_[2];
   // This step's overlap > 0 of every listed feature pair, and the geometry
   // of those that touch (kept apart: most entries are skipped, and the

@@ -168,12 +168,12 @@ TEST(Sweep, AnInterruptedSweepEndsWithTheResultsOfAnUninterruptedOne) {
 }
 
 TEST(Sweep, AFailedRunIsMarkedWithItsReasonAndTheOthersGoOn) {
-  // Room for 2 feature pairs per grain: the taller columns overflow it once they touch.
+  // Room for one candidate pair per grain: the run's first pair list overflows it.
   const fs::path sweep = write_file("failing.toml", column_sweep("0.02") + R"(
 [[series]]
 name = "cramped"
 scene = ")" + (fs::path(TALUS_SOURCE_DIR) / "configs/default.toml").string() + R"("
-set = ["simulation.duration=0.02", "simulation.feature_pairs_per_grain=2"]
+set = ["simulation.duration=0.02", "simulation.pairs_per_grain=1"]
 [[series.axis]]
 key = "generators.column.height"
 values = [0.05]

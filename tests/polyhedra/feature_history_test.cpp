@@ -274,7 +274,7 @@ TEST(FeatureHistory, KeptAcrossACandidatePairRebuild) {
   expect_vec_eq(after[0].xi, xi, 1e-20);
 }
 
-TEST(FeatureHistory, FullBufferIsAnErrorWithTheSizeNeeded) {
+TEST(FeatureHistory, AListThatIsTooSmallGrowsToWhatTheListingNeeds) {
   // Two cubes face to face list many feature pairs (corners on faces, edges
   // on edges).
   SceneDescription scene = open_scene();
@@ -286,15 +286,12 @@ TEST(FeatureHistory, FullBufferIsAnErrorWithTheSizeNeeded) {
   ASSERT_GT(census.listed, 2);
   SimulationSettings settings;
   settings.time_step = 1e-7;
-  settings.feature_pairs_per_grain = 1;  // 2 slots for 2 grains
-  try {
-    (void)make_step_engine(scene, settings);
-    FAIL() << "a full feature pair buffer must throw";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("feature pair buffer full"), std::string::npos) << what;
-    EXPECT_NE(what.find("at least " + std::to_string(census.listed)), std::string::npos) << what;
-  }
+  settings.feature_pairs_per_grain = 1;  // 2 slots a list for 2 grains
+  auto engine = make_step_engine(scene, settings).engine;
+  const ContactWork w = engine->contact_work();
+  EXPECT_EQ(w.listed_feature_pairs, census.listed);
+  EXPECT_EQ(w.feature_pair_growths, 1);  // the list filled at set-up; the other still has its 2 slots
+  EXPECT_EQ(w.feature_pair_slots, 2 + census.listed + census.listed / 4);
 }
 
 }  // namespace

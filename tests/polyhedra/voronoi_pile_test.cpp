@@ -147,5 +147,35 @@ TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
   expect_bitwise_equal(a, b);
 }
 
+// A listing that needs more feature pair slots than a list holds grows the
+// list (by a quarter more than it needs) instead of stopping the run; room
+// never enters the arithmetic, so 400 steps (relistings included) that start
+// with 10 slots per grain and grow are bitwise those that had 1000 from the
+// start, in both parallelisms (the team form's scratch grows too).
+TEST(VoronoiPile, AListingThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
+  struct Outcome {
+    HostState state;
+    ContactWork work;
+  };
+  auto run = [](GrainPairParallelism form, int slots_per_grain) {
+    Pile p = make_pile(7);
+    p.settings.parallelism = form;
+    p.settings.feature_pairs_per_grain = slots_per_grain;
+    auto engine = make_step_engine(p.scene, p.settings).engine;
+    engine->advance(400);
+    return Outcome{host_state(*engine), engine->contact_work()};
+  };
+  for (const GrainPairParallelism form : {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
+    const Outcome small = run(form, 10), roomy = run(form, 1000);
+    expect_bitwise_equal(small.state, roomy.state);
+    const long grains = static_cast<long>(small.state.position.size());
+    EXPECT_GT(small.work.listed_feature_pairs, 10 * grains);  // 10 slots a grain were too few
+    EXPECT_GE(small.work.feature_pair_growths, 2);           // each of the two alternating lists grew
+    EXPECT_GE(small.work.feature_pair_slots, small.work.listed_feature_pairs);
+    EXPECT_EQ(roomy.work.feature_pair_growths, 0);
+    EXPECT_EQ(roomy.work.feature_pair_slots, 2 * 1000 * grains);
+  }
+}
+
 }  // namespace
 }  // namespace talus::test
