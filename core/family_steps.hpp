@@ -3,7 +3,7 @@
 // translation unit (core/sphere_step.cpp, core/polyhedral_step.cpp) from
 // the inputs make_step_engine() resolves once for both.
 #include <kernels/materials.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
 #include <kernels/polyhedral/setup.hpp>
 #include <kernels/step.hpp>
 #include <kernels/step_variants.hpp>
@@ -16,7 +16,7 @@ namespace talus {
 struct StepInputs {
   PhysicsSwitches switches;
   GrainState state;
-  std::vector<PlaneWall> walls;
+  std::vector<RigidWall> walls;
   MaterialTable table;
   StepSettings step;
 };

@@ -36,6 +36,25 @@ double fall_height(const SceneDescription& scene) {
   return h;
 }
 
+// The fastest a moving wall's surface goes inside the domain.
+double fastest_wall(const SceneDescription& scene) {
+  double fastest = 0;
+  for (const auto& w : scene.walls) {
+    if (!w.moves()) continue;
+    double reach = 0;  // farthest domain corner from the pivot (it travels: a bound over the run's start)
+    for (int corner = 0; corner < 8; ++corner) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double x = (corner >> a & 1) ? scene.domain_hi[a] : scene.domain_lo[a];
+        d2 += (x - w.pivot[a]) * (x - w.pivot[a]);
+      }
+      reach = std::max(reach, std::sqrt(d2));
+    }
+    fastest = std::max(fastest, norm3(w.velocity) + norm3(w.angular_velocity) * reach);
+  }
+  return fastest;
+}
+
 }  // namespace
 
 ImpactBound impact_bound(const SceneDescription& scene) {
@@ -47,7 +66,7 @@ ImpactBound impact_bound(const SceneDescription& scene) {
     m.thinnest = std::min(m.thinnest, scene.shapes[g.shape_id].sphero_radius);
   }
   ImpactBound out;
-  out.speed = fastest_start(scene) + std::sqrt(2 * norm3(scene.gravity) * fall_height(scene));
+  out.speed = fastest_start(scene) + std::sqrt(2 * norm3(scene.gravity) * fall_height(scene)) + fastest_wall(scene);
   // The worst contact law: the largest depth / sphero-radius ratio.
   double worst = -1;
   const auto consider = [&](double depth, double radius, double k, double mass, bool wall) {

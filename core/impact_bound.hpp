@@ -9,7 +9,8 @@
 // through. The first step of a contact may add up to v dt to the spring's
 // overlap, so a contact holds while depth + v dt < r. The speed is bounded by
 // the scene's initial speeds (with each grain's spin at its bounding radius)
-// plus free fall across the domain's height along gravity: conservative.
+// plus free fall across the domain's height along gravity, plus the fastest
+// moving wall's surface anywhere in the domain: conservative.
 // The struct is host-only (io's scene summary carries it); the bound itself
 // is computed in talus_core.
 #include <cmath>

@@ -103,6 +103,20 @@ void validate_scene(const SceneDescription& scene) {
                                  wall.normal[2] * wall.normal[2]);
     if (!(len > 0) || !finite3(wall.point) || !finite3(wall.normal))
       throw std::invalid_argument("wall " + std::to_string(w) + ": needs a finite point and a non-zero normal");
+    if (wall.kind == WallKind::Cylinder) {
+      if (!(wall.radius > 0) || !std::isfinite(wall.radius) || !(wall.length >= 0) || !std::isfinite(wall.length))
+        throw std::invalid_argument("wall " + std::to_string(w) +
+                                    ": a cylinder needs a finite radius > 0 and a finite length >= 0 (0: infinite)");
+      if (!wall.inside && !core::all_spheres(scene.shapes))
+        throw std::invalid_argument(
+            "wall " + std::to_string(w) +
+            ": sphero-polyhedra against the outside of a cylinder need edge and face contacts with it, which "
+            "talus does not have (only vertices touch walls); use spheres, or grains inside the cylinder");
+    }
+    if (!finite3(wall.velocity) || !finite3(wall.angular_velocity) || !finite3(wall.pivot) ||
+        !(wall.motion_start >= 0) || !std::isfinite(wall.motion_start) || !std::isfinite(wall.motion_stop))
+      throw std::invalid_argument("wall " + std::to_string(w) +
+                                  ": its motion needs finite velocities, pivot and times, motion_start >= 0");
   }
   if (!finite3(scene.gravity)) throw std::invalid_argument("gravity must be finite");
   for (int a = 0; a < 3; ++a)
@@ -138,6 +152,12 @@ double lightest_mass(const SceneDescription& scene) {
   double m = scene.grains.front().mass;
   for (const auto& g : scene.grains) m = std::min(m, g.mass);
   return m;
+}
+
+bool WallDescription::moves() const {
+  for (int a = 0; a < 3; ++a)
+    if (velocity[a] != 0 || angular_velocity[a] != 0) return true;
+  return false;
 }
 
 }  // namespace talus

@@ -27,10 +27,26 @@ struct GrainDescription {
   int material_id = 0;
 };
 
+enum class WallKind { Plane, Cylinder };
+
+// A rigid wall (kernels/rigid_wall.hpp) and its prescribed motion
+// (kernels/wall_motion.hpp): still before motion_start and from motion_stop
+// on, between them at velocity and angular_velocity about pivot.
 struct WallDescription {
+  WallKind kind = WallKind::Plane;
   Array3 point{0, 0, 0};
-  Array3 normal{0, 0, 1};  // points to the grains' side; normalised on input
+  Array3 normal{0, 0, 1};  // plane: to the grains' side; cylinder: the axis; normalised on input
+  double radius = 0;       // cylinder
+  double length = 0;       // cylinder; 0: infinite
+  bool inside = true;      // cylinder: grains inside it
+  Array3 velocity{0, 0, 0};
+  Array3 angular_velocity{0, 0, 0};
+  Array3 pivot{0, 0, 0};
+  double motion_start = 0;
+  double motion_stop = 0;  // <= motion_start: moves to the end of the run
   Material material;
+
+  bool moves() const;
 };
 
 struct SceneDescription {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -166,10 +167,31 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   StepInputs in;
   in.switches = {out.physics.friction, out.physics.damping, out.physics.walls, out.physics.track_energy};
   std::vector<Material> wall_materials;
+  bool walls_move = false;
+  for (const auto& w : scene.walls) walls_move = walls_move || w.moves();
   for (const auto& w : scene.walls) {
+    RigidWall rigid;
+    rigid.shape = w.kind == WallKind::Cylinder ? WallShape::Cylinder : WallShape::Plane;
+    rigid.point = to_vec(w.point);
     const Vec3 normal = to_vec(w.normal);
-    in.walls.push_back({to_vec(w.point), normal / norm(normal)});
+    rigid.normal = normal / norm(normal);
+    rigid.radius = w.radius;
+    rigid.length = w.length;
+    rigid.inside = w.inside;
+    in.walls.push_back(rigid);
     wall_materials.push_back(w.material);
+    if (!walls_move) continue;
+    WallMotion motion;
+    if (w.moves()) {
+      WallMotionSegment seg;
+      seg.start = w.motion_start;
+      seg.stop = w.motion_stop > w.motion_start ? w.motion_stop : std::numeric_limits<Real>::infinity();
+      seg.velocity = to_vec(w.velocity);
+      seg.angular_velocity = to_vec(w.angular_velocity);
+      seg.pivot = to_vec(w.pivot);
+      motion.push_back(seg);
+    }
+    in.step.wall_motions.push_back(motion);
   }
   in.table = MaterialTable(scene.materials, wall_materials);
   in.state = make_grain_state(scene);

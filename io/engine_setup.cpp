@@ -47,8 +47,19 @@ std::string short_number(double v) {
   for (const Material& m : scene.materials) d.materials.push_back(engine_material(m));
   const auto add_wall = [&](const Wall& w) {
     WallDescription e;
+    e.kind = w.type == WallType::Cylinder ? WallKind::Cylinder : WallKind::Plane;
     e.point = w.point;
-    e.normal = w.normal;
+    e.normal = w.type == WallType::Cylinder ? w.axis : w.normal;
+    e.radius = w.radius;
+    e.length = w.length;
+    e.inside = w.inside;
+    if (w.moves()) {
+      e.velocity = w.velocity;
+      e.angular_velocity = w.angular_velocity;
+      e.pivot = w.pivot;
+      e.motion_start = w.motion_start;
+      e.motion_stop = w.motion_stop.value_or(0.0);
+    }
     e.material = engine_material(scene.materials[scene.material_index(w.material)]);
     d.walls.push_back(e);
   };

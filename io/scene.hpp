@@ -56,12 +56,33 @@ struct Material {
   double friction = 0.0;                // Coulomb coefficient mu
 };
 
-// An infinite plane; grains live on the side the normal points to.
+enum class WallType { Plane, Cylinder };
+
+// A rigid wall: an infinite plane (grains on the side the normal points to)
+// or a cylinder (grains inside it, or outside), optionally moving: still
+// until motion_start, then at velocity and angular_velocity about a pivot
+// that travels with it, still again from motion_stop on (if given).
 struct Wall {
   std::string name;
-  Vector3 point{0.0, 0.0, 0.0};
-  Vector3 normal{0.0, 0.0, 1.0};  // unit after parsing
+  WallType type = WallType::Plane;
+  Vector3 point{0.0, 0.0, 0.0};   // plane: a point of it; cylinder: a point of the axis (a finite one's first end)
+  Vector3 normal{0.0, 0.0, 1.0};  // plane; unit after parsing
+  Vector3 axis{0.0, 0.0, 1.0};    // cylinder; unit after parsing
+  double radius = 0.0;            // cylinder
+  double length = 0.0;            // cylinder, from point along the axis; 0: infinite
+  bool inside = true;             // cylinder: grains inside it
+  Vector3 velocity{0.0, 0.0, 0.0};          // m/s
+  Vector3 angular_velocity{0.0, 0.0, 0.0};  // rad/s
+  Vector3 pivot{0.0, 0.0, 0.0};             // where the rotation axis passes at motion_start; resolved to point
+  double motion_start = 0.0;                // s
+  std::optional<double> motion_stop;        // s; none: moves to the end
   std::string material;
+
+  bool moves() const;
+  // Signed distance of a point from the wall's surface at t = 0, positive on
+  // the grains' side (kernels/rigid_wall.hpp's wall_gap; a finite cylinder's
+  // ends ignored); the unit normal and axis of a parsed scene.
+  double distance(const Vector3& p) const;
 };
 
 enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };

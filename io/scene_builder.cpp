@@ -189,7 +189,12 @@ void add_sphere_bed(const Scene& scene, std::size_t index, BuiltScene& built) {
   if (!b.side_walls) return;
   const double width = lattice.width();
   const auto wall = [&](const char* side, Vector3 point, Vector3 normal) {
-    built.walls.push_back({b.name + "." + side, point, normal, b.wall_material});
+    Wall wall;
+    wall.name = b.name + "." + side;
+    wall.point = wall.pivot = point;
+    wall.normal = normal;
+    wall.material = b.wall_material;
+    built.walls.push_back(wall);
   };
   wall("x_lo", {0, 0, 0}, {1, 0, 0});
   wall("x_hi", {width, 0, 0}, {-1, 0, 0});
@@ -262,8 +267,8 @@ void check_generators_fit_in_memory(const Scene& scene) {
   }
 }
 
-// A wall is an infinite plane with the grains on the side its normal points
-// to. The schema refuses an explicit grain that starts inside a wall; a
+// A wall has the grains on the side its normal points to (Wall::distance >
+// 0). The schema refuses an explicit grain that starts inside a wall; a
 // generated column may start touching one (its cells are eroded to the
 // prism, so the lowest grains touch the base to round-off), never with a
 // core behind it; a sphere bed's centres stand clear of z = 0 and of its own
@@ -272,8 +277,6 @@ void check_generators_fit_in_memory(const Scene& scene) {
 void check_generators_on_the_grains_side(const Scene& scene, const BuiltScene& built) {
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const Wall& wall = scene.walls[w];
-    const Eigen::Vector3d p(wall.point[0], wall.point[1], wall.point[2]);
-    const Eigen::Vector3d n = Eigen::Vector3d(wall.normal[0], wall.normal[1], wall.normal[2]).normalized();
     for (std::size_t c = 0; c < scene.generators.size(); ++c) {
       std::size_t behind = 0;
       double depth = 0.0;
@@ -283,7 +286,10 @@ void check_generators_on_the_grains_side(const Scene& scene, const BuiltScene& b
         const Eigen::Vector3d x(g.position[0], g.position[1], g.position[2]);
         const Eigen::Quaterniond q = to_eigen(g.orientation);
         double lowest = std::numeric_limits<double>::infinity();
-        for (const Eigen::Vector3d& v : shape.vertices) lowest = std::min(lowest, n.dot(x + q * v - p));
+        for (const Eigen::Vector3d& v : shape.vertices) {
+          const Eigen::Vector3d y = x + q * v;
+          lowest = std::min(lowest, wall.distance({y[0], y[1], y[2]}));
+        }
         if (lowest < 0.0) ++behind, depth = std::max(depth, -lowest);
       }
       if (behind == 0) continue;

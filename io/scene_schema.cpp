@@ -442,12 +442,20 @@ void resolve_material(TableContext& c) {
 void resolve_wall(TableContext& c) {
   Wall& w = c.scene.walls[c.index];
   if (!c.given.count("name")) w.name = "wall" + std::to_string(c.index);
-  const double n = norm3(w.normal);
+  if (!c.given.count("pivot")) w.pivot = w.point;
+  const bool plane = w.type == WallType::Plane;
+  Vector3& direction = plane ? w.normal : w.axis;
+  const std::string key = plane ? "normal" : "axis";
+  const double n = norm3(direction);
   if (!(n > 0.0) || !std::isfinite(n)) {
-    c.diagnostics.error(c.place, c.path + ".normal", "the normal must be a non-zero vector, for example [0, 0, 1]");
+    c.diagnostics.error(c.place, c.path + "." + key, "the " + key + " must be a non-zero vector, for example [0, 0, 1]");
     return;
   }
-  for (double& x : w.normal) x /= n;
+  for (double& x : direction) x /= n;
+  if (w.motion_stop && !(*w.motion_stop > w.motion_start))
+    c.diagnostics.error(c.place, c.path + ".motion_stop",
+                        "motion_stop " + format_number(*w.motion_stop) + " s must be after motion_start " +
+                            format_number(w.motion_start) + " s");
 }
 
 // A sphere bed whose lattice keeps every sphere apart from its neighbours
@@ -699,16 +707,70 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
-    TableSpec t = array_table("walls", &Scene::walls, "Infinite planes. Grains live on the side the normal points to.");
+    TableSpec t = array_table("walls", &Scene::walls,
+                              "Rigid walls (docs/contact_model.md, Walls): an infinite plane (grains on the side "
+                              "the normal points to) or a cylinder (grains inside it or, spheres only, outside), "
+                              "still or moving as prescribed: still until motion_start, then at velocity and "
+                              "angular_velocity about pivot (which travels with the wall), still again from "
+                              "motion_stop on.");
     t.resolve = resolve_wall;
     t.keys.push_back(field(wall_at, &Wall::name, ValueKind::String, "name", "Name of the wall.").derived("\"wall<index>\""));
-    t.keys.push_back(field(wall_at, &Wall::point, ValueKind::Vector3, "point", "A point of the plane.")
+    t.keys.push_back(enum_field(wall_at, &Wall::type, {{"plane", WallType::Plane}, {"cylinder", WallType::Cylinder}},
+                                "type", "Kind of wall; the keys of the other kind are refused.")
+                         .by_default(make(std::string("plane"))));
+    t.keys.push_back(field(wall_at, &Wall::point, ValueKind::Vector3, "point",
+                           "A point of the plane; of a cylinder, a point of its axis (a finite cylinder's first end).")
                          .unit("m")
                          .by_default(vec({0.0, 0.0, 0.0})));
     t.keys.push_back(field(wall_at, &Wall::normal, ValueKind::Vector3, "normal",
                            "Normal of the plane, towards the grains (normalised when read).")
                          .unit("-")
-                         .by_default(vec({0.0, 0.0, 1.0})));
+                         .by_default(vec({0.0, 0.0, 1.0}))
+                         .when("type", {"plane"}));
+    t.keys.push_back(field(wall_at, &Wall::axis, ValueKind::Vector3, "axis",
+                           "Direction of the cylinder's axis (normalised when read); a finite cylinder runs from "
+                           "point along it.")
+                         .unit("-")
+                         .by_default(vec({0.0, 0.0, 1.0}))
+                         .when("type", {"cylinder"}));
+    t.keys.push_back(field(wall_at, &Wall::radius, ValueKind::Real, "radius", "Radius of the cylinder.")
+                         .unit("m")
+                         .positive()
+                         .when("type", {"cylinder"}));
+    t.keys.push_back(field(wall_at, &Wall::length, ValueKind::Real, "length",
+                           "Length of the cylinder along its axis from point; 0 is infinite. A finite cylinder is "
+                           "open: its ends and rims touch nothing.")
+                         .unit("m")
+                         .non_negative()
+                         .by_default(make(0.0))
+                         .when("type", {"cylinder"}));
+    t.keys.push_back(field(wall_at, &Wall::inside, ValueKind::Boolean, "inside",
+                           "Whether the grains are inside the cylinder (a drum, a tube) or outside it (a pillar; "
+                           "spheres only).")
+                         .by_default(make(true))
+                         .when("type", {"cylinder"}));
+    t.keys.push_back(field(wall_at, &Wall::velocity, ValueKind::Vector3, "velocity",
+                           "Velocity of the wall while it moves.")
+                         .unit("m/s")
+                         .by_default(vec({0.0, 0.0, 0.0})));
+    t.keys.push_back(field(wall_at, &Wall::angular_velocity, ValueKind::Vector3, "angular_velocity",
+                           "Angular velocity of the wall while it moves, about pivot.")
+                         .unit("rad/s")
+                         .by_default(vec({0.0, 0.0, 0.0})));
+    t.keys.push_back(field(wall_at, &Wall::pivot, ValueKind::Vector3, "pivot",
+                           "A point of the rotation axis at motion_start; it travels with the wall.")
+                         .unit("m")
+                         .derived("the wall's point"));
+    t.keys.push_back(field(wall_at, &Wall::motion_start, ValueKind::Real, "motion_start",
+                           "Time the wall starts to move; still before.")
+                         .unit("s")
+                         .non_negative()
+                         .by_default(make(0.0)));
+    t.keys.push_back(optional_real(wall_at, &Wall::motion_stop, "motion_stop",
+                                   "Time the wall stops; still from then on.")
+                         .unit("s")
+                         .positive()
+                         .optional("none: it moves to the end of the run"));
     t.keys.push_back(field(wall_at, &Wall::material, ValueKind::String, "material", "Name of the wall's material."));
     tables.push_back(std::move(t));
   }
@@ -1018,6 +1080,19 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
     if (!generator_names.insert(g.name).second)
       diagnostics.error(place_of(path), path + ".name", "generator \"" + g.name + "\" is defined twice");
   }
+  // Only vertices touch walls (docs/contact_model.md, Walls): exact for
+  // planes and inside cylinders, not outside one.
+  bool polyhedra = false;
+  for (const Generator& g : scene.generators) polyhedra = polyhedra || g.type == GeneratorType::Column;
+  for (const ExplicitGrain& g : scene.grains) polyhedra = polyhedra || g.shape != GrainShapeKind::Sphere;
+  for (std::size_t i = 0; i < scene.walls.size() && polyhedra; ++i) {
+    const Wall& w = scene.walls[i];
+    const std::string path = "walls[" + std::to_string(i) + "]";
+    if (w.type == WallType::Cylinder && !w.inside)
+      diagnostics.error(place_of(path + ".inside"), path + ".inside",
+                        "sphero-polyhedra cannot touch the outside of a cylinder (a face may rest on it between "
+                        "its vertices, and only vertices touch walls): use spheres, or inside = true");
+  }
   for (std::size_t i = 0; i < scene.grains.size(); ++i) {
     const std::string path = "grains[" + std::to_string(i) + "]";
     const ExplicitGrain& g = scene.grains[i];
@@ -1038,9 +1113,7 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
       double lowest = std::numeric_limits<double>::infinity();
       for (const Vector3& local : core) {
         const Vector3 p = rotate(g.orientation, local);
-        const Vector3 world{g.position[0] + p[0] - w.point[0], g.position[1] + p[1] - w.point[1],
-                            g.position[2] + p[2] - w.point[2]};
-        lowest = std::min(lowest, world[0] * w.normal[0] + world[1] * w.normal[1] + world[2] * w.normal[2] - r);
+        lowest = std::min(lowest, w.distance({g.position[0] + p[0], g.position[1] + p[1], g.position[2] + p[2]}) - r);
       }
       if (lowest < 0.0)
         diagnostics.error(place_of(path), path + ".position",

@@ -105,7 +105,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
 
 #include <kernels/energy.hpp>
 #include <kernels/engine_state.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
 
 #include <utility>
 #include <vector>
@@ -117,7 +117,7 @@ namespace talus {
 template <class Physics>
 struct SphereWallContacts {
   int wall_count;
-  DeviceView<PlaneWall*> walls;
+  DeviceView<RigidWall*> walls;
   DeviceView<PairLaw**> laws;    // [wall][material]
   DeviceView<Vec3**> history;    // [grain][wall], empty without friction
   DeviceView<Vec3*> position;
@@ -144,7 +144,7 @@ struct SphereWallContacts {
     for (int k = 0; k < wall_count; ++k) {
       Vec3 h{0, 0, 0};
       if constexpr (Physics::friction) h = history(i, k);
-      force += sphere_plane_force<Physics::friction, Physics::damping, Physics::track_energy>(
+      force += sphere_wall_force<Physics::friction, Physics::damping, Physics::track_energy>(
           walls(k), laws(k, mat), x, r, v, v_predicted, w, m, history_dt, h, torque, lost);
       if constexpr (Physics::friction) history(i, k) = h;
     }
@@ -163,7 +163,7 @@ class SphereContacts {
   DeviceView<PairForce*> forces;               // one record per candidate pair
   DeviceView<ContactDissipation*> pair_lost;   // this step, per pair (TrackEnergy only)
 
-  SphereContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls, const SphereSetup&)
+  SphereContacts(const GrainState& s, int pair_capacity, const std::vector<RigidWall>& walls, const SphereSetup&)
       : forces("pair_forces", pair_capacity), wall_count_(static_cast<int>(walls.size())) {
     if constexpr (Physics::friction) {
       history_[0] = ContactHistory(pair_capacity);
@@ -194,6 +194,12 @@ class SphereContacts {
                 const Real prediction_dt) {
     evaluate_sphere_pairs<Physics::friction, Physics::damping, Physics::track_energy>(
         s, list, history_[current_], table, forces, pair_lost, history_dt, prediction_dt);
+  }
+
+  // The walls' poses and velocities for the next evaluation (moving walls).
+  void set_walls(const std::vector<RigidWall>& walls) {
+    if constexpr (Physics::walls) copy_walls(walls, walls_);
+    (void)walls;
   }
 
   SphereWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
@@ -258,7 +264,7 @@ class SphereContacts {
           KOKKOS_LAMBDA(const int i, Real& e) {
             (void)wall_history;  // nvcc: not first captured inside `if constexpr`
             for (int k = 0; k < nw; ++k) {
-              const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
+              const Real overlap = sphere_wall_overlap(walls(k), position(i), radius(i));
               if (overlap > 0) {
                 Vec3 xi{0, 0, 0};
                 if constexpr (Physics::friction) xi = wall_history(i, k);
@@ -271,14 +277,14 @@ class SphereContacts {
           "talus::sphere::measure::wall_touching", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, int& c) {
             for (int k = 0; k < nw; ++k)
-              if (sphere_plane_overlap(walls(k), position(i), radius(i)) > 0) ++c;
+              if (sphere_wall_overlap(walls(k), position(i), radius(i)) > 0) ++c;
           },
           wall_contacts);
       Kokkos::parallel_reduce(
           "talus::sphere::measure::wall_max_overlap", Policy(0, s.count),
           KOKKOS_LAMBDA(const int i, Real& m) {
             for (int k = 0; k < nw; ++k) {
-              const Real overlap = sphere_plane_overlap(walls(k), position(i), radius(i));
+              const Real overlap = sphere_wall_overlap(walls(k), position(i), radius(i));
               if (overlap > m) m = overlap;
             }
           },
@@ -352,7 +358,7 @@ class SphereContacts {
   int wall_count_ = 0;
   int current_ = 0;
   ContactHistory history_[2];
-  DeviceView<PlaneWall*> walls_;
+  DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;
 };
 

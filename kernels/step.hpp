@@ -22,7 +22,8 @@
 #include <kernels/pair_list.hpp>
 #include <kernels/contact_history.hpp>
 #include <kernels/contact_law.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
+#include <kernels/wall_motion.hpp>
 #include <kernels/state.hpp>
 
 #include <memory>
@@ -58,6 +59,9 @@ struct StepSettings {
   Vec3 domain_lo{0, 0, 0};  // every grain centre must stay inside [lo, hi]
   Vec3 domain_hi{0, 0, 0};
   int pair_capacity = 0;  // candidate pairs (and history slots) the buffers hold
+  // Per wall, in the walls' order (or empty: none moves): its prescribed
+  // motion from the walls' poses at t = 0.
+  std::vector<WallMotion> wall_motions;
 };
 
 // Host-side interface: the time loop holds one instantiation through it.
@@ -187,7 +191,7 @@ class Step final : public StepEngine {
   using Contacts = typename Physics::Family::template Contacts<Physics>;
   using Setup = typename Physics::Family::Setup;
 
-  Step(GrainState state, const std::vector<PlaneWall>& walls, MaterialTable table, const StepSettings& settings,
+  Step(GrainState state, const std::vector<RigidWall>& walls, MaterialTable table, const StepSettings& settings,
        const Setup& setup)
       : s_(std::move(state)),
         table_(std::move(table)),
@@ -200,6 +204,12 @@ class Step final : public StepEngine {
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())
       throw std::invalid_argument("Step: the physics policy's walls flag does not match the walls given");
+    if (any_motion(settings.wall_motions)) {
+      if (settings.wall_motions.size() != walls.size())
+        throw std::invalid_argument("Step: one wall motion per wall (empty for a still wall)");
+      initial_walls_ = walls;
+      contacts_.set_walls(walls_at(initial_walls_, settings_.wall_motions, 0));
+    }
     if constexpr (Physics::track_energy) {
       grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
       grain_lost_last_ = DeviceView<ContactDissipation*>("grain_lost_last", s_.count);
@@ -213,9 +223,13 @@ class Step final : public StepEngine {
   void advance(long steps) override {
     const Real dt = settings_.dt;
     const Real half_skin2 = Real(0.25) * settings_.skin * settings_.skin;
+    const bool walls_move = !initial_walls_.empty();
     for (long n = 0; n < steps; ++n) {
       const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt);
       if (moved2 > half_skin2) rebuild();
+      ++steps_done_;
+      if (walls_move)  // the forces are those at t + dt: so are the walls
+        contacts_.set_walls(walls_at(initial_walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * dt));
       contacts_.evaluate(s_, lists_[current_], table_, dt, Real(0.5) * dt);
       gather<true>(dt);
     }
@@ -251,6 +265,7 @@ class Step final : public StepEngine {
       out.reals["energy.lost_last"] = state_io::export_rows(grain_lost_last_);
     }
     contacts_.export_history(lists_[current_], out);
+    if (!initial_walls_.empty()) out.integers["clock.steps"] = {steps_done_};  // where the moving walls are
     return out;
   }
 
@@ -267,6 +282,13 @@ class Step final : public StepEngine {
     if constexpr (Physics::track_energy) {
       state_io::import_rows(grain_lost_, in.real_block("energy.lost"), "energy.lost");
       state_io::import_rows(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
+    }
+    if (!initial_walls_.empty()) {
+      const std::vector<std::int64_t>& steps = in.integer_block("clock.steps");
+      if (steps.size() != 1 || steps[0] < 0) throw std::runtime_error("engine state: clock.steps must be one count");
+      steps_done_ = steps[0];
+      contacts_.set_walls(
+          walls_at(initial_walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt));
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
@@ -338,6 +360,8 @@ class Step final : public StepEngine {
   DeviceView<ContactDissipation*> grain_lost_;       // running totals (TrackEnergy)
   DeviceView<ContactDissipation*> grain_lost_last_;  // the last step's (TrackEnergy)
   long rebuilds_ = 0;
+  std::vector<RigidWall> initial_walls_;  // with a prescribed motion: the walls at t = 0
+  std::int64_t steps_done_ = 0;           // since t = 0, resumes included
 };
 
 }  // namespace talus

@@ -18,7 +18,7 @@ struct PhysicsSwitches {
 
 namespace detail {
 template <class Family, bool Friction, bool Damping, bool Walls, bool TrackEnergy>
-std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<PlaneWall>& walls, MaterialTable table,
+std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<RigidWall>& walls, MaterialTable table,
                                       const StepSettings& settings, const typename Family::Setup& setup) {
   using Physics = PhysicsPolicy<Friction, Damping, Walls, TrackEnergy, Family>;
   return std::make_unique<Step<Physics>>(std::move(s), walls, std::move(table), settings, setup);
@@ -27,9 +27,9 @@ std::unique_ptr<StepEngine> make_step(GrainState s, const std::vector<PlaneWall>
 
 template <class Family>
 std::unique_ptr<StepEngine> make_step_variant(const PhysicsSwitches& p, GrainState s,
-                                              const std::vector<PlaneWall>& walls, MaterialTable table,
+                                              const std::vector<RigidWall>& walls, MaterialTable table,
                                               const StepSettings& settings, const typename Family::Setup& setup) {
-  using Factory = std::unique_ptr<StepEngine> (*)(GrainState, const std::vector<PlaneWall>&, MaterialTable,
+  using Factory = std::unique_ptr<StepEngine> (*)(GrainState, const std::vector<RigidWall>&, MaterialTable,
                                                   const StepSettings&, const typename Family::Setup&);
   // Indexed friction*8 + damping*4 + walls*2 + energy.
   static const Factory factories[16] = {

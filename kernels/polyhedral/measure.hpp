@@ -7,7 +7,7 @@
 #include <kernels/energy.hpp>
 #include <kernels/materials.hpp>
 #include <kernels/pair_list.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
 #include <kernels/polyhedral/feature_pair_contact.hpp>
 #include <kernels/polyhedral/feature_pair_list.hpp>
 #include <kernels/polyhedral/world_frame.hpp>
@@ -86,7 +86,7 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
 // wall contacts (diagnostics); `history` is empty without friction.
 template <bool Friction>
 void measure_walls(const GrainState& s, const ShapeTable& shapes, const WorldFrameCache& world,
-                 const DeviceView<PlaneWall*>& wall_view, const DeviceView<Vec3**>& wall_history,
+                 const DeviceView<RigidWall*>& wall_view, const DeviceView<Vec3**>& wall_history,
                  const MaterialTable& table, EnergyReport& r) {
   auto walls = wall_view;
   auto laws = table.wall_grain;
@@ -110,7 +110,7 @@ void measure_walls(const GrainState& s, const ShapeTable& shapes, const WorldFra
           bool any = false;
           for (int v = v0; v < v1; ++v) {
             const Vec3 p = narrow::world_vertex(t, g, v);
-            const Real overlap = rad - dot(p - walls(k).point, walls(k).normal);
+            const Real overlap = rad - wall_gap(walls(k), p).distance;
             if (overlap > 0) {
               Vec3 xi{0, 0, 0};
               if constexpr (Friction) xi = history(cache.vertex_slot(i) + (v - v0), k);

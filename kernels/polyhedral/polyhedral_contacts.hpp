@@ -18,7 +18,7 @@
 #include <kernels/engine_state.hpp>
 #include <kernels/materials.hpp>
 #include <kernels/pair_list.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
 #include <kernels/polyhedral/clearance.hpp>
 #include <kernels/polyhedral/exact_evaluation.hpp>
 #include <kernels/polyhedral/exact_list.hpp>
@@ -49,7 +49,7 @@ class PolyhedralContacts {
   DeviceView<PairForce*> forces;              // one record per candidate grain pair
   DeviceView<ContactDissipation*> pair_lost;  // this step, per grain pair (TrackEnergy only)
 
-  PolyhedralContacts(const GrainState& s, int pair_capacity, const std::vector<PlaneWall>& walls,
+  PolyhedralContacts(const GrainState& s, int pair_capacity, const std::vector<RigidWall>& walls,
                      const PolyhedralSetup& setup)
       : forces("pair_forces", pair_capacity), state_(s), shapes_(setup.shapes), margin_(setup.margin),
         skip_(setup.skip_by_clearance), parallelism_(setup.parallelism), pair_capacity_(pair_capacity),
@@ -133,6 +133,12 @@ class PolyhedralContacts {
         touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
         motion_.path, skip_,    {fp, exact_}};
     Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+  }
+
+  // The walls' poses and velocities for the next evaluation (moving walls).
+  void set_walls(const std::vector<RigidWall>& walls) {
+    if constexpr (Physics::walls) copy_walls(walls, walls_);
+    (void)walls;
   }
 
   PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
@@ -248,7 +254,7 @@ class PolyhedralContacts {
   WorldFrameCache cache_;               // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;  // u_i and P_i since the listing
   DeviceView<int*> counts_;
-  DeviceView<PlaneWall*> walls_;
+  DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;
   DeviceView<int**> wall_touching_;
 };

@@ -4,7 +4,7 @@
 #include <kernels/contact_kinematics.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/materials.hpp>
-#include <kernels/plane_wall.hpp>
+#include <kernels/rigid_wall.hpp>
 #include <kernels/polyhedral/world_frame.hpp>
 #include <kernels/shape_table.hpp>
 #include <kernels/state.hpp>
@@ -12,13 +12,16 @@
 namespace talus {
 
 // Wall contacts of one polyhedral grain, evaluated inside the per-grain
-// gather: one contact per core vertex within r of the plane (the lowest
-// points of a convex core over a plane are among its vertices, so edges and
-// faces need no test), history per (grain, vertex, wall), in vertex order.
+// gather: one contact per core vertex within r of the wall, history per
+// (grain, vertex, wall), in vertex order. Vertices suffice where the wall's
+// distance is concave along the core: a plane (linear) and the inside of a
+// cylinder (R - rho, rho convex), whose nearest points of a convex core are
+// among its vertices. The outside of a cylinder is not (a face can rest on
+// it between vertices): core::validate_scene refuses it for polyhedra.
 template <class Physics>
 struct PolyhedralWallContacts {
   int wall_count;
-  DeviceView<PlaneWall*> walls;
+  DeviceView<RigidWall*> walls;
   DeviceView<PairLaw**> laws;          // [wall][material]
   DeviceView<Vec3**> history;          // [vertex slot][wall], friction only
   DeviceView<int**> touching_vertices;  // [grain][wall]: vertices touching at the last step, friction only
@@ -38,10 +41,9 @@ struct PolyhedralWallContacts {
     const int mat = s.material_id(i);
     const int v0 = shapes.vertex_begin(g.shape), v1 = shapes.vertex_begin(g.shape + 1);
     for (int k = 0; k < wall_count; ++k) {
-      const PlaneWall wall = walls(k);
+      const RigidWall wall = walls(k);
       const PairLaw law = laws(k, mat);
-      const Real centre_height = dot(g.position - wall.point, wall.normal);
-      if (centre_height > reach) {
+      if (wall_gap(wall, g.position, false).distance > reach) {
         // No vertex within r: forget what touched at the last step, if any.
         if constexpr (Physics::friction) {
           if (touching_vertices(i, k) > 0) {
@@ -58,20 +60,26 @@ struct PolyhedralWallContacts {
       int touching = 0;
       for (int v = v0; v < v1; ++v) {
         const Vec3 p = narrow::world_vertex(shapes, g, v);
-        const Real overlap = r - dot(p - wall.point, wall.normal);
+        const WallGap gap = wall_gap(wall, p);
+        const Real overlap = r - gap.distance;
         Vec3 h{0, 0, 0};
         if constexpr (Physics::friction) h = history(cache.vertex_slot(i) + (v - v0), k);
         if (overlap > 0) {
           // Contact point in the middle of the overlap, below the vertex.
-          const Vec3 arm = (p - g.position) - (r - Real(0.5) * overlap) * wall.normal;
-          const Vec3 v_contact = point_velocity(vel, w, arm);
+          const Vec3 arm = (p - g.position) - (r - Real(0.5) * overlap) * gap.normal;
+          Vec3 v_contact = point_velocity(vel, w, arm);
           Real vn_predicted = 0;
           if constexpr (Physics::damping)
             vn_predicted = dot(predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
                                                         s.torque(i), gravity, arm, prediction_dt),
-                               wall.normal);
+                               gap.normal);
+          if (wall.moving) {
+            const Vec3 v_wall = wall_velocity(wall, g.position + arm);
+            v_contact -= v_wall;
+            vn_predicted -= dot(v_wall, gap.normal);
+          }
           const Vec3 f = contact_force<Physics::friction, Physics::damping, Physics::track_energy>(
-              law, m, wall.normal, overlap, v_contact, vn_predicted, history_dt, h, lost);
+              law, m, gap.normal, overlap, v_contact, vn_predicted, history_dt, h, lost);
           force += f;
           torque += cross(arm, f);
           ++touching;

@@ -191,6 +191,20 @@ material = "glass"
       {replaced(replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002"), "cell_size = 0.002",
                 "cell_size = 0.02"),
        "impossible geometry: cell_size 0.02 m must be smaller than"},
+      // Walls: a cylinder without its radius, a plane's key on a cylinder, a
+      // stop before the start, polyhedra outside a cylinder, a grain outside a drum.
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"cylinder\""),
+       "walls[0].radius: missing required key 'radius'"},
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"cylinder\"\nradius = 0.05\nnormal = [0, 0, 1]"),
+       "walls[0].normal: applies only where type is plane"},
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\nvelocity = [0.1, 0, 0]\nmotion_start = 0.2\nmotion_stop = 0.1"),
+       "walls[0].motion_stop: motion_stop 0.1 s must be after motion_start 0.2 s"},
+      {replaced(replaced(column, "sphero_radius = 0.0012", "sphero_radius = 0.0002"), "name = \"base\"",
+                "name = \"base\"\nmaterial = \"glass\"\n[[walls]]\nname = \"pillar\"\ntype = \"cylinder\"\npoint = [0.1, 0, 0]\nradius = 0.01\ninside = false"),
+       "walls[1].inside: sphero-polyhedra cannot touch the outside of a cylinder"},
+      {replaced(kSpheres, "name = \"base\"",
+                "name = \"base\"\nmaterial = \"glass\"\n[[walls]]\nname = \"drum\"\ntype = \"cylinder\"\npoint = [0.003, 0, 0]\nradius = 0.004"),
+       "grains[2].position: the grain starts"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);

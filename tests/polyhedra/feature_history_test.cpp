@@ -70,7 +70,7 @@ struct Fixture {
     setup.shapes = make_shape_table(scene);
     setup.feature_pair_capacity = 2000;
     setup.margin = scene.skin;
-    contacts = std::make_unique<PolyhedralContacts<Physics>>(s, 4, std::vector<PlaneWall>{}, setup);
+    contacts = std::make_unique<PolyhedralContacts<Physics>>(s, 4, std::vector<RigidWall>{}, setup);
     const PairList none(s.count, 4);
     EXPECT_TRUE(contacts->on_rebuild(none, list).ok);
   }
