@@ -201,6 +201,7 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   in.step.domain_lo = to_vec(scene.domain_lo);
   in.step.domain_hi = to_vec(scene.domain_hi);
   in.step.pair_capacity = static_cast<int>(pair_capacity);
+  in.step.record_wall_loads = settings.record_wall_loads;
 
   if (!out.physics.polyhedra) {
     out.engine = make_sphere_step(std::move(in));

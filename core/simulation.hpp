@@ -29,6 +29,7 @@ struct SimulationSettings {
   int pairs_per_grain = 0;          // candidate pair (and history) slots per grain; 0: core::default_pairs_per_grain
   int feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (sphero-polyhedra)
   bool track_energy = true;         // dissipation bookkeeping (energy balance)
+  bool record_wall_loads = false;   // the load on each wall at the end of each advance (kernels/wall_load.hpp)
   long rest_check_interval = 100;   // steps between kinetic energy checks in run_until_rest
   bool skip_by_clearance = true;    // skip feature pairs proven apart (docs/polyhedral_step.md); off only in tests
   // Thread or team per grain pair: the backend's choice; the other only in tests.

@@ -79,6 +79,12 @@ std::string short_number(double v) {
   s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(0));
   s.feature_pairs_per_grain = static_cast<int>(scene.simulation.feature_pairs_per_grain);
   s.track_energy = true;
+  std::vector<Wall> walls = scene.walls;
+  walls.insert(walls.end(), built.walls.begin(), built.walls.end());
+  // Where walls move the loads are always recorded: the watchdog counts the walls' work from them.
+  bool moving = false;
+  for (const Wall& w : walls) moving = moving || w.moves();
+  s.record_wall_loads = moving || scene.output.records_wall_loads(walls);
   return s;
 }
 

@@ -213,6 +213,18 @@ RunFileWriter::RunFileWriter(const std::string& path, const RunInfo& info, const
     series_.push_back(h5::ExtendibleDataset::open(series_group_.id(), name, type));
     series_.back().truncate(kept_series);
   }
+  const auto has = [](hid_t group, const std::string& name) {
+    const std::vector<std::string> names = h5::member_names(group);
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  if ((has_wall_pose_ = has(frames_group_.id(), "wall_pose"))) {
+    wall_pose_ = h5::ExtendibleDataset::open(frames_group_.id(), "wall_pose", H5T_NATIVE_DOUBLE);
+    wall_pose_.truncate(kept);
+  }
+  if ((has_wall_load_ = has(series_group_.id(), "wall_load"))) {
+    wall_load_ = h5::ExtendibleDataset::open(series_group_.id(), "wall_load", H5T_NATIVE_DOUBLE);
+    wall_load_.truncate(kept_series);
+  }
 
   surfaces_group_ = h5::open_group(root, "surfaces");
   for (const std::string& name : h5::member_names(surfaces_group_.id())) {
@@ -272,6 +284,14 @@ void RunFileWriter::append_frame(const GrainFrame& frame) {
     contact_rows_ += static_cast<std::int64_t>(c);
     contact_offset_.append(&contact_rows_, 1);
   }
+  if (!frame.wall_poses.empty()) {
+    if (!has_wall_pose_) {
+      wall_pose_ = h5::ExtendibleDataset(frames_group_.id(), "wall_pose", H5T_NATIVE_DOUBLE,
+                                         {frame.wall_poses.size(), 6}, 64);
+      has_wall_pose_ = true;
+    }
+    wall_pose_.append(frame.wall_poses.data(), 1);
+  }
   frame_times_.push_back(frame.time);
   last_frame_step_ = frame.step;
   ++frames_;
@@ -285,6 +305,14 @@ void RunFileWriter::append_series(const SeriesSample& s) {
   for (std::size_t k = 0; k < series_names().size(); ++k) series_[2 + k].append(&values[k], 1);
   series_[2 + series_names().size()].append(&s.pair_contacts, 1);
   series_[3 + series_names().size()].append(&s.wall_contacts, 1);
+  if (!s.wall_loads.empty()) {
+    if (!has_wall_load_) {
+      wall_load_ = h5::ExtendibleDataset(series_group_.id(), "wall_load", H5T_NATIVE_DOUBLE,
+                                         {s.wall_loads.size(), 6}, 256);
+      has_wall_load_ = true;
+    }
+    wall_load_.append(s.wall_loads.data(), 1);
+  }
 }
 
 void RunFileWriter::write_surfaces(const BuiltScene& built, const GrainFrame& frame) {

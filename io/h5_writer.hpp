@@ -24,6 +24,9 @@ struct GrainFrame {
   // force on j from i, the sum over the pair's contacts.
   std::vector<std::array<std::int64_t, 2>> contact_pairs;
   std::vector<Vector3> contact_forces;
+  // Where a wall moves: each wall's point and direction (a plane's normal, a
+  // cylinder's axis) at this frame, as /frames/wall_pose [frame][wall][6].
+  std::vector<std::array<double, 6>> wall_poses;
 };
 
 // One sample of the energy and contact time series.
@@ -40,6 +43,10 @@ struct SeriesSample {
   double max_overlap = 0.0;
   std::int64_t pair_contacts = 0;
   std::int64_t wall_contacts = 0;
+  // Where recorded (output.wall_loads): the force the grains put on each
+  // wall and its torque about the wall's point, as /series/wall_load
+  // [sample][wall][6].
+  std::vector<std::array<double, 6>> wall_loads;
 };
 
 // Names of the series columns, in SeriesSample order after time and step.
@@ -112,6 +119,8 @@ class RunFileWriter {
   bool contacts_ = false;  // output field "contact_forces"
   h5::Handle contacts_group_;
   h5::ExtendibleDataset contact_offset_, contact_pairs_, contact_force_;
+  h5::ExtendibleDataset wall_pose_, wall_load_;  // made at their first row
+  bool has_wall_pose_ = false, has_wall_load_ = false;
   std::int64_t contact_rows_ = 0;
   std::int64_t frames_ = 0;
   std::int64_t last_frame_step_ = -1;

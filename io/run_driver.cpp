@@ -34,6 +34,7 @@ std::int64_t steps_for(double interval, double dt) {
 
 // The frame, with the contact forces when the scene asks for them (read
 // before any rebuild_now: the records belong to the current pair list).
+// Where a wall moves, every wall's pose too.
 GrainFrame frame_of(const RunEngine& sim, bool contacts) {
   GrainFrame f = sim.frame();
   if (contacts)
@@ -41,10 +42,14 @@ GrainFrame frame_of(const RunEngine& sim, bool contacts) {
       f.contact_pairs.push_back({r.i, r.j});
       f.contact_forces.push_back({r.force[0], r.force[1], r.force[2]});
     }
+  if (sim.walls_move())
+    for (const RigidWall& w : sim.walls())
+      f.wall_poses.push_back({w.point.x, w.point.y, w.point.z, w.normal.x, w.normal.y, w.normal.z});
   return f;
 }
 
-SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e) {
+// with_loads: the series holds the walls' loads (output.wall_loads).
+SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e, bool with_loads) {
   SeriesSample s;
   s.time = sim.time();
   s.step = sim.step_count();
@@ -58,6 +63,9 @@ SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e) {
   s.max_overlap = e.max_overlap;
   s.pair_contacts = e.pair_contacts;
   s.wall_contacts = e.wall_contacts;
+  if (with_loads)
+    for (const WallLoad& l : sim.wall_loads())
+      s.wall_loads.push_back({l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z});
   return s;
 }
 
@@ -207,7 +215,22 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   for (const core::Shape& shape : built.shapes)
     if (shape.sphero_radius > 0 && (smallest_sphero_radius == 0 || shape.sphero_radius < smallest_sphero_radius))
       smallest_sphero_radius = shape.sphero_radius;
-  const Watchdog watchdog(sim.energy(), smallest_sphero_radius);
+  Watchdog watchdog(sim.energy(), smallest_sphero_radius);
+  std::vector<Wall> walls = scene.walls;
+  walls.insert(walls.end(), built.walls.begin(), built.walls.end());
+  const bool wall_loads = scene.output.records_wall_loads(walls);
+  // Moving walls' work, by the trapezoid over the series samples, counted
+  // where it feeds the grains (a generous budget: the check is for steps
+  // gone unstable, off by factors, not for the walls' exact work).
+  double last_wall_power = sim.walls_move() ? std::max(0.0, wall_power(sim.walls(), sim.wall_loads())) : 0.0;
+  double last_wall_time = sim.time();
+  auto credit_wall_work = [&] {
+    if (!sim.walls_move()) return;
+    const double power = std::max(0.0, wall_power(sim.walls(), sim.wall_loads()));
+    watchdog.add_wall_work(0.5 * (power + last_wall_power) * (sim.time() - last_wall_time));
+    last_wall_power = power;
+    last_wall_time = sim.time();
+  };
   auto check_health = [&](const EnergyReport& e) {
     if (auto found = watchdog.check(e, [&] { return frame_of(sim, true); })) throw RunUnstable(*found, step, sim.time());
   };
@@ -274,7 +297,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     peak_kinetic = initial.kinetic();
     const GrainFrame first = frame_of(sim, contacts);
     writer.append_frame(first);
-    writer.append_series(sample_of(sim, initial));
+    writer.append_series(sample_of(sim, initial, wall_loads));
     if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, first);
     writer.flush();
   }
@@ -327,8 +350,9 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
       bool at_rest = false;
       if (step % series_steps == 0 || step == end_steps) {
         const EnergyReport e = sim.energy();
+        credit_wall_work();
         check_health(e);
-        writer.append_series(sample_of(sim, e));
+        writer.append_series(sample_of(sim, e, wall_loads));
         peak_kinetic = std::max(peak_kinetic, e.kinetic());
         at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
       }

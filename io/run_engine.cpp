@@ -5,7 +5,9 @@
 namespace talus::io {
 
 RunEngine::RunEngine(const Scene& scene, const BuiltScene& built)
-    : sim_(engine_scene(scene, built), engine_settings(scene, built)) {}
+    : sim_(engine_scene(scene, built), engine_settings(scene, built)) {
+  for (const Wall& w : scene.walls) walls_move_ = walls_move_ || w.moves();
+}
 
 void RunEngine::import_state(const EngineState& state, std::int64_t step) {
   sim_.step_engine().import_state(state);

@@ -43,9 +43,15 @@ class RunEngine {
   void import_state(const EngineState& state, std::int64_t step);
   // Touching grain pairs and the force on j from i (before any rebuild_now).
   std::vector<PairForceRecord> touching_pair_forces() const { return sim_.step_engine().touching_pair_forces(); }
+  // The walls now, and the load on each at the last step (empty unless the
+  // scene records them: output.wall_loads).
+  std::vector<RigidWall> walls() const { return sim_.step_engine().walls(); }
+  bool walls_move() const { return walls_move_; }
+  std::vector<WallLoad> wall_loads() const { return sim_.step_engine().wall_loads(); }
 
  private:
   ::talus::Simulation sim_;
+  bool walls_move_ = false;
 };
 
 std::unique_ptr<RunEngine> make_run_engine(const Scene& scene, const BuiltScene& built);

@@ -80,6 +80,13 @@ double Wall::distance(const Vector3& p) const {
   return inside ? radius - rho : rho - radius;
 }
 
+bool OutputSettings::records_wall_loads(const std::vector<Wall>& walls) const {
+  if (wall_loads) return *wall_loads && !walls.empty();
+  for (const Wall& w : walls)
+    if (w.moves()) return true;
+  return false;
+}
+
 bool Wall::moves() const {
   for (int a = 0; a < 3; ++a)
     if (velocity[a] != 0.0 || angular_velocity[a] != 0.0) return true;

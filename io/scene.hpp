@@ -152,6 +152,9 @@ struct OutputSettings {
   double checkpoint_interval = 0.0;  // s of simulated time; 0: only at the end or on interruption
   double checkpoint_wall_interval = 600.0;  // s of wall time between checkpoints; 0: none by wall time
   SurfaceFrames surfaces = SurfaceFrames::FirstAndLast;
+  // The force and torque on each wall in the series; none: where a wall moves.
+  std::optional<bool> wall_loads;
+  bool records_wall_loads(const std::vector<Wall>& walls) const;
 };
 
 struct Scene {

@@ -981,6 +981,10 @@ std::vector<TableSpec> build_tables() {
                          .unit("s")
                          .by_default(make(600.0))
                          .non_negative());
+    t.keys.push_back(field(output_at, &OutputSettings::wall_loads, ValueKind::Boolean, "wall_loads",
+                           "Whether the series holds the force and torque the grains put on each wall (48 bytes per "
+                           "grain and wall on the device).")
+                         .optional("true where a wall moves, else false"));
     t.keys.push_back(enum_field(output_at, &OutputSettings::surfaces,
                                 {{"none", SurfaceFrames::None},
                                  {"first_and_last", SurfaceFrames::FirstAndLast},

@@ -55,7 +55,7 @@ Watchdog::Finding Watchdog::assess(const EnergyReport& now) const {
   if (smallest_sphero_radius_ > 0 && now.max_overlap >= kMaxOverlapRatio * smallest_sphero_radius_)
     return Finding::Overlap;
   const double gravity_work = std::max(0.0, static_cast<double>(start_.gravitational_potential - now.gravitational_potential));
-  const double available = start_.kinetic() + start_.elastic + gravity_work;
+  const double available = start_.kinetic() + start_.elastic + gravity_work + wall_work_;
   // A floor of round-off on the potential energy, for a scene that starts at rest with nothing to give.
   const double floor = 1e-9 * std::fabs(static_cast<double>(start_.gravitational_potential)) + 1e-300;
   if (now.kinetic() + now.elastic > kEnergyFactor * available + floor) return Finding::Energy;
@@ -99,8 +99,9 @@ Instability Watchdog::describe(Finding f, const EnergyReport& now, const GrainFr
           std::max(0.0, static_cast<double>(start_.gravitational_potential - now.gravitational_potential));
       i.what = "kinetic plus elastic energy " + number(now.kinetic() + now.elastic) + " J is more than " +
                number(kEnergyFactor) + " times what the run had to give (" +
-               number(start_.kinetic() + start_.elastic + gravity_work) +
-               " J: its kinetic and elastic energy at the start and the work of gravity since)";
+               number(start_.kinetic() + start_.elastic + gravity_work + wall_work_) +
+               " J: its kinetic and elastic energy at the start and the work of gravity" +
+               (wall_work_ > 0 ? " and of the moving walls" : "") + " since)";
       i.grains = fastest(frame, 3);
       i.hint = "Energy from nowhere comes from an unstable step: lower simulation.safety_factor (or simulation.dt); "
                "the grains named are the fastest";
@@ -118,6 +119,17 @@ Instability left_domain(const std::string& engine_message, long grain) {
   i.hint = "A grain flung out fast points to an unstable step (lower simulation.safety_factor); one that falls or "
            "rolls out needs a larger domain or walls";
   return i;
+}
+
+double wall_power(const std::vector<RigidWall>& walls, const std::vector<WallLoad>& loads) {
+  double power = 0;
+  for (std::size_t k = 0; k < walls.size() && k < loads.size(); ++k) {
+    const RigidWall& w = walls[k];
+    if (!w.moving) continue;
+    const Vec3 about_pivot = loads[k].torque + cross(w.point - w.pivot, loads[k].force);
+    power -= dot(w.velocity, loads[k].force) + dot(w.angular_velocity, about_pivot);
+  }
+  return power;
 }
 
 }  // namespace talus::io

@@ -9,8 +9,8 @@
 //     distance) and the contact normal is lost;
 //   - energy from nowhere: kinetic plus elastic energy exceeds
 //     kEnergyFactor times what the run had to give (the kinetic and
-//     elastic energy at its start plus the work gravity has done since),
-//     which only an unstable step can produce;
+//     elastic energy at its start plus the work gravity and moving walls
+//     have done since), which only an unstable step can produce;
 //   - a grain leaving the domain (the engine's GrainLeftDomain).
 // Each finding names the step, the time, the grains and a hint.
 #include <optional>
@@ -19,6 +19,8 @@
 #include <vector>
 
 #include <kernels/energy.hpp>
+#include <kernels/rigid_wall.hpp>
+#include <kernels/wall_load.hpp>
 
 #include "io/h5_writer.hpp"
 
@@ -51,6 +53,9 @@ class Watchdog {
   Watchdog(const EnergyReport& start, double smallest_sphero_radius);
   // The finding, if any. `frame` (a host copy of the state) is asked for
   // only when something is wrong, to name the grains.
+  // Work moving walls have done on the grains since the start (the driver
+  // integrates their power over the series samples: wall_power).
+  void add_wall_work(double joules) { wall_work_ += joules; }
   template <class FrameOf>
   std::optional<Instability> check(const EnergyReport& now, FrameOf&& frame_of) const {
     const Finding f = assess(now);
@@ -64,7 +69,12 @@ class Watchdog {
   Instability describe(Finding f, const EnergyReport& now, const GrainFrame& frame) const;
   EnergyReport start_;
   double smallest_sphero_radius_;
+  double wall_work_ = 0;
 };
+
+// The power the walls put into the grains, from their loads (about each
+// wall's point) and their motion: -(V . F + omega . (T + (point - pivot) x F)).
+double wall_power(const std::vector<RigidWall>& walls, const std::vector<WallLoad>& loads);
 
 // A grain outside the domain, as a finding.
 Instability left_domain(const std::string& engine_message, long grain);

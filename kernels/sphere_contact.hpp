@@ -106,6 +106,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
 #include <kernels/energy.hpp>
 #include <kernels/engine_state.hpp>
 #include <kernels/rigid_wall.hpp>
+#include <kernels/wall_load.hpp>
 
 #include <utility>
 #include <vector>
@@ -129,6 +130,7 @@ struct SphereWallContacts {
   DeviceView<int*> material;
   DeviceView<Vec3*> last_force;
   Vec3 gravity;
+  WallLoadRecorder load;
 
   // Called before the gather stores the new force: last_force(i) is still the
   // previous step's, used to predict the dashpot's velocity (contact_law.hpp).
@@ -144,9 +146,15 @@ struct SphereWallContacts {
     for (int k = 0; k < wall_count; ++k) {
       Vec3 h{0, 0, 0};
       if constexpr (Physics::friction) h = history(i, k);
-      force += sphere_wall_force<Physics::friction, Physics::damping, Physics::track_energy>(
-          walls(k), laws(k, mat), x, r, v, v_predicted, w, m, history_dt, h, torque, lost);
+      const RigidWall wall = walls(k);
+      const Vec3 torque_before = torque;
+      const Vec3 f = sphere_wall_force<Physics::friction, Physics::damping, Physics::track_energy>(
+          wall, laws(k, mat), x, r, v, v_predicted, w, m, history_dt, h, torque, lost);
+      force += f;
       if constexpr (Physics::friction) history(i, k) = h;
+      // About the wall's point, the force acts at the contact point x + arm,
+      // and cross(arm, f) is what the call added to the grain's torque.
+      if (load.record) load.store(i, k, {-f, cross(x - wall.point, -f) - (torque - torque_before)});
     }
   }
 };
@@ -202,10 +210,10 @@ class SphereContacts {
     (void)walls;
   }
 
-  SphereWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
-                                            const Vec3& gravity) const {
+  SphereWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table, const Vec3& gravity,
+                                            const WallLoadRecorder& load) const {
     return {wall_count_, walls_, table.wall_grain, wall_history_, s.position, s.orientation, s.velocity,
-            s.angular_velocity, s.bounding_radius, s.mass, s.material_id, s.force, gravity};
+            s.angular_velocity, s.bounding_radius, s.mass, s.material_id, s.force, gravity, load};
   }
 
   // Elastic energy, contact counts and the largest overlap.

@@ -23,6 +23,7 @@
 #include <kernels/contact_history.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/rigid_wall.hpp>
+#include <kernels/wall_load.hpp>
 #include <kernels/wall_motion.hpp>
 #include <kernels/state.hpp>
 
@@ -62,6 +63,9 @@ struct StepSettings {
   // Per wall, in the walls' order (or empty: none moves): its prescribed
   // motion from the walls' poses at t = 0.
   std::vector<WallMotion> wall_motions;
+  // Record the load on each wall (kernels/wall_load.hpp) at the last step of
+  // every advance(), for wall_loads().
+  bool record_wall_loads = false;
 };
 
 // Host-side interface: the time loop holds one instantiation through it.
@@ -91,6 +95,10 @@ class StepEngine {
   // Host copy of the touching grain pairs and their forces (read before any
   // rebuild_now(): the records belong to the list they were evaluated on).
   virtual std::vector<PairForceRecord> touching_pair_forces() const = 0;
+  // The walls now (moved where they move), and the load on each at the last
+  // step (empty unless StepSettings::record_wall_loads).
+  virtual std::vector<RigidWall> walls() const = 0;
+  virtual std::vector<WallLoad> wall_loads() const = 0;
 };
 
 // Per-grain gather over the pair records, plus walls, then (Kick) the second
@@ -204,12 +212,15 @@ class Step final : public StepEngine {
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())
       throw std::invalid_argument("Step: the physics policy's walls flag does not match the walls given");
+    walls_ = walls;
     if (any_motion(settings.wall_motions)) {
       if (settings.wall_motions.size() != walls.size())
         throw std::invalid_argument("Step: one wall motion per wall (empty for a still wall)");
-      initial_walls_ = walls;
-      contacts_.set_walls(walls_at(initial_walls_, settings_.wall_motions, 0));
+      walls_move_ = true;
+      contacts_.set_walls(walls_at(walls_, settings_.wall_motions, 0));
     }
+    if (settings.record_wall_loads && !walls.empty())
+      wall_loads_ = DeviceView<WallLoad**>("wall_loads", s_.count, walls.size());
     if constexpr (Physics::track_energy) {
       grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
       grain_lost_last_ = DeviceView<ContactDissipation*>("grain_lost_last", s_.count);
@@ -217,21 +228,20 @@ class Step final : public StepEngine {
     rebuild();
     // Forces at t = 0 for the first half kick; history does not grow (dt 0).
     contacts_.evaluate(s_, lists_[current_], table_, 0, 0);
-    gather<false>(0);
+    gather<false>(0, true);
   }
 
   void advance(long steps) override {
     const Real dt = settings_.dt;
     const Real half_skin2 = Real(0.25) * settings_.skin * settings_.skin;
-    const bool walls_move = !initial_walls_.empty();
     for (long n = 0; n < steps; ++n) {
       const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt);
       if (moved2 > half_skin2) rebuild();
       ++steps_done_;
-      if (walls_move)  // the forces are those at t + dt: so are the walls
-        contacts_.set_walls(walls_at(initial_walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * dt));
+      if (walls_move_)  // the forces are those at t + dt: so are the walls
+        contacts_.set_walls(walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * dt));
       contacts_.evaluate(s_, lists_[current_], table_, dt, Real(0.5) * dt);
-      gather<true>(dt);
+      gather<true>(dt, n == steps - 1);
     }
   }
 
@@ -265,7 +275,7 @@ class Step final : public StepEngine {
       out.reals["energy.lost_last"] = state_io::export_rows(grain_lost_last_);
     }
     contacts_.export_history(lists_[current_], out);
-    if (!initial_walls_.empty()) out.integers["clock.steps"] = {steps_done_};  // where the moving walls are
+    if (walls_move_) out.integers["clock.steps"] = {steps_done_};  // where the moving walls are
     return out;
   }
 
@@ -283,15 +293,23 @@ class Step final : public StepEngine {
       state_io::import_rows(grain_lost_, in.real_block("energy.lost"), "energy.lost");
       state_io::import_rows(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
     }
-    if (!initial_walls_.empty()) {
+    if (walls_move_) {
       const std::vector<std::int64_t>& steps = in.integer_block("clock.steps");
       if (steps.size() != 1 || steps[0] < 0) throw std::runtime_error("engine state: clock.steps must be one count");
       steps_done_ = steps[0];
-      contacts_.set_walls(
-          walls_at(initial_walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt));
+      contacts_.set_walls(walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt));
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
+  }
+
+  std::vector<RigidWall> walls() const override {
+    return walls_move_ ? walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt)
+                       : walls_;
+  }
+
+  std::vector<WallLoad> wall_loads() const override {
+    return wall_loads_.extent(0) > 0 ? sum_wall_loads(wall_loads_) : std::vector<WallLoad>{};
   }
 
   std::vector<PairForceRecord> touching_pair_forces() const override {
@@ -314,18 +332,20 @@ class Step final : public StepEngine {
  private:
   // dt = 0 primes the forces at t = 0 (no kick, no history growth, full-step
   // velocities need no prediction).
+  // record_loads: store each grain's wall loads (where they are recorded).
   template <bool Kick>
-  void gather(Real dt) {
+  void gather(Real dt, bool record_loads) {
     const Real history_dt = dt, prediction_dt = Real(0.5) * dt;
+    const WallLoadRecorder recorder{wall_loads_, record_loads && wall_loads_.extent(0) > 0};
     if constexpr (Physics::walls)
       gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
-                                   grain_lost_last_, contacts_.wall_contacts(s_, table_, settings_.gravity),
-                                   settings_.gravity, dt,
-                                   history_dt, prediction_dt);
+                                   grain_lost_last_, contacts_.wall_contacts(s_, table_, settings_.gravity, recorder),
+                                   settings_.gravity, dt, history_dt, prediction_dt);
     else
       gather_forces<Physics, Kick>(s_, lists_[current_], contacts_.forces, contacts_.pair_lost, grain_lost_,
                                    grain_lost_last_, NoWallContacts{}, settings_.gravity, dt, history_dt,
                                    prediction_dt);
+    (void)recorder;
   }
 
   void rebuild() {
@@ -360,8 +380,10 @@ class Step final : public StepEngine {
   DeviceView<ContactDissipation*> grain_lost_;       // running totals (TrackEnergy)
   DeviceView<ContactDissipation*> grain_lost_last_;  // the last step's (TrackEnergy)
   long rebuilds_ = 0;
-  std::vector<RigidWall> initial_walls_;  // with a prescribed motion: the walls at t = 0
-  std::int64_t steps_done_ = 0;           // since t = 0, resumes included
+  std::vector<RigidWall> walls_;  // at t = 0
+  bool walls_move_ = false;
+  std::int64_t steps_done_ = 0;   // since t = 0, resumes included
+  DeviceView<WallLoad**> wall_loads_;  // [grain][wall], where recorded
 };
 
 }  // namespace talus

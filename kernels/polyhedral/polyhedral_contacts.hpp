@@ -141,9 +141,9 @@ class PolyhedralContacts {
     (void)walls;
   }
 
-  PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table,
-                                                const Vec3& gravity) const {
-    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity};
+  PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table, const Vec3& gravity,
+                                                const WallLoadRecorder& load) const {
+    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity, load};
   }
 
   // Elastic energy, contact counts and the largest overlap. pair_contacts

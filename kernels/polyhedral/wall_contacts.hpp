@@ -5,6 +5,7 @@
 #include <kernels/contact_law.hpp>
 #include <kernels/materials.hpp>
 #include <kernels/rigid_wall.hpp>
+#include <kernels/wall_load.hpp>
 #include <kernels/polyhedral/world_frame.hpp>
 #include <kernels/shape_table.hpp>
 #include <kernels/state.hpp>
@@ -29,6 +30,7 @@ struct PolyhedralWallContacts {
   WorldFrameCache cache;  // this step's world-frame vertices; cache.vertex_slot indexes the history too
   GrainState s;
   Vec3 gravity;
+  WallLoadRecorder load;
 
   // Called before the gather stores the new force: s.force(i) and s.torque(i)
   // are still the previous step's, used to predict the dashpot's velocity.
@@ -55,9 +57,11 @@ struct PolyhedralWallContacts {
             touching_vertices(i, k) = 0;
           }
         }
+        if (load.record) load.store(i, k, {});
         continue;
       }
       int touching = 0;
+      WallLoad on_wall;
       for (int v = v0; v < v1; ++v) {
         const Vec3 p = narrow::world_vertex(shapes, g, v);
         const WallGap gap = wall_gap(wall, p);
@@ -83,6 +87,10 @@ struct PolyhedralWallContacts {
           force += f;
           torque += cross(arm, f);
           ++touching;
+          if (load.record) {
+            on_wall.force -= f;
+            on_wall.torque -= cross(g.position + arm - wall.point, f);
+          }
         } else {
           end_contact<Physics::friction, Physics::track_energy>(law, h, lost);
         }
@@ -90,6 +98,7 @@ struct PolyhedralWallContacts {
       }
       if constexpr (Physics::friction) touching_vertices(i, k) = touching;
       (void)touching;
+      if (load.record) load.store(i, k, on_wall);
     }
   }
 };

@@ -832,6 +832,29 @@ TEST(Cli, SphereRunResumesFromAPeriodicCheckpointBitForBit) {
   check_periodic_resume({"resume_spheres", kSpherePyramid, 0.1, "contacts.pair_key"});
 }
 
+// The pyramid's base turning slowly about a horizontal axis from t = 0.05 s
+// and one side wall closing in: the walls' poses come from the step count
+// the checkpoint carries, and their poses (frames) and loads (series) go on
+// bit for bit across the resume.
+TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
+  std::string scene = replaced(kSpherePyramid, "name = \"base\"\n",
+                               "name = \"base\"\nangular_velocity = [0.5, 0, 0]\nmotion_start = 0.05\n");
+  scene = replaced(scene, "point = [0.002, 0, 0]\n", "point = [0.002, 0, 0]\nvelocity = [-0.001, 0, 0]\n");
+  check_periodic_resume({"resume_moving", scene, 0.1, "contacts.pair_key"});
+  for (const char* d : {"frames/wall_pose", "series/wall_load"}) {
+    const auto a = dataset(work_dir() / "resume_moving_whole" / "run.h5", d),
+               b = dataset(work_dir() / "resume_moving_parted" / "run.h5", d);
+    ASSERT_EQ(a.size(), b.size()) << d;
+    EXPECT_FALSE(a.empty()) << d;
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << d;
+  }
+  // The base carries the pyramid: at the last sample ([sample][wall][6]),
+  // the base (wall 0) is pushed down.
+  const auto load = dataset(work_dir() / "resume_moving_whole" / "run.h5", "series/wall_load");
+  ASSERT_GE(load.size(), 30u);
+  EXPECT_LT(load[load.size() - 30 + 2], 0.0);
+}
+
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
 // marked incomplete, how to resume printed, exit 75; the resumed run ends
 // complete, with the whole run's frame grid.

@@ -210,5 +210,49 @@ TEST(MovingWall, AResumedRunIsBitwiseTheUninterruptedOne) {
   EXPECT_GT(std::fabs(a.position[0].x()), 1e-4);
 }
 
+// The load the grains put on a wall: at rest on the base, the force is
+// their weight and its torque about the wall's point is their weights'
+// moment about it, for spheres and for cubes (one stacked on another).
+// Criterion: both within 1e-5 of the weights' (relative) after 0.5 s (the
+// tangential springs have no dashpot and still ring at about 1e-6 of it).
+TEST(WallLoad, AtRestTheBaseCarriesTheWeightAndItsMoment) {
+  const Material m = make_material(1e4, 5e3, 0.2, 0.4);
+  for (const bool spheres : {true, false}) {
+    SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+    scene.materials = {m};
+    WallDescription base = base_wall(m);
+    base.point = {0.01, -0.02, 0};  // the torque is about it
+    scene.walls = {base};
+    if (spheres) {
+      add_sphere(scene, {0.01, 0.005, 0.003}, 0.003, kDensity);
+      add_sphere(scene, {-0.02, 0.015, 0.002}, 0.002, kDensity);
+      add_sphere(scene, {0.03, -0.01, 0.004}, 0.004, kDensity);
+    } else {
+      add_cube(scene, 0.006, 0.0005, {0.01, 0.005, 0.003});
+      add_cube(scene, 0.006, 0.0005, {0.0105, 0.0052, 0.0091});
+      add_cube(scene, 0.004, 0.0005, {-0.02, 0.015, 0.002});
+    }
+    SimulationSettings settings;
+    settings.record_wall_loads = true;
+    auto built = make_step_engine(scene, settings);
+    built.engine->advance(static_cast<long>(0.5 / built.time_step));
+    const std::vector<WallLoad> loads = built.engine->wall_loads();
+    ASSERT_EQ(loads.size(), 1u);
+    const HostState s = host_state(*built.engine);
+    Eigen::Vector3d weight(0, 0, 0), moment(0, 0, 0);
+    const Eigen::Vector3d p(base.point[0], base.point[1], base.point[2]);
+    for (std::size_t i = 0; i < scene.grains.size(); ++i) {
+      const Eigen::Vector3d w(0, 0, -scene.grains[i].mass * kG);
+      weight += w;
+      moment += (s.position[i] - p).cross(w);
+    }
+    const Eigen::Vector3d force(loads[0].force.x, loads[0].force.y, loads[0].force.z);
+    const Eigen::Vector3d torque(loads[0].torque.x, loads[0].torque.y, loads[0].torque.z);
+    EXPECT_LT((force - weight).norm(), 1e-5 * weight.norm()) << (spheres ? "spheres " : "cubes ") << force.transpose();
+    EXPECT_LT((torque - moment).norm(), 1e-5 * moment.norm()) << (spheres ? "spheres " : "cubes ") << torque.transpose()
+                                                               << " against " << moment.transpose();
+  }
+}
+
 }  // namespace
 }  // namespace talus::test
