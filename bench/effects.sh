@@ -6,8 +6,8 @@
 #   TALUS=build/cuda/app/talus bench/effects.sh ...
 # Effects off: friction (mu = 0 for every material: no tangential spring, no
 # history), damping (damping_ratio = 0: no dashpot), walls (the base removed:
-# the grains fall freely and touch only each other). Energy bookkeeping is on
-# in every run the scene format can describe, so it is not switched here.
+# the grains fall freely and touch only each other), energy bookkeeping
+# (simulation.energy_bookkeeping = false: no dissipation records).
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 talus=${TALUS:-$top/build/openmp/app/talus}
@@ -22,14 +22,16 @@ for m in $materials; do
   off_damping+=(--set "materials.$m.restitution=" --set "materials.$m.damping_ratio=0")
 done
 off_walls=(--set "walls=")
+off_energy=(--set "simulation.energy_bookkeeping=false")
 printf '%-13s %-44s %10s %10s %10s\n' effects variant ms/step ps/s "vs all on"
 base=""
-for case in all friction damping walls; do
+for case in all friction damping walls energy; do
   case $case in
     all) sets=() ;;
     friction) sets=("${off_friction[@]}") ;;
     damping) sets=("${off_damping[@]}") ;;
     walls) sets=("${off_walls[@]}") ;;
+    energy) sets=("${off_energy[@]}") ;;
   esac
   json=$(mktemp)
   if ! "$talus" bench "$scene" "${sets[@]}" "${extra[@]}" --json "$json" > /dev/null 2> "$json.err"; then

@@ -2,13 +2,15 @@
 # Makes the checkpoints that `talus bench` times the standard scenes from
 # (configs/bench/): each column run to half the free-fall time of its top,
 # 0.5 sqrt(2 H / g), where the collapse is in full flow; each sphere bed
-# poured and run to rest (settled). A scene whose checkpoint is there is
-# skipped; one stopped by --stop-after is resumed, so a long one can be made
-# in pieces (a GPU job limited in wall time).
+# poured and run to rest (settled); the drum to half a second of turning. A
+# scene whose checkpoint is there is skipped; one stopped by --stop-after is
+# resumed, so a long one can be made in pieces (a GPU job limited in wall
+# time).
 #   bench/make_bench_checkpoints.sh [--talus BIN] [--out DIR] [--stop-after S] [NAME ...]
 # NAME: column_H2cm column_H10cm column_H50cm sphere_bed_1e4 sphere_bed_1e5
-# sphere_bed_1e6 (default: all). Each checkpoint lands in DIR/NAME/checkpoint.bin
-# (DIR default runs/bench), and the line that times it is printed:
+# sphere_bed_1e6 drum_spheres_1e5 (default: all). Each checkpoint lands in
+# DIR/NAME/checkpoint.bin (DIR default runs/bench), and the line that times
+# it is printed:
 #   talus bench configs/bench/NAME.toml --from DIR/NAME/checkpoint.bin
 # Exit status: 0 when every named checkpoint is made, 75 when one was stopped
 # by --stop-after (run the same command again), 1 on a failure.
@@ -23,12 +25,12 @@ while [ $# -gt 0 ]; do
     --talus) talus=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --stop-after) stop_after=(--stop-after "$2"); shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     -*) echo "make_bench_checkpoints.sh: unknown option $1 (--talus, --out, --stop-after)" >&2; exit 64 ;;
     *) names+=("$1"); shift ;;
   esac
 done
-[ ${#names[@]} -gt 0 ] || names=(column_H2cm column_H10cm column_H50cm sphere_bed_1e4 sphere_bed_1e5 sphere_bed_1e6)
+[ ${#names[@]} -gt 0 ] || names=(column_H2cm column_H10cm column_H50cm sphere_bed_1e4 sphere_bed_1e5 sphere_bed_1e6 drum_spheres_1e5)
 [ -x "$talus" ] || { echo "make_bench_checkpoints.sh: no talus at $talus (build it, or give --talus BIN)" >&2; exit 1; }
 
 # Simulated time of the checkpoint: a column's mid-collapse; a bed's rest ("").
@@ -38,6 +40,7 @@ checkpoint_time() {
     column_H10cm) echo 0.071 ;;
     column_H50cm) echo 0.16 ;;
     sphere_bed_*) echo "" ;;
+    drum_spheres_1e5) echo 1.0 ;;  # half a second after the drum starts turning
     *) return 1 ;;
   esac
 }

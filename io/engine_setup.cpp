@@ -78,7 +78,7 @@ std::string short_number(double v) {
   s.time_step_safety = scene.simulation.safety_factor;
   s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(0));
   s.feature_pairs_per_grain = static_cast<int>(scene.simulation.feature_pairs_per_grain);
-  s.track_energy = true;
+  s.track_energy = scene.simulation.energy_bookkeeping;
   std::vector<Wall> walls = scene.walls;
   walls.insert(walls.end(), built.walls.begin(), built.walls.end());
   // Where walls move the loads are always recorded: the watchdog counts the walls' work from them.

@@ -2,6 +2,7 @@
 #include "io/watchdog.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -48,8 +49,10 @@ GrainFrame frame_of(const RunEngine& sim, bool contacts) {
   return f;
 }
 
-// with_loads: the series holds the walls' loads (output.wall_loads).
-SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e, bool with_loads) {
+// with_loads: the series holds the walls' loads (output.wall_loads);
+// without the bookkeeping (simulation.energy_bookkeeping) nothing measured
+// the dissipation, and its columns say so with NaN.
+SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e, bool with_loads, bool bookkeeping) {
   SeriesSample s;
   s.time = sim.time();
   s.step = sim.step_count();
@@ -59,6 +62,7 @@ SeriesSample sample_of(const RunEngine& sim, const EnergyReport& e, bool with_lo
   s.elastic = e.elastic;
   s.dissipated_damping = e.dissipated_damping;
   s.dissipated_friction = e.dissipated_friction;
+  if (!bookkeeping) s.dissipated_damping = s.dissipated_friction = std::numeric_limits<double>::quiet_NaN();
   s.max_speed = e.max_speed;
   s.max_overlap = e.max_overlap;
   s.pair_contacts = e.pair_contacts;
@@ -297,7 +301,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     peak_kinetic = initial.kinetic();
     const GrainFrame first = frame_of(sim, contacts);
     writer.append_frame(first);
-    writer.append_series(sample_of(sim, initial, wall_loads));
+    writer.append_series(sample_of(sim, initial, wall_loads, scene.simulation.energy_bookkeeping));
     if (scene.output.surfaces != SurfaceFrames::None) writer.write_surfaces(built, first);
     writer.flush();
   }
@@ -352,7 +356,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
         const EnergyReport e = sim.energy();
         credit_wall_work();
         check_health(e);
-        writer.append_series(sample_of(sim, e, wall_loads));
+        writer.append_series(sample_of(sim, e, wall_loads, scene.simulation.energy_bookkeeping));
         peak_kinetic = std::max(peak_kinetic, e.kinetic());
         at_rest = until_rest && peak_kinetic > 0 && e.kinetic() < scene.simulation.rest_kinetic_energy_ratio * peak_kinetic;
       }

@@ -35,6 +35,7 @@ struct SimulationSettings {
   // with polyhedra, made explicit when the scene is built.
   std::optional<std::int64_t> pairs_per_grain;
   std::int64_t feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (polyhedra)
+  bool energy_bookkeeping = true;  // the step's dissipation records (the series' dissipated_* columns)
 };
 
 // Box that every grain centre must stay inside (the engine's cell grid covers

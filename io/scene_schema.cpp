@@ -645,6 +645,13 @@ std::vector<TableSpec> build_tables() {
                          .unit("-")
                          .by_default(make(std::int64_t{1000}))
                          .range(1.0, 1e6, true, true));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::energy_bookkeeping, ValueKind::Boolean,
+                           "energy_bookkeeping",
+                           "Whether the step records what damping and friction dissipate (the series' "
+                           "dissipated_damping and dissipated_friction, which close the energy balance); off, "
+                           "those columns hold NaN and the step is compiled without the records "
+                           "(bench/README.md, the effects' costs).")
+                         .by_default(make(true)));
     tables.push_back(std::move(t));
   }
   {

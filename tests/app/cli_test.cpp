@@ -1131,6 +1131,27 @@ seed = 7
   EXPECT_DOUBLE_EQ(number("dt"), 0.05 * std::sqrt(m_min / 1e4));
 }
 
+// A scene that declines the energy bookkeeping runs the step compiled
+// without it (the variant has no "+energy"), and its series say the
+// dissipation was not measured (NaN) rather than that none happened.
+TEST(Cli, ARunWithoutEnergyBookkeepingSaysSoInItsVariantAndSeries) {
+  const fs::path scene = write_file("no_energy.toml", replaced(kPolyhedra, "duration = 0.04", "duration = 0.01\nenergy_bookkeeping = false"));
+  const fs::path out = work_dir() / "no_energy_out";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.output;
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  const std::string physics = h5::read_string_attribute(file.id(), "physics");
+  EXPECT_EQ(physics, "polyhedra+friction+damping+walls") << physics;
+  for (const char* column : {"series/dissipated_damping", "series/dissipated_friction"}) {
+    const auto values = dataset(out / "run.h5", column);
+    ASSERT_FALSE(values.empty()) << column;
+    for (double v : values) EXPECT_TRUE(std::isnan(v)) << column;
+  }
+  const auto kinetic = dataset(out / "run.h5", "series/kinetic_translational");
+  ASSERT_FALSE(kinetic.empty());
+  EXPECT_GT(kinetic.back(), 0.0);
+}
+
 TEST(Cli, PolyhedralRunWritesSurfaces) {
   const std::string boxes = R"(
 [simulation]
