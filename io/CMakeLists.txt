@@ -7,6 +7,7 @@ add_library(talus_scene STATIC
   scene_schema.cpp
   scene_parser.cpp
   toml_text.cpp
+  triangle_mesh_file.cpp
   scene_writer.cpp
   scene_reference.cpp
   scene_builder.cpp
