@@ -8,6 +8,7 @@ add_library(talus_geometry STATIC
   erosion.cpp
   mass_properties.cpp
   packing_report.cpp
+  random_placement.cpp
   shape.cpp
   sphere_lattice.cpp
   voronoi_packing.cpp
