@@ -242,12 +242,9 @@ int analyze_command(const AnalyzeArguments& args) {
     const io::Scene scene = io::parse_recorded_scene_text(first.scene_text, first.path.string() + " (resolved scene)");
     if (scene.generators.size() != 1 || scene.generators.front().type != io::GeneratorType::Column) {
       std::cerr << "talus analyze: " << first.path.string() << ": the run's scene has "
-                << (scene.generators.size() == 1 ? std::string("a ") +
-                                                       (scene.generators.front().type == io::GeneratorType::SphereBed
-                                                            ? "sphere_bed"
-                                                            : "column") +
-                                                       " generator"
-                                                 : std::to_string(scene.generators.size()) + " generators")
+                << (scene.generators.size() == 1
+                        ? std::string("a ") + io::to_string(scene.generators.front().type) + " generator"
+                        : std::to_string(scene.generators.size()) + " generators")
                 << "; the run-out analysis measures the collapse of one column (a generator of type \"column\")\n";
       return kExitFailure;
     }

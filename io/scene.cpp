@@ -13,6 +13,12 @@ std::size_t Scene::material_index(const std::string& name) const {
   throw std::out_of_range("no material called '" + name + "' in scene " + source);
 }
 
+const NamedShape& Scene::shape_named(const std::string& name) const {
+  for (const NamedShape& shape : shapes)
+    if (shape.name == name) return shape;
+  throw std::out_of_range("no shape called '" + name + "' in scene " + source);
+}
+
 double damping_ratio_of(const Material& material) {
   if (material.damping_ratio) return *material.damping_ratio;
   return ::talus::damping_ratio_from_restitution(material.restitution.value_or(1.0));
@@ -37,11 +43,21 @@ const char* to_string(CrossSection value) {
   return "?";
 }
 
+const char* to_string(GeneratorType value) {
+  switch (value) {
+    case GeneratorType::Column: return "column";
+    case GeneratorType::SphereBed: return "sphere_bed";
+    case GeneratorType::Fill: return "fill";
+  }
+  return "?";
+}
+
 const char* to_string(GrainShapeKind value) {
   switch (value) {
     case GrainShapeKind::Sphere: return "sphere";
     case GrainShapeKind::Box: return "box";
     case GrainShapeKind::Polyhedron: return "polyhedron";
+    case GrainShapeKind::Named: return "named";
   }
   return "?";
 }

@@ -66,7 +66,22 @@ struct Wall {
 
 enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };
 
-enum class GeneratorType { Column, SphereBed };
+// A grain shape of the [[shapes]] table, named by grains and fill
+// generators: the convex hull of `vertices` scaled by `scale` is the core,
+// dilated by `sphero_radius`. A shape given by `file` (an STL or OBJ mesh)
+// takes the mesh's vertices as `vertices` when the scene is read, so the
+// resolved scene states them and needs no file.
+struct NamedShape {
+  std::string name;
+  std::string file;               // as written, relative to the scene file; "" where vertices are given
+  std::vector<Vector3> vertices;  // core vertices before scaling (the mesh's, for a file)
+  double scale = 1.0;             // factor on the vertex coordinates (0.001 for a mesh in mm)
+  double sphero_radius = 0.0;     // m, not scaled
+};
+
+enum class GeneratorType { Column, SphereBed, Fill };
+
+enum class FillRegionKind { Box, Cylinder };
 
 // A grain generator of the [[generators]] table. The keys of one type are
 // refused on a generator of the other (io/scene_schema.cpp); the members of
@@ -95,19 +110,31 @@ struct Generator {
   double cell_size = 0.0;
   double sphero_radius = 0.0;
   double removal_fraction = 0.2;
+  // sphere_bed, fill
+  std::optional<std::int64_t> count;  // spheres (required); grains (fill: this or solid_fraction)
   // sphere_bed
-  std::int64_t count = 0;   // spheres
   double diameter = 0.0;
   std::int64_t across = 0;  // lattice sites along x and along y
   double spacing = 1.1;     // lattice spacing / diameter, >= 1 + 2 jitter
   double jitter = 0.05;     // largest random offset per axis / diameter
   bool side_walls = true;   // four walls at the lattice's sides, of wall_material
   std::string wall_material;
+  // fill
+  std::string shape;  // name of a [[shapes]] entry
+  FillRegionKind region = FillRegionKind::Box;
+  Vector3 lo{0.0, 0.0, 0.0};          // box
+  Vector3 hi{0.0, 0.0, 0.0};          // box
+  Vector2 axis{0.0, 0.0};             // cylinder: its vertical axis at (x, y)
+  double cylinder_radius = 0.0;       // cylinder
+  Vector2 z_range{0.0, 0.0};          // cylinder: bottom, top
+  std::optional<double> solid_fraction;  // solid volume of the grains / region volume
+  double scale_min = 1.0;             // each grain: the shape scaled by s uniform in [scale_min, scale_max]
+  double scale_max = 1.0;
 };
 // The run-out analysis (app/cmd_analyze.cpp) reads a generator as a column.
 using ColumnGenerator = Generator;
 
-enum class GrainShapeKind { Sphere, Box, Polyhedron };
+enum class GrainShapeKind { Sphere, Box, Polyhedron, Named };
 
 struct ExplicitGrain {
   GrainShapeKind shape = GrainShapeKind::Sphere;
@@ -115,7 +142,8 @@ struct ExplicitGrain {
   Vector3 size{0.0, 0.0, 0.0};         // box: outer edge lengths, rounding included
   std::vector<Vector3> vertices;       // polyhedron: core vertices in the grain's frame
   double sphero_radius = 0.0;          // box, polyhedron
-  Vector3 position{0.0, 0.0, 0.0};     // box, sphere: centre; polyhedron: origin of the vertices' frame
+  std::string shape_name;              // named: a [[shapes]] entry
+  Vector3 position{0.0, 0.0, 0.0};     // box, sphere: centre; polyhedron, named: origin of the vertices' frame
   Quaternion orientation{1.0, 0.0, 0.0, 0.0};
   Vector3 velocity{0.0, 0.0, 0.0};
   Vector3 angular_velocity{0.0, 0.0, 0.0};  // rad/s, world frame
@@ -146,6 +174,7 @@ struct Scene {
   DomainSettings domain;
   std::vector<Material> materials;
   std::vector<Wall> walls;
+  std::vector<NamedShape> shapes;
   std::vector<Generator> generators;
   std::vector<ExplicitGrain> grains;
   OutputSettings output;
@@ -153,6 +182,8 @@ struct Scene {
   // Index of the material called `name`; throws std::out_of_range if absent
   // (cannot happen for a parsed scene: references are validated).
   std::size_t material_index(const std::string& name) const;
+  // The shape called `name`; throws std::out_of_range if absent (validated as materials are).
+  const NamedShape& shape_named(const std::string& name) const;
 };
 
 // Damping ratio zeta of a material: given directly, or from the restitution e
@@ -162,6 +193,7 @@ double damping_ratio_of(const Material& material);
 // The names used in scene files for the enumerations.
 const char* to_string(EndCondition value);
 const char* to_string(CrossSection value);
+const char* to_string(GeneratorType value);
 const char* to_string(GrainShapeKind value);
 const char* to_string(SurfaceFrames value);
 

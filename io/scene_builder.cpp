@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <string>
 
 #include <unistd.h>
 
 #include "core/cross_section.hpp"
 #include "core/mass_properties.hpp"
+#include "core/random_placement.hpp"
 #include "core/sphere_lattice.hpp"
 #include "core/voronoi_packing.hpp"
 #include "io/scene_parser.hpp"
@@ -50,20 +52,37 @@ core::CrossSection cross_section_of(const Generator& g) {
   throw std::logic_error("unknown cross-section");
 }
 
-// One grain from a shape in any frame placed by (position, orientation).
-BuiltGrain place(BuiltScene& built, const core::Shape& shape, const Eigen::Vector3d& position,
-                 const Eigen::Quaterniond& orientation, double density) {
-  const core::BodyFrameShape body = core::to_body_frame(shape);
+// A grain of a shape already in its body frame, its centre of mass at
+// `centre`, turned by `orientation` (body -> world).
+BuiltGrain body_frame_grain(int shape, const core::BodyFrameShape& body, const Eigen::Vector3d& centre,
+                            const Eigen::Quaterniond& orientation, double density) {
   BuiltGrain g;
-  g.shape = static_cast<int>(built.shapes.size());
-  built.shapes.push_back(body.shape);
-  g.position = to_array(position + orientation * body.position);
-  g.orientation = to_array((orientation * body.orientation).normalized());
+  g.shape = shape;
+  g.position = to_array(centre);
+  g.orientation = to_array(orientation.normalized());
   g.volume = body.mass.volume;
   g.mass = density * body.mass.volume;
   g.principal_inertia = to_array(density * body.mass.principal_moments);
   g.bounding_radius = core::bounding_radius(body.shape);
   return g;
+}
+
+// One grain from a shape in any frame placed by (position, orientation).
+BuiltGrain place(BuiltScene& built, const core::Shape& shape, const Eigen::Vector3d& position,
+                 const Eigen::Quaterniond& orientation, double density) {
+  const core::BodyFrameShape body = core::to_body_frame(shape);
+  built.shapes.push_back(body.shape);
+  return body_frame_grain(static_cast<int>(built.shapes.size()) - 1, body, position + orientation * body.position,
+                          orientation * body.orientation, density);
+}
+
+// A polyhedral core, the hull of the vertices times `scale`, dilated by r:
+// the one path of explicit polyhedra, named shapes and fills.
+core::Shape hull_shape(const std::vector<Vector3>& vertices, double scale, double r) {
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(vertices.size());
+  for (const auto& v : vertices) points.emplace_back(scale * v[0], scale * v[1], scale * v[2]);
+  return core::make_hull_shape(points, r);
 }
 
 // The shape of a sphere of radius r: spheres of one radius share it.
@@ -107,9 +126,13 @@ void add_explicit_grain(const Scene& scene, std::size_t index, BuiltScene& built
         break;
       }
       case GrainShapeKind::Polyhedron: {
-        std::vector<Eigen::Vector3d> points;
-        for (const auto& v : e.vertices) points.emplace_back(v[0], v[1], v[2]);
-        g = place(built, core::make_hull_shape(points, e.sphero_radius), position, orientation, material.density);
+        g = place(built, hull_shape(e.vertices, 1.0, e.sphero_radius), position, orientation, material.density);
+        break;
+      }
+      case GrainShapeKind::Named: {
+        const NamedShape& shape = scene.shape_named(e.shape_name);
+        g = place(built, hull_shape(shape.vertices, shape.scale, shape.sphero_radius), position, orientation,
+                  material.density);
         break;
       }
     }
@@ -171,7 +194,7 @@ void add_sphere_bed(const Scene& scene, std::size_t index, BuiltScene& built) {
   const double density = scene.materials[material].density;
   const double r = 0.5 * b.diameter;
   core::SphereLattice lattice;
-  lattice.count = b.count;
+  lattice.count = b.count.value_or(0);
   lattice.across = b.across;
   lattice.diameter = b.diameter;
   lattice.spacing = b.spacing;
@@ -195,6 +218,86 @@ void add_sphere_bed(const Scene& scene, std::size_t index, BuiltScene& built) {
   wall("x_hi", {width, 0, 0}, {-1, 0, 0});
   wall("y_lo", {0, 0, 0}, {0, 1, 0});
   wall("y_hi", {0, width, 0}, {0, -1, 0});
+}
+
+// Tries at random places for one grain of a fill before the fill is refused.
+constexpr int kFillTriesPerGrain = 1000;
+
+// A fill: grains of one named shape, each scaled by s, turned at random and
+// put where its bounding sphere lies inside the region and overlaps none
+// placed before (core/random_placement.hpp); all at rest. Random draws, in
+// order per grain: s (unless one size), the rotation, the tries' places.
+void add_fill(const Scene& scene, std::size_t index, BuiltScene& built) {
+  const Generator& f = scene.generators[index];
+  const std::string path = "generators[" + std::to_string(index) + "]";
+  const std::string what = path + " (fill \"" + f.name + "\")";
+  const NamedShape& named = scene.shape_named(f.shape);
+  const std::size_t material = scene.material_index(f.material);
+  const double density = scene.materials[material].density;
+  const core::FillRegion region =
+      f.region == FillRegionKind::Box
+          ? core::FillRegion::box({f.lo[0], f.lo[1], f.lo[2]}, {f.hi[0], f.hi[1], f.hi[2]})
+          : core::FillRegion::cylinder({f.axis[0], f.axis[1]}, f.cylinder_radius, f.z_range[0], f.z_range[1]);
+  const std::string region_key = f.region == FillRegionKind::Box ? "hi" : "cylinder_radius";
+
+  const auto body_at = [&](double s) {
+    try {
+      return core::to_body_frame(hull_shape(named.vertices, s * named.scale, s * named.sphero_radius));
+    } catch (const std::invalid_argument& error) {
+      throw SceneError({scene.place_of(path + ".shape") + ": " + what + ": cannot make shape \"" + named.name +
+                        "\" at scale " + schema::format_number(s) + ": " + error.what()});
+    }
+  };
+  const bool one_size = f.scale_min == f.scale_max;
+  const core::BodyFrameShape largest = body_at(f.scale_max);
+  // The hull of scaled points is the scaled hull up to round-off, hence the margin.
+  const double largest_radius = core::bounding_radius(largest.shape) * (1.0 + 1e-9);
+  if (!region.fits(largest_radius)) {
+    char text[256];
+    std::snprintf(text, sizeof text, "the grains' bounding sphere (diameter %.4g m at scale_max) does not fit in the "
+                  "region: enlarge the region or scale the shape down", 2 * largest_radius);
+    throw SceneError({scene.place_of(path + "." + region_key) + ": " + path + "." + region_key + ": " + what + ": " +
+                      text});
+  }
+  core::SpherePlacement placement(region, largest_radius);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(f.seed));
+  const int shared_shape = one_size ? static_cast<int>(built.shapes.size()) : -1;
+  if (one_size) built.shapes.push_back(largest.shape);
+  const double target_volume = f.solid_fraction.value_or(0.0) * region.volume();
+  std::int64_t placed = 0;
+  double placed_volume = 0.0;
+  while (f.count ? placed < *f.count : placed_volume < target_volume) {
+    const double s = one_size ? f.scale_max : f.scale_min + (f.scale_max - f.scale_min) * core::uniform01(rng);
+    const core::BodyFrameShape body = one_size ? largest : body_at(s);
+    const Eigen::Quaterniond orientation = core::uniform_rotation(rng);
+    const double radius = std::min(core::bounding_radius(body.shape), largest_radius);
+    const std::optional<Eigen::Vector3d> centre = placement.place(radius, rng, kFillTriesPerGrain);
+    if (!centre) {
+      const std::string key = f.count ? "count" : "solid_fraction";
+      char text[640];
+      std::snprintf(text, sizeof text,
+                    "placed %lld grains (solid fraction %.3g of the region), and grain %lld found no free place in "
+                    "%d random tries: random sequential placement of bounding spheres stops far below a jammed "
+                    "packing (equal spheres: under 38 %% of the region in bounding spheres; these grains fill %.3g "
+                    "of their bounding sphere). Lower %s, enlarge the region, or fill fewer grains higher up and let "
+                    "them fall",
+                    static_cast<long long>(placed), placed_volume / region.volume(), static_cast<long long>(placed + 1),
+                    kFillTriesPerGrain,
+                    body.mass.volume / (4.0 / 3.0 * kPi * radius * radius * radius), key.c_str());
+      throw SceneError({scene.place_of(path + "." + key) + ": " + path + "." + key + ": " + what + ": " + text});
+    }
+    int shape = shared_shape;
+    if (!one_size) {
+      shape = static_cast<int>(built.shapes.size());
+      built.shapes.push_back(body.shape);
+    }
+    BuiltGrain g = body_frame_grain(shape, body, *centre, orientation, density);
+    g.material = static_cast<int>(material);
+    g.generator = static_cast<int>(index);
+    built.grains.push_back(g);
+    ++placed;
+    placed_volume += g.volume;
+  }
 }
 
 }  // namespace
@@ -235,10 +338,16 @@ void check_generators_fit_in_memory(const Scene& scene) {
     double grains = 0.0, bytes = 0.0;
     std::string key, fix;
     if (c.type == GeneratorType::SphereBed) {
-      grains = static_cast<double>(c.count);
+      grains = static_cast<double>(c.count.value_or(0));
       bytes = grains * kBuildBytesPerSphere;
       key = "count";
       fix = "fewer spheres, or a machine with more memory";
+    } else if (c.type == GeneratorType::Fill) {
+      if (!c.count) continue;  // a solid fraction's count is known only as it is filled
+      grains = static_cast<double>(*c.count);
+      bytes = grains * kBuildBytesPerGrain;
+      key = "count";
+      fix = "fewer grains, or a machine with more memory";
     } else {
       double area = 0.0;
       try {
@@ -298,6 +407,14 @@ void check_generators_on_the_grains_side(const Scene& scene, const BuiltScene& b
                           ": the bed stands on z = 0 with x and y in [0, across x spacing x diameter]; move the wall "
                           "(point, normal) so that the bed is on its side"});
       }
+      if (g.type == GeneratorType::Fill) {
+        const std::string key = g.region == FillRegionKind::Box ? "lo" : "z_range";
+        throw SceneError({scene.place_of(path + "." + key) + ": " + path + "." + key + ": " + std::to_string(behind) +
+                          " grains of fill \"" + g.name + "\" start with their core behind wall \"" + wall.name +
+                          "\"" + by + ": move the region (" +
+                          (g.region == FillRegionKind::Box ? "lo, hi" : "axis, cylinder_radius, z_range") +
+                          ") to the wall's side or move the wall"});
+      }
       throw SceneError({scene.place_of(path + ".base_z") + ": " + path + ".base_z: " + std::to_string(behind) +
                         " grains of column \"" + g.name + "\" start with their core behind wall \"" + wall.name +
                         "\"" + by + ": move the column to the wall's side (base_z, center) or move the wall"});
@@ -311,10 +428,11 @@ BuiltScene build_scene(Scene& scene) {
   check_generators_fit_in_memory(scene);
   BuiltScene built;
   for (std::size_t i = 0; i < scene.generators.size(); ++i) {
-    if (scene.generators[i].type == GeneratorType::SphereBed)
-      add_sphere_bed(scene, i, built);
-    else
-      add_column(scene, i, built);
+    switch (scene.generators[i].type) {
+      case GeneratorType::SphereBed: add_sphere_bed(scene, i, built); break;
+      case GeneratorType::Fill: add_fill(scene, i, built); break;
+      case GeneratorType::Column: add_column(scene, i, built); break;
+    }
   }
   for (std::size_t i = 0; i < scene.grains.size(); ++i) add_explicit_grain(scene, i, built);
 

@@ -7,9 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include "io/triangle_mesh_file.hpp"
 
 namespace talus::io::schema {
 
@@ -255,6 +258,7 @@ Material& material_at(Scene& s, std::size_t i) { return s.materials.at(i); }
 Wall& wall_at(Scene& s, std::size_t i) { return s.walls.at(i); }
 Generator& generator_at(Scene& s, std::size_t i) { return s.generators.at(i); }
 ExplicitGrain& grain_at(Scene& s, std::size_t i) { return s.grains.at(i); }
+NamedShape& shape_at(Scene& s, std::size_t i) { return s.shapes.at(i); }
 OutputSettings& output_at(Scene& s, std::size_t) { return s.output; }
 DomainSettings& domain_at(Scene& s, std::size_t) { return s.domain; }
 
@@ -462,13 +466,46 @@ void resolve_sphere_bed(TableContext& c, Generator& g) {
                             "lower jitter");
 }
 
+// A fill's region must hold grains, and exactly one of count and
+// solid_fraction says how many.
+void resolve_fill(TableContext& c, Generator& g) {
+  if (g.count.has_value() == g.solid_fraction.has_value())
+    c.diagnostics.error(c.place, c.path,
+                        "give exactly one of 'count' (grains) and 'solid_fraction' (their solid volume / the region's "
+                        "volume) for a fill");
+  if (!(g.scale_min <= g.scale_max))
+    c.diagnostics.error(Place{c.scene.place_of(c.path + ".scale_max"), 0}, c.path + ".scale_max",
+                        "scale_max " + format_real(g.scale_max) + " is less than scale_min " +
+                            format_real(g.scale_min) + ": give scale_min <= scale_max (equal for one size)");
+  if (g.region == FillRegionKind::Box) {
+    for (int a = 0; a < 3; ++a)
+      if (!(g.hi[a] > g.lo[a])) {
+        c.diagnostics.error(Place{c.scene.place_of(c.path + ".hi"), 0}, c.path + ".hi",
+                            "the box must have hi > lo on every axis (axis " + std::to_string(a) + ": hi " +
+                                format_real(g.hi[a]) + ", lo " + format_real(g.lo[a]) + ")");
+        break;
+      }
+  } else if (!(g.z_range[1] > g.z_range[0])) {
+    c.diagnostics.error(Place{c.scene.place_of(c.path + ".z_range"), 0}, c.path + ".z_range",
+                        "z_range is [bottom, top] with top > bottom, got [" + format_real(g.z_range[0]) + ", " +
+                            format_real(g.z_range[1]) + "]");
+  }
+}
+
 void resolve_generator(TableContext& c) {
   Generator& g = c.scene.generators[c.index];
-  const std::string type = g.type == GeneratorType::Column ? "column" : "sphere_bed";
+  const std::string type = to_string(g.type);
   if (!c.given.count("name")) g.name = c.index == 0 ? type : type + std::to_string(c.index);
   if (!c.given.count("seed")) g.seed = c.scene.simulation.seed + static_cast<std::int64_t>(c.index);
   if (g.type == GeneratorType::SphereBed) {
+    if (!g.count)
+      c.diagnostics.error(c.place, c.path + ".count",
+                          "missing required key 'count' (an integer), needed where type is sphere_bed");
     resolve_sphere_bed(c, g);
+    return;
+  }
+  if (g.type == GeneratorType::Fill) {
+    resolve_fill(c, g);
     return;
   }
   if (!c.given.count("sphero_radius")) g.sphero_radius = 0.1 * g.cell_size;
@@ -505,6 +542,31 @@ void resolve_generator(TableContext& c) {
                             " m must be smaller than the height " + format_real(g.height) + " m");
 }
 
+// Some four vertices must span a volume: a core is a solid, not a polygon.
+void check_spans_a_volume(TableContext& c, const std::string& key, const std::vector<Vector3>& v) {
+  if (v.size() < 4) return;  // the key's own count is checked where it is read
+  double extent = 0.0;
+  for (const auto& p : v)
+    for (const auto& r : v) extent = std::max(extent, norm3({p[0] - r[0], p[1] - r[1], p[2] - r[2]}));
+  double largest = 0.0;
+  const std::size_t m = v.size();
+  for (std::size_t a = 1; a < m && largest == 0.0; ++a)
+    for (std::size_t b = a + 1; b < m; ++b)
+      for (std::size_t d = b + 1; d < m; ++d) {
+        const Vector3 e1{v[a][0] - v[0][0], v[a][1] - v[0][1], v[a][2] - v[0][2]};
+        const Vector3 e2{v[b][0] - v[0][0], v[b][1] - v[0][1], v[b][2] - v[0][2]};
+        const Vector3 e3{v[d][0] - v[0][0], v[d][1] - v[0][1], v[d][2] - v[0][2]};
+        const double volume = std::abs(e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) -
+                                       e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
+                                       e1[2] * (e2[0] * e3[1] - e2[1] * e3[0]));
+        largest = std::max(largest, volume);
+      }
+  if (!(largest > 1e-9 * extent * extent * extent))
+    c.diagnostics.error(c.place, c.path + "." + key,
+                        "impossible geometry: the vertices are coplanar (or coincide); a polyhedron needs at least 4 "
+                        "vertices that span a volume");
+}
+
 void resolve_grain(TableContext& c) {
   ExplicitGrain& grain = c.scene.grains[c.index];
   Quaternion& q = grain.orientation;
@@ -523,30 +585,49 @@ void resolve_grain(TableContext& c) {
                           "impossible geometry: sphero_radius " + format_real(grain.sphero_radius) +
                               " m must be less than half the smallest box size " + format_real(0.5 * smallest) + " m");
   }
-  if (grain.shape == GrainShapeKind::Polyhedron && grain.vertices.size() >= 4) {
-    // Some four vertices must span a volume: the core is a solid, not a polygon.
-    const auto& v = grain.vertices;
-    double extent = 0.0;
-    for (const auto& p : v)
-      for (const auto& r : v) extent = std::max(extent, norm3({p[0] - r[0], p[1] - r[1], p[2] - r[2]}));
-    double largest = 0.0;
-    const std::size_t m = v.size();
-    for (std::size_t a = 1; a < m && largest == 0.0; ++a)
-      for (std::size_t b = a + 1; b < m; ++b)
-        for (std::size_t d = b + 1; d < m; ++d) {
-          const Vector3 e1{v[a][0] - v[0][0], v[a][1] - v[0][1], v[a][2] - v[0][2]};
-          const Vector3 e2{v[b][0] - v[0][0], v[b][1] - v[0][1], v[b][2] - v[0][2]};
-          const Vector3 e3{v[d][0] - v[0][0], v[d][1] - v[0][1], v[d][2] - v[0][2]};
-          const double volume = std::abs(e1[0] * (e2[1] * e3[2] - e2[2] * e3[1]) -
-                                         e1[1] * (e2[0] * e3[2] - e2[2] * e3[0]) +
-                                         e1[2] * (e2[0] * e3[1] - e2[1] * e3[0]));
-          largest = std::max(largest, volume);
-        }
-    if (!(largest > 1e-9 * extent * extent * extent))
-      c.diagnostics.error(c.place, c.path + ".vertices",
-                          "impossible geometry: the vertices are coplanar (or coincide); a polyhedron needs at least 4 "
-                          "vertices that span a volume");
+  if (grain.shape == GrainShapeKind::Polyhedron) check_spans_a_volume(c, "vertices", grain.vertices);
+}
+
+// A shape given by a mesh file takes the mesh's vertices, so that what
+// follows (and the resolved scene) sees one form; the path is relative to
+// the scene file.
+void resolve_shape(TableContext& c) {
+  NamedShape& shape = c.scene.shapes[c.index];
+  const bool has_file = c.given.count("file") > 0, has_vertices = c.given.count("vertices") > 0;
+  if (has_file == has_vertices) {
+    c.diagnostics.error(c.place, c.path,
+                        "give exactly one of 'vertices' (the core's vertices, m) and 'file' (an STL or OBJ mesh whose "
+                        "convex hull is the core)");
+    return;
   }
+  if (has_file) {
+    const Place place{c.scene.place_of(c.path + ".file"), 0};
+    std::filesystem::path path(shape.file);
+    if (path.is_relative()) path = std::filesystem::path(c.scene.source).parent_path() / path;
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      c.diagnostics.error(place, c.path + ".file",
+                          "no mesh file \"" + path.string() + "\" (the path is relative to the scene file): give the "
+                          "path of an STL or OBJ file, or the core's vertices");
+      return;
+    }
+    try {
+      const TriangleMesh mesh = read_triangle_mesh(path.string());
+      shape.vertices = mesh.vertices;
+    } catch (const MeshFileError& error) {
+      c.diagnostics.error(place, c.path + ".file",
+                          std::string("cannot read the mesh: ") + error.what() +
+                              ": correct or re-export the file (STL, ASCII or binary, or OBJ)");
+      return;
+    }
+    if (shape.vertices.size() < 4) {
+      c.diagnostics.error(place, c.path + ".file",
+                          "impossible geometry: the mesh has " + std::to_string(shape.vertices.size()) +
+                              " vertices; a polyhedron needs at least 4 that span a volume");
+      return;
+    }
+  }
+  check_spans_a_volume(c, has_file ? "file" : "vertices", shape.vertices);
 }
 
 void resolve_output(TableContext& c) {
@@ -712,6 +793,38 @@ std::vector<TableSpec> build_tables() {
     tables.push_back(std::move(t));
   }
   {
+    TableSpec t = array_table("shapes", &Scene::shapes,
+                              "Grain shapes of any convex core, named by grains (shape = \"named\") and fill "
+                              "generators. The core is the convex hull of the vertices, given as a list or read from "
+                              "an STL (ASCII or binary) or OBJ mesh file, scaled by scale; the grain is the core "
+                              "dilated by sphero_radius. Mass properties are exact (core/mass_properties.hpp).");
+    t.resolve = resolve_shape;
+    t.keys.push_back(field(shape_at, &NamedShape::name, ValueKind::String, "name",
+                           "Name that grains (shape_name) and fill generators (shape) refer to."));
+    t.keys.push_back(field(shape_at, &NamedShape::vertices, ValueKind::Vector3List, "vertices",
+                           "Core vertices (their convex hull is the core), in m once multiplied by scale, in the "
+                           "shape's frame: the origin a grain's position places. A shape read from file is written "
+                           "with its mesh's vertices here in the resolved scene.")
+                         .unit("m")
+                         .optional("none: give exactly one of vertices, file")
+                         .at_least(4));
+    Key file = field(shape_at, &NamedShape::file, ValueKind::String, "file",
+                     "STL (ASCII or binary) or OBJ mesh, its path relative to the scene file; the convex hull of "
+                     "its vertices is the core. Read with the scene; the resolved scene states the vertices instead.");
+    file.spec.get = [](const Scene&, std::size_t) -> std::optional<Value> { return std::nullopt; };
+    t.keys.push_back(file.optional("none: give exactly one of vertices, file"));
+    t.keys.push_back(field(shape_at, &NamedShape::scale, ValueKind::Real, "scale",
+                           "Factor on the vertex coordinates (0.001 for a mesh in mm); the sphero-radius is not scaled.")
+                         .unit("-")
+                         .by_default(make(1.0))
+                         .positive());
+    t.keys.push_back(field(shape_at, &NamedShape::sphero_radius, ValueKind::Real, "sphero_radius",
+                           "Sphero-radius r: the core dilated by r is the grain.")
+                         .unit("m")
+                         .positive());
+    tables.push_back(std::move(t));
+  }
+  {
     TableSpec t = array_table("generators", &Scene::generators,
                               "Grain generators. A column (type = \"column\"): Voronoi cells of random seed points "
                               "in a vertical prism standing on z = base_z, each eroded and dilated by the "
@@ -721,15 +834,25 @@ std::vector<TableSpec> build_tables() {
                               "up; it spans x and y in [0, across x spacing x diameter] and stands on z = 0 (the "
                               "lowest spheres start (spacing - 1) x diameter above it), with side_walls inside four "
                               "walls there. It is poured: the base is a wall the scene gives (core/sphere_bed.hpp, "
-                              "the bed of bench/sphere_bed_bench.cpp).");
+                              "the bed of bench/sphere_bed_bench.cpp). A fill (type = \"fill\"): grains of a named "
+                              "shape at rest in a box or a vertical cylinder, random orientations uniform on SO(3), "
+                              "placed one by one at uniform random places where the grain's bounding sphere is "
+                              "inside the region and overlaps no other's (random sequential placement, "
+                              "core/random_placement.hpp): it reaches well below a jammed packing (equal spheres: "
+                              "under 38 % of the region in bounding spheres), and a grain that finds no free place "
+                              "in 1000 tries stops the scene with an error. Dense packings come from letting a fill "
+                              "fall.");
     t.resolve = resolve_generator;
     t.keys.push_back(enum_field(generator_at, &Generator::type,
-                                {{"column", GeneratorType::Column}, {"sphere_bed", GeneratorType::SphereBed}}, "type",
+                                {{"column", GeneratorType::Column},
+                                 {"sphere_bed", GeneratorType::SphereBed},
+                                 {"fill", GeneratorType::Fill}},
+                                "type",
                                 "Kind of generator; the keys of the other kind are refused."));
     t.keys.push_back(field(generator_at, &Generator::name, ValueKind::String, "name",
                            "Name of the generator (for --set generators.NAME.key=value).")
-                         .derived("the type (\"column\", \"sphere_bed\") for the first generator, the type and "
-                                  "the index for the others (\"column1\")"));
+                         .derived("the type (\"column\", \"sphere_bed\", \"fill\") for the first generator, the "
+                                  "type and the index for the others (\"column1\")"));
     t.keys.push_back(enum_field(generator_at, &Generator::cross_section,
                                 {{"square", CrossSection::Square},
                                  {"triangle", CrossSection::Triangle},
@@ -793,10 +916,12 @@ std::vector<TableSpec> build_tables() {
                          .by_default(make(0.2))
                          .range(0.0, 1.0, true, false)
                          .when("type", {"column"}));
-    t.keys.push_back(field(generator_at, &Generator::count, ValueKind::Integer, "count", "Number of spheres.")
+    t.keys.push_back(field(generator_at, &Generator::count, ValueKind::Integer, "count",
+                           "Number of spheres (sphere_bed), or of grains (fill).")
                          .unit("-")
+                         .optional("none: required for a sphere_bed; a fill gives count or solid_fraction")
                          .range(1.0, 2147483647.0, true, true)
-                         .when("type", {"sphere_bed"}));
+                         .when("type", {"sphere_bed", "fill"}));
     t.keys.push_back(field(generator_at, &Generator::diameter, ValueKind::Real, "diameter", "Diameter of the spheres.")
                          .unit("m")
                          .positive()
@@ -829,10 +954,59 @@ std::vector<TableSpec> build_tables() {
                            "Name of the side walls' material.")
                          .derived("material")
                          .when("side_walls", {"true"}));
+    t.keys.push_back(field(generator_at, &Generator::shape, ValueKind::String, "shape",
+                           "Name of the [[shapes]] entry every grain of the fill takes.")
+                         .when("type", {"fill"}));
+    t.keys.push_back(enum_field(generator_at, &Generator::region,
+                                {{"box", FillRegionKind::Box}, {"cylinder", FillRegionKind::Cylinder}}, "region",
+                                "Region the fill puts its grains in, each wholly inside: an axis-aligned box, or a "
+                                "vertical cylinder.")
+                         .when("type", {"fill"}));
+    t.keys.push_back(field(generator_at, &Generator::lo, ValueKind::Vector3, "lo", "Lower corner of the box.")
+                         .unit("m")
+                         .when("region", {"box"}));
+    t.keys.push_back(field(generator_at, &Generator::hi, ValueKind::Vector3, "hi", "Upper corner of the box.")
+                         .unit("m")
+                         .when("region", {"box"}));
+    t.keys.push_back(field(generator_at, &Generator::axis, ValueKind::Vector2, "axis",
+                           "Where the cylinder's vertical axis crosses the x-y plane.")
+                         .unit("m")
+                         .when("region", {"cylinder"}));
+    t.keys.push_back(field(generator_at, &Generator::cylinder_radius, ValueKind::Real, "cylinder_radius",
+                           "Radius of the cylinder.")
+                         .unit("m")
+                         .positive()
+                         .when("region", {"cylinder"}));
+    t.keys.push_back(field(generator_at, &Generator::z_range, ValueKind::Vector2, "z_range",
+                           "Bottom and top of the cylinder, [z_bottom, z_top].")
+                         .unit("m")
+                         .when("region", {"cylinder"}));
+    t.keys.push_back(optional_real(generator_at, &Generator::solid_fraction, "solid_fraction",
+                                   "Solid volume of the grains over the region's volume: grains are added until "
+                                   "their volume reaches it (random placement reaches far less than a jammed "
+                                   "packing: see the table's text).")
+                         .unit("-")
+                         .optional("none: give count or solid_fraction")
+                         .range(0.0, 1.0, false, false)
+                         .when("type", {"fill"}));
+    t.keys.push_back(field(generator_at, &Generator::scale_min, ValueKind::Real, "scale_min",
+                           "Each grain is its shape scaled about its centre (rounding included) by s uniform in "
+                           "[scale_min, scale_max]; equal bounds give one size.")
+                         .unit("-")
+                         .by_default(make(1.0))
+                         .positive()
+                         .when("type", {"fill"}));
+    t.keys.push_back(field(generator_at, &Generator::scale_max, ValueKind::Real, "scale_max",
+                           "Upper bound of the scale s (see scale_min).")
+                         .unit("-")
+                         .by_default(make(1.0))
+                         .positive()
+                         .when("type", {"fill"}));
     t.keys.push_back(field(generator_at, &Generator::material, ValueKind::String, "material",
                            "Name of the grains' material."));
     t.keys.push_back(field(generator_at, &Generator::seed, ValueKind::Integer, "seed",
-                           "Seed of the column's seed points and removal, or of the bed's offsets.")
+                           "Seed of the column's seed points and removal, of the bed's offsets, or of the fill's "
+                           "sizes, orientations and places.")
                          .unit("-")
                          .derived("simulation.seed + index of the generator")
                          .range(0.0, 9.2e18, true, true));
@@ -844,8 +1018,9 @@ std::vector<TableSpec> build_tables() {
     t.keys.push_back(enum_field(grain_at, &ExplicitGrain::shape,
                                 {{"sphere", GrainShapeKind::Sphere},
                                  {"box", GrainShapeKind::Box},
-                                 {"polyhedron", GrainShapeKind::Polyhedron}},
-                                "shape", "Shape of the grain."));
+                                 {"polyhedron", GrainShapeKind::Polyhedron},
+                                 {"named", GrainShapeKind::Named}},
+                                "shape", "Shape of the grain; \"named\": a shape of [[shapes]], by shape_name."));
     t.keys.push_back(field(grain_at, &ExplicitGrain::radius, ValueKind::Real, "radius", "Radius of the sphere.")
                          .unit("m")
                          .positive()
@@ -865,8 +1040,12 @@ std::vector<TableSpec> build_tables() {
                          .unit("m")
                          .positive()
                          .when("shape", {"box", "polyhedron"}));
+    t.keys.push_back(field(grain_at, &ExplicitGrain::shape_name, ValueKind::String, "shape_name",
+                           "Name of the [[shapes]] entry the grain takes (its vertices, scale and sphero_radius).")
+                         .when("shape", {"named"}));
     t.keys.push_back(field(grain_at, &ExplicitGrain::position, ValueKind::Vector3, "position",
-                           "Centre of the sphere or box; origin of a polyhedron's vertices.")
+                           "Centre of the sphere or box; origin of a polyhedron's vertices or of a named shape's "
+                           "(scaled) vertices.")
                          .unit("m"));
     t.keys.push_back(field(grain_at, &ExplicitGrain::orientation, ValueKind::Quaternion, "orientation",
                            "Orientation as a unit quaternion [w, x, y, z] (normalised when read).")
@@ -1008,12 +1187,34 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
     if (!wall_names.insert(scene.walls[i].name).second)
       diagnostics.error(place_of(path), path + ".name", "wall \"" + scene.walls[i].name + "\" is defined twice");
   }
+  std::vector<std::string> shape_names;
+  for (std::size_t i = 0; i < scene.shapes.size(); ++i) {
+    const std::string path = "shapes[" + std::to_string(i) + "]";
+    if (std::find(shape_names.begin(), shape_names.end(), scene.shapes[i].name) != shape_names.end())
+      diagnostics.error(place_of(path), path + ".name",
+                        "shape \"" + scene.shapes[i].name + "\" is defined twice; names must be unique");
+    shape_names.push_back(scene.shapes[i].name);
+  }
+  auto check_shape_reference = [&](const std::string& path, const std::string& name, const std::string& key) {
+    if (std::find(shape_names.begin(), shape_names.end(), name) != shape_names.end()) return;
+    const auto it = scene.key_places.find(path + "." + key);
+    const Place place = it == scene.key_places.end() ? place_of(path) : Place{it->second, 0};
+    if (shape_names.empty())
+      diagnostics.error(place, path + "." + key,
+                        "no shape called \"" + name + "\": the scene has no [[shapes]]; add one named \"" + name +
+                            "\" (name, vertices or file, sphero_radius)");
+    else
+      diagnostics.error(place, path + "." + key,
+                        "no shape called \"" + name + "\" (did you mean \"" + nearest(name, shape_names) +
+                            "\"?): name a [[shapes]] entry");
+  };
   std::set<std::string> generator_names;
   for (std::size_t i = 0; i < scene.generators.size(); ++i) {
     const std::string path = "generators[" + std::to_string(i) + "]";
     const Generator& g = scene.generators[i];
     check_reference(path, g.material);
     if (g.type == GeneratorType::SphereBed && g.side_walls) check_reference(path, g.wall_material, "wall_material");
+    if (g.type == GeneratorType::Fill) check_shape_reference(path, g.shape, "shape");
     if (!generator_names.insert(g.name).second)
       diagnostics.error(place_of(path), path + ".name", "generator \"" + g.name + "\" is defined twice");
   }
@@ -1021,6 +1222,10 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
     const std::string path = "grains[" + std::to_string(i) + "]";
     const ExplicitGrain& g = scene.grains[i];
     check_reference(path, g.material);
+    if (g.shape == GrainShapeKind::Named) {
+      check_shape_reference(path, g.shape_name, "shape_name");
+      if (std::find(shape_names.begin(), shape_names.end(), g.shape_name) == shape_names.end()) continue;
+    }
     // A grain that starts inside a wall would be shot out by the first step.
     std::vector<Vector3> core;
     double r = g.sphero_radius;
@@ -1030,6 +1235,10 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
     } else if (g.shape == GrainShapeKind::Box) {
       const Vector3 h{0.5 * g.size[0] - r, 0.5 * g.size[1] - r, 0.5 * g.size[2] - r};
       for (int k = 0; k < 8; ++k) core.push_back({(k & 1 ? h[0] : -h[0]), (k & 2 ? h[1] : -h[1]), (k & 4 ? h[2] : -h[2])});
+    } else if (g.shape == GrainShapeKind::Named) {
+      const NamedShape& shape = scene.shape_named(g.shape_name);
+      for (const Vector3& v : shape.vertices) core.push_back({shape.scale * v[0], shape.scale * v[1], shape.scale * v[2]});
+      r = shape.sphero_radius;
     } else {
       core = g.vertices;
     }

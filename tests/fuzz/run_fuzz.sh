@@ -23,7 +23,7 @@ build() {  # NAME SOURCES...
 cd "$repo"
 # toml++ header-only here, so that it is instrumented and fuzzed with the parser.
 build scene_parser_fuzz -DTOML_HEADER_ONLY=1 tests/fuzz/scene_parser_fuzz.cpp io/scene.cpp io/scene_schema.cpp \
-  io/scene_parser.cpp io/toml_text.cpp io/scene_writer.cpp io/content_hash.cpp &
+  io/scene_parser.cpp io/toml_text.cpp io/scene_writer.cpp io/content_hash.cpp io/triangle_mesh_file.cpp &
 build checkpoint_fuzz tests/fuzz/checkpoint_fuzz.cpp io/checkpoint.cpp io/content_hash.cpp io/atomic_file.cpp &
 wait
 status=0
