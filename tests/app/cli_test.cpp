@@ -165,8 +165,32 @@ cell_size = 0.002
 sphero_radius = 0.0012
 material = "glass"
 )";
+  // A grain of a named shape beside the spheres, its shape read from the file `file` names.
+  const auto named = [](const std::string& shape_source, const std::string& shape_name) {
+    return std::string(kSpheres) + "\n[[shapes]]\nname = \"octahedron\"\n" + shape_source +
+           "\nsphero_radius = 0.0001\n\n[[grains]]\nshape = \"named\"\nshape_name = \"" + shape_name +
+           "\"\nposition = [0.01, 0, 0.002]\nmaterial = \"glass\"\n";
+  };
+  write_file("bad_mesh.stl", "solid bad\nfacet normal 0 0 1\nouter loop\nvertex 0 0 zero\n");
+  const std::string octahedron_vertices =
+      "vertices = [[0.001, 0, 0], [-0.001, 0, 0], [0, 0.001, 0], [0, -0.001, 0], [0, 0, 0.001], [0, 0, -0.001]]";
+  // Far more grains than random placement puts in a 1 cm box.
+  const std::string crowded_fill = replaced(named(octahedron_vertices, "octahedron"), "[[grains]]\nshape = \"named\"",
+                                            "[[generators]]\ntype = \"fill\"\nshape = \"octahedron\"\nregion = \"box\"\n"
+                                            "lo = [0.02, 0.02, 0]\nhi = [0.03, 0.03, 0.01]\ncount = 1000\n"
+                                            "material = \"glass\"\n\n[[grains]]\nshape = \"named\"");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {replaced(kSpheres, "friction = 0.3", "frictoin = 0.3"), "unknown key (did you mean 'friction'?)"},
+      {named("file = \"no_such_mesh.stl\"", "octahedron"),
+       "shapes[0].file: no mesh file \"" + (work_dir() / "no_such_mesh.stl").string() +
+           "\" (the path is relative to the scene file): give the path of an STL or OBJ file"},
+      {named("file = \"bad_mesh.stl\"", "octahedron"),
+       "shapes[0].file: cannot read the mesh: " + (work_dir() / "bad_mesh.stl").string() +
+           ":4: expected a number, got \"zero\": correct or re-export the file"},
+      {named(octahedron_vertices, "octahedra"),
+       "grains[3].shape_name: no shape called \"octahedra\" (did you mean \"octahedron\"?): name a [[shapes]] entry"},
+      {crowded_fill, "generators[0].count: generators[0] (fill \"fill\"): placed "},
+      {crowded_fill, "found no free place in 1000 random tries"},
       {replaced(kSpheres, "density = 2500", "density = \"heavy\""), "expected a number, got string"},
       {replaced(kSpheres, "restitution = 0.5", "restitution = 1.5"), "1.5 is out of range: accepted (0, 1]"},
       {replaced(kSpheres, "safety_factor = 0.05", "dt = 0.001"), "unsafe time step"},
@@ -491,6 +515,56 @@ std::vector<double> all_frames(const fs::path& h5_path) {
     out.insert(out.end(), data.begin(), data.end());
   }
   return out;
+}
+
+// The example of [[shapes]] and the fill: octahedra read from an STL mesh,
+// filled into a box, at rest, falling freely until the first lands: the
+// kinetic energy is M (g t)^2 / 2 with no contact, each grain's volume that of
+// the rounded regular octahedron (Steiner's formula), and the resolved scene
+// states the mesh's vertices, not its file.
+TEST(Cli, OctahedraExampleFillsMeshGrainsThatFall) {
+  const fs::path scene = fs::path(TALUS_SOURCE_DIR) / "configs" / "examples" / "octahedra_box.toml";
+  const Result inspect = talus("inspect '" + scene.string() + "'");
+  ASSERT_EQ(inspect.code, 0) << inspect.output;
+  EXPECT_NE(inspect.output.find("grains     40"), std::string::npos) << inspect.output;
+  const fs::path out = work_dir() / "octahedra_out";
+  const Result run = talus("run '" + scene.string() + "' --set simulation.duration=0.02 --set output.frame_interval=0.001 "
+                           "--out '" + out.string() + "' --threads 1");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const fs::path h5_path = out / "run.h5";
+  const std::string resolved = read_file(out / "scene.resolved.toml");
+  EXPECT_EQ(resolved.find("octahedron.stl"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("vertices = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]"), std::string::npos) << resolved;
+
+  const double pi = talus::kPi, c = 0.002, r = 0.0003, a = std::sqrt(2.0) * c;
+  const double volume = std::sqrt(2.0) / 3.0 * a * a * a + 2.0 * std::sqrt(3.0) * a * a * r +
+                        6.0 * a * (pi - std::acos(-1.0 / 3.0)) * r * r + 4.0 / 3.0 * pi * r * r * r;
+  const auto volumes = dataset(h5_path, "grains/volume");
+  ASSERT_EQ(volumes.size(), 40u);
+  for (const double v : volumes) EXPECT_NEAR(v, volume, 1e-12 * volume);
+  EXPECT_EQ(h5_integers(h5_path, "grains/generator"), std::vector<std::int64_t>(40, 0));
+  const double mass = 2500.0 * 40 * volume;
+
+  // The lowest grain's lowest point, and when it reaches the base falling freely.
+  const auto position = dataset(h5_path, "frames/position");
+  const auto velocity = dataset(h5_path, "frames/velocity");
+  for (std::size_t k = 0; k < 40 * 3; ++k) EXPECT_EQ(velocity[k], 0.0) << "at rest at the start";
+  double lowest = 1.0;
+  for (std::size_t i = 0; i < 40; ++i) lowest = std::min(lowest, position[3 * i + 2] - (c + r));
+  ASSERT_GE(lowest, 0.0);
+  const double landing = std::sqrt(2.0 * lowest / 9.81);
+  const auto time = dataset(h5_path, "series/time");
+  const auto kinetic = dataset(h5_path, "series/kinetic_translational");
+  const auto pairs = h5_integers(h5_path, "series/pair_contacts");
+  const auto walls = h5_integers(h5_path, "series/wall_contacts");
+  std::size_t free_samples = 0;
+  for (std::size_t k = 0; k < time.size() && time[k] < landing; ++k, ++free_samples) {
+    EXPECT_NEAR(kinetic[k], 0.5 * mass * std::pow(9.81 * time[k], 2), 1e-9 * mass) << "t = " << time[k];
+    EXPECT_EQ(pairs[k], 0);
+    EXPECT_EQ(walls[k], 0);
+  }
+  EXPECT_GT(free_samples, 5u);
+  EXPECT_GT(walls.back(), 0) << "grains reach the base within 0.02 s";
 }
 
 TEST(Cli, InterruptedRunIsMarkedIncompleteAndResumesBitForBit) {
