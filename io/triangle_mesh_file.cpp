@@ -248,12 +248,23 @@ bool begins_with_solid(const std::string& bytes) {
          (i + 5 == bytes.size() || std::isspace(static_cast<unsigned char>(bytes[i + 5])));
 }
 
+// Bytes no text file holds: binary STL's floats and attribute words hold NUL
+// bytes (every 0.0f, and the attribute, is all zeros).
+bool holds_binary_bytes(const std::string& bytes) {
+  return std::any_of(bytes.begin(), bytes.end(), [](char c) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    return u < 0x20 && u != '\t' && u != '\n' && u != '\r' && u != '\f' && u != '\v';
+  });
+}
+
 }  // namespace
 
 TriangleMesh read_stl(const std::string& bytes, const std::string& name) {
   if (bytes.empty()) throw MeshFileError(name + ": byte offset 0: the file is empty; give an STL mesh (ASCII or binary)");
   if (is_binary_stl(bytes)) return read_binary_stl(bytes, name);
-  if (!begins_with_solid(bytes)) refuse_as_binary_stl(bytes, name);
+  // Not binary by its size: ASCII, unless it is a binary file of the wrong
+  // size (whose header may begin with "solid" too).
+  if (!begins_with_solid(bytes) || holds_binary_bytes(bytes)) refuse_as_binary_stl(bytes, name);
   return AsciiStlReader(bytes, name).read();
 }
 

@@ -232,6 +232,9 @@ TEST(MeshFile, MalformedFilesAreRefusedWithTheReason) {
       {"truncated.stl", binary.substr(0, binary.size() - 7),
        ": byte offset 234: truncated binary STL: the header counts 4 triangles (284 bytes), the file has 277 bytes "
        "and ends inside triangle 3"},
+      {"truncated_solid.stl",
+       binary_stl(kTetrahedron, kTetrahedronFaces, "solid exported by some program").substr(0, 250),
+       ": byte offset 234: truncated binary STL: the header counts 4 triangles"},
       {"trailing.stl", binary + "xy", ": byte offset 284: binary STL with 2 bytes after the 4 triangles"},
       {"short.stl", "abc", ": byte offset 3: truncated binary STL: 3 bytes, less than its 84-byte header"},
       {"empty.stl", "", ": byte offset 0: the file is empty"},
