@@ -298,6 +298,7 @@ void add_fill(const Scene& scene, std::size_t index, BuiltScene& built) {
     ++placed;
     placed_volume += g.volume;
   }
+  built.fills.push_back({f.name, placed, region.volume(), placed_volume});
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // domain and capacities are resolved and written back into the Scene so that
 // the resolved scene states them. Host code only (no Kokkos): the time step,
 // which needs the engine's contact laws, is chosen by io/engine_setup.hpp.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,14 @@ struct GeneratorReport {
   core::PackingReport packing;
 };
 
+// What a fill generator placed.
+struct FillReport {
+  std::string name;
+  std::int64_t grains = 0;
+  double region_volume = 0.0;  // m^3
+  double solid_volume = 0.0;   // m^3, of the rounded grains
+};
+
 struct TimeStepChoice {
   double dt = 0.0;
   double lightest_mass = 0.0;       // kg
@@ -48,6 +57,7 @@ struct BuiltScene {
   std::vector<core::Shape> shapes;  // body frame
   std::vector<BuiltGrain> grains;
   std::vector<GeneratorReport> generators;  // the columns' packings
+  std::vector<FillReport> fills;
   // Walls the generators add (a sphere bed's side walls), which the engine
   // takes after the scene's own; not in the Scene, so the resolved scene
   // states them once, as the generator's keys.

@@ -74,6 +74,8 @@ SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
     gs.equivalent_diameter_std = g.packing.equivalent_diameter_std;
     s.generators.push_back(gs);
   }
+  for (const FillReport& f : built.fills)
+    s.fills.push_back({f.name, f.grains, f.region_volume, f.solid_volume / f.region_volume});
   s.dt = built.time_step.dt;
   s.time_scale = built.time_step.time_scale;
   s.stability_limit = built.time_step.stability_limit;
@@ -132,6 +134,9 @@ std::string format_summary(const SceneSummary& s, const std::string& backend, st
     out << "column     " << gs.name << ": " << gs.cells << " cells, " << gs.rejected << " rejected, " << gs.removed
         << " removed, " << gs.grains << " grains, solid fraction " << g(gs.solid_fraction) << ", d_eq "
         << g(gs.equivalent_diameter_mean) << " +- " << g(gs.equivalent_diameter_std) << " m\n";
+  for (const FillSummary& f : s.fills)
+    out << "fill       " << f.name << ": " << f.grains << " grains, solid fraction " << g(f.solid_fraction)
+        << " of the region's " << g(f.region_volume) << " m^3\n";
   out << "dt         " << g(s.dt) << " s (" << s.dt_reason << "; one-contact limit " << g(s.stability_limit)
       << " s)\n"
       << "impact     up to " << g(s.impact.speed) << " m/s: " << g(s.impact.depth) << " m deep into the softest "
@@ -178,6 +183,12 @@ std::string format_summary_json(const SceneSummary& s) {
         << ", \"equivalent_diameter_mean\": " << json_number(gs.equivalent_diameter_mean)
         << ", \"equivalent_diameter_std\": " << json_number(gs.equivalent_diameter_std) << "}";
   }
+  out << "],\n"
+      << "  \"fills\": [";
+  for (std::size_t i = 0; i < s.fills.size(); ++i)
+    out << (i ? ", " : "") << "{\"name\": " << json_string(s.fills[i].name) << ", \"grains\": " << s.fills[i].grains
+        << ", \"region_volume\": " << json_number(s.fills[i].region_volume)
+        << ", \"solid_fraction\": " << json_number(s.fills[i].solid_fraction) << "}";
   out << "],\n"
       << "  \"dt\": " << json_number(s.dt) << ",\n"
       << "  \"dt_reason\": " << json_string(s.dt_reason) << ",\n"

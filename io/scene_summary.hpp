@@ -25,6 +25,12 @@ struct GeneratorSummary {
   double equivalent_diameter_mean = 0, equivalent_diameter_std = 0;
 };
 
+struct FillSummary {
+  std::string name;
+  std::int64_t grains = 0;
+  double region_volume = 0, solid_fraction = 0;
+};
+
 struct SceneSummary {
   std::string source;
   std::int64_t grains = 0, shapes = 0;
@@ -32,7 +38,8 @@ struct SceneSummary {
   Vector3 lo{0, 0, 0}, hi{0, 0, 0};
   Vector3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
   ShapeStatistics shape_statistics;
-  std::vector<GeneratorSummary> generators;
+  std::vector<GeneratorSummary> generators;  // columns
+  std::vector<FillSummary> fills;
   double dt = 0, time_scale = 0, stability_limit = 0;
   ImpactBound impact;
   std::string dt_reason;

@@ -13,6 +13,7 @@
 
 #include "io/scene_builder.hpp"
 #include "io/scene_parser.hpp"
+#include "io/scene_summary.hpp"
 #include "io/triangle_mesh_file.hpp"
 #include "work_files.hpp"
 
@@ -310,13 +311,24 @@ TEST(FillScene, SameSeedSamePlacementOtherSeedAnother) {
 
 // Grains are added until their solid volume reaches the fraction: the last one takes it there.
 TEST(FillScene, SolidFractionIsReachedByTheLastGrain) {
-  const BuiltScene built = build("fill_fraction.toml", fill_scene(kCylinder, "solid_fraction = 0.05\n"));
+  Scene scene;
+  const BuiltScene built = build("fill_fraction.toml", fill_scene(kCylinder, "solid_fraction = 0.05\n"), &scene);
   const double region = kPi * 0.015 * 0.015 * 0.039;
   double volume = 0.0;
   for (const BuiltGrain& g : built.grains) volume += g.volume;
   ASSERT_FALSE(built.grains.empty());
   EXPECT_GE(volume, 0.05 * region);
   EXPECT_LT(volume - built.grains.back().volume, 0.05 * region);
+  // talus inspect states what the fill placed.
+  const talus::io::SceneSummary summary = talus::io::summarize(scene, built);
+  ASSERT_EQ(summary.fills.size(), 1u);
+  EXPECT_EQ(summary.fills[0].grains, static_cast<std::int64_t>(built.grains.size()));
+  EXPECT_NEAR(summary.fills[0].region_volume, region, 1e-15);
+  EXPECT_NEAR(summary.fills[0].solid_fraction, volume / region, 1e-12);
+  const std::string text = talus::io::format_summary(summary, "Serial", 1);
+  EXPECT_NE(text.find("fill       fill: " + std::to_string(built.grains.size()) + " grains, solid fraction 0.05"),
+            std::string::npos)
+      << text;
 }
 
 TEST(FillScene, BadFillsAreRefusedByKeyWithTheFix) {
