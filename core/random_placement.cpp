@@ -73,7 +73,8 @@ Eigen::Vector3i SpherePlacement::cell_of(const Eigen::Vector3d& c) const {
 }
 
 std::int64_t SpherePlacement::cell_key(const Eigen::Vector3i& cell) const {
-  // Cells of centres inside the region, and their neighbours, index from -1 to kCellsPerAxis - 1.
+  // Centres within largest_radius of the region's box, and their neighbours,
+  // have cell indices from -2 to kCellsPerAxis - 1: 21 bits each keep them apart.
   const auto axis = [](int i) { return static_cast<std::int64_t>(i + 1) & (2 * kCellsPerAxis - 1); };
   return (axis(cell.x()) << 42) | (axis(cell.y()) << 21) | axis(cell.z());
 }
@@ -92,6 +93,8 @@ Eigen::Vector3d SpherePlacement::random_centre(double r, std::mt19937_64& rng) c
 }
 
 bool SpherePlacement::free(const Eigen::Vector3d& c, double r) const {
+  for (const auto& [centre, radius] : large_)
+    if ((centre - c).squaredNorm() < (r + radius) * (r + radius)) return false;
   // A sphere within 2 largest_radius of c lies in c's cell or a neighbour.
   const Eigen::Vector3i home = cell_of(c);
   for (int dx = -1; dx <= 1; ++dx)
@@ -105,6 +108,21 @@ bool SpherePlacement::free(const Eigen::Vector3d& c, double r) const {
         }
       }
   return true;
+}
+
+void SpherePlacement::add_obstacle(const Eigen::Vector3d& centre, double r) {
+  // Placed spheres lie inside the region's bounding box: an obstacle that
+  // does not reach into it cannot meet one. One that does has its centre
+  // within r of the box, so its cell is among the keyed ones.
+  const Eigen::Vector3d nearest = centre.cwiseMax(region_.lo).cwiseMin(region_.hi);
+  if ((nearest - centre).squaredNorm() >= r * r) return;
+  if (r > largest_radius_) {
+    large_.emplace_back(centre, r);
+    return;
+  }
+  centres_.push_back(centre);
+  radii_.push_back(r);
+  cells_[cell_key(cell_of(centre))].push_back(centres_.size() - 1);
 }
 
 std::optional<Eigen::Vector3d> SpherePlacement::place(double r, std::mt19937_64& rng, int tries) {

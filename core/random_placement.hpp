@@ -56,7 +56,12 @@ class SpherePlacement {
   // it; nullopt where none of the tries is free.
   std::optional<Eigen::Vector3d> place(double r, std::mt19937_64& rng, int tries);
 
-  std::size_t count() const { return centres_.size(); }
+  // A sphere already there (another generator's grain), inside the region
+  // or not, of any radius, which placed spheres do not overlap.
+  void add_obstacle(const Eigen::Vector3d& centre, double r);
+
+  // Spheres placed, and obstacles that reach into the region's bounding box.
+  std::size_t count() const { return centres_.size() + large_.size(); }
 
  private:
   Eigen::Vector3d random_centre(double r, std::mt19937_64& rng) const;
@@ -71,6 +76,8 @@ class SpherePlacement {
   std::vector<Eigen::Vector3d> centres_;
   std::vector<double> radii_;
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
+  // Obstacles larger than largest_radius, which the cells' reach does not cover: checked one by one.
+  std::vector<std::pair<Eigen::Vector3d, double>> large_;
 };
 
 }  // namespace talus::core

@@ -225,7 +225,8 @@ constexpr int kFillTriesPerGrain = 1000;
 
 // A fill: grains of one named shape, each scaled by s, turned at random and
 // put where its bounding sphere lies inside the region and overlaps none
-// placed before (core/random_placement.hpp); all at rest. Random draws, in
+// placed before, this fill's or an earlier generator's
+// (core/random_placement.hpp); all at rest. Random draws, in
 // order per grain: s (unless one size), the rotation, the tries' places.
 void add_fill(const Scene& scene, std::size_t index, BuiltScene& built) {
   const Generator& f = scene.generators[index];
@@ -260,6 +261,9 @@ void add_fill(const Scene& scene, std::size_t index, BuiltScene& built) {
                       text});
   }
   core::SpherePlacement placement(region, largest_radius);
+  // The grains of the generators before this one, by their bounding spheres.
+  for (const BuiltGrain& g : built.grains)
+    placement.add_obstacle({g.position[0], g.position[1], g.position[2]}, g.bounding_radius);
   std::mt19937_64 rng(static_cast<std::uint64_t>(f.seed));
   const int shared_shape = one_size ? static_cast<int>(built.shapes.size()) : -1;
   if (one_size) built.shapes.push_back(largest.shape);

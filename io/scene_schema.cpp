@@ -841,8 +841,9 @@ std::vector<TableSpec> build_tables() {
                               "core/random_placement.hpp): it reaches well below a jammed packing (equal spheres: "
                               "under 38 % of the region in bounding spheres), and a grain that finds no free place "
                               "in 1000 tries stops the scene with an error. Dense packings come from letting a fill "
-                              "fall. A fill avoids only its own grains: keep other generators and explicit grains "
-                              "out of its region (cores overlapping at the start are refused when the run starts).");
+                              "fall. A fill avoids its own grains and those of the generators before it (several fills "
+                              "of one region mix shapes), not explicit grains: keep those out of its region (cores "
+                              "overlapping at the start are refused when the run starts).");
     t.resolve = resolve_generator;
     t.keys.push_back(enum_field(generator_at, &Generator::type,
                                 {{"column", GeneratorType::Column},

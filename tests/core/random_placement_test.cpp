@@ -66,3 +66,21 @@ TEST(RandomPlacement, NoPlaceIsSaid) {
   EXPECT_NEAR(FillRegion::cylinder({0, 0}, 2, 1, 4).volume(), 12 * 3.14159265358979323846, 1e-12);
   EXPECT_DOUBLE_EQ(FillRegion::box({0, 0, 0}, {1, 2, 3}).volume(), 6.0);
 }
+
+// Obstacles (another generator's grains), larger than the placed spheres or
+// not, are kept clear of; one that cannot reach the region is dropped.
+TEST(RandomPlacement, ObstaclesAreKeptClearOf) {
+  const FillRegion region = FillRegion::box({0, 0, 0}, {1, 1, 1});
+  SpherePlacement placement(region, 0.05);
+  const std::vector<std::pair<Eigen::Vector3d, double>> obstacles = {
+      {{0.5, 0.5, 0.5}, 0.3}, {{0.1, 0.1, 0.1}, 0.04}, {{1.02, 0.5, 0.5}, 0.1}};
+  for (const auto& [c, r] : obstacles) placement.add_obstacle(c, r);
+  placement.add_obstacle({5, 5, 5}, 0.04);  // far outside
+  EXPECT_EQ(placement.count(), 3u);
+  std::mt19937_64 rng(9);
+  for (int k = 0; k < 300; ++k) {
+    const auto c = placement.place(0.05, rng, 1000);
+    ASSERT_TRUE(c) << k;
+    for (const auto& [o, r] : obstacles) EXPECT_GE((*c - o).norm(), 0.05 + r) << k;
+  }
+}

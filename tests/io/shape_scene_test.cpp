@@ -309,6 +309,21 @@ TEST(FillScene, SameSeedSamePlacementOtherSeedAnother) {
   EXPECT_EQ(moved, a.grains.size());
 }
 
+// Two fills of one region mix two shapes: the second keeps clear of the first's grains.
+TEST(FillScene, TwoFillsOfOneRegionMixShapesApart) {
+  const std::string cube_fill =
+      "\n[[shapes]]\nname = \"cube\"\n"
+      "vertices = [[0,0,0],[0.003,0,0],[0,0.003,0],[0.003,0.003,0],[0,0,0.003],[0.003,0,0.003],[0,0.003,0.003],"
+      "[0.003,0.003,0.003]]\nsphero_radius = 0.0002\n"
+      "\n[[generators]]\ntype = \"fill\"\nname = \"cubes\"\nshape = \"cube\"\n" + kBox +
+      "count = 25\nmaterial = \"stone\"\n";
+  const BuiltScene built = build("fill_mix.toml", fill_scene(kBox, "count = 25\n") + cube_fill);
+  ASSERT_EQ(built.grains.size(), 50u);
+  for (std::size_t k = 0; k < 50; ++k) EXPECT_EQ(built.grains[k].generator, k < 25 ? 0 : 1);
+  EXPECT_EQ(built.shapes.size(), 2u);
+  expect_apart(built);
+}
+
 // Grains are added until their solid volume reaches the fraction: the last one takes it there.
 TEST(FillScene, SolidFractionIsReachedByTheLastGrain) {
   Scene scene;
