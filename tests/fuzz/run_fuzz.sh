@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The readers, fuzzed: libFuzzer (Debian's clang) with AddressSanitizer and
-# UndefinedBehaviorSanitizer on the scene parser and the checkpoint reader,
-# each for SECONDS (default 20), from the corpus kept in tests/fuzz/corpus/.
-# A crash leaves its input in WORK/crash-* and fails; turn it into a test
-# (tests/io/scene_parser_test.cpp, tests/io/checkpoint_test.cpp) and add it
-# to the corpus.
+# UndefinedBehaviorSanitizer on the scene parser, the checkpoint reader and
+# the triangle mesh reader, each for SECONDS (default 20), from the corpus
+# kept in tests/fuzz/corpus/. A crash leaves its input in WORK/crash-* and
+# fails; turn it into a test (tests/io/scene_parser_test.cpp,
+# tests/io/checkpoint_test.cpp, tests/io/triangle_mesh_file_test.cpp) and add
+# it to the corpus.
 #   tests/fuzz/run_fuzz.sh [SECONDS [WORK_DIR]]
 set -euo pipefail
 seconds=${1:-20}
@@ -25,9 +26,10 @@ cd "$repo"
 build scene_parser_fuzz -DTOML_HEADER_ONLY=1 tests/fuzz/scene_parser_fuzz.cpp io/scene.cpp io/scene_schema.cpp \
   io/scene_parser.cpp io/toml_text.cpp io/scene_writer.cpp io/content_hash.cpp io/triangle_mesh_file.cpp &
 build checkpoint_fuzz tests/fuzz/checkpoint_fuzz.cpp io/checkpoint.cpp io/content_hash.cpp io/atomic_file.cpp &
+build triangle_mesh_fuzz tests/fuzz/triangle_mesh_fuzz.cpp io/triangle_mesh_file.cpp &
 wait
 status=0
-for target in scene_parser checkpoint; do
+for target in scene_parser checkpoint triangle_mesh; do
   # The corpus grows in WORK; the repository's corpus is only read.
   mkdir -p "$work/corpus_$target"
   if ! (cd "$work" && "./${target}_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
