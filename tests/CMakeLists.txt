@@ -110,7 +110,7 @@ if(TALUS_BUILD_HOST_TESTS)
   add_test(NAME Reproduction.ReducedSquareStudy
            COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
   set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction PROCESSORS ${TALUS_TEST_THREADS} TIMEOUT 900)
-  # The scene parser and the checkpoint reader fuzzed for 20 s each (tests/fuzz/run_fuzz.sh; Debian's clang).
+  # The scene parser, the checkpoint reader and the triangle mesh reader fuzzed for 20 s each (tests/fuzz/run_fuzz.sh; Debian's clang).
   add_test(NAME Fuzz.SceneParserAndCheckpointReader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh 20)
   set_tests_properties(Fuzz.SceneParserAndCheckpointReader PROPERTIES LABELS fuzz PROCESSORS 1 TIMEOUT 600)
   # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
