@@ -272,7 +272,9 @@ void add_fill(const Scene& scene, std::size_t index, BuiltScene& built) {
   double placed_volume = 0.0;
   while (f.count ? placed < *f.count : placed_volume < target_volume) {
     const double s = one_size ? f.scale_max : f.scale_min + (f.scale_max - f.scale_min) * core::uniform01(rng);
-    const core::BodyFrameShape body = one_size ? largest : body_at(s);
+    core::BodyFrameShape scaled;
+    if (!one_size) scaled = body_at(s);
+    const core::BodyFrameShape& body = one_size ? largest : scaled;
     const Eigen::Quaterniond orientation = core::uniform_rotation(rng);
     const double radius = std::min(core::bounding_radius(body.shape), largest_radius);
     const std::optional<Eigen::Vector3d> centre = placement.place(radius, rng, kFillTriesPerGrain);
