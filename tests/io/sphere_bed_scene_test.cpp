@@ -307,7 +307,7 @@ height = 0.01
 cell_size = 0.002
 count = 500)");
   message = error_of(column);
-  EXPECT_NE(message.find("scene.toml:24: generators[0].count: applies only where type is sphere_bed, and here it is "
+  EXPECT_NE(message.find("scene.toml:24: generators[0].count: applies only where type is sphere_bed, fill, and here it is "
                          "\"column\": for \"column\" give cross_section, center, base_z, height, cell_size, "
                          "sphero_radius, removal_fraction"),
             std::string::npos)
@@ -350,7 +350,8 @@ TEST(SphereBedScene, ShippedBenchBedsStateTheirSize) {
     EXPECT_DOUBLE_EQ(g.diameter, 0.002) << name;
     EXPECT_TRUE(g.side_walls) << name;
     const std::int64_t per_layer = g.across * g.across;
-    EXPECT_EQ((g.count + per_layer - 1) / per_layer, 28) << name;
+    ASSERT_TRUE(g.count) << name;
+    EXPECT_EQ((*g.count + per_layer - 1) / per_layer, 28) << name;
     const double a = g.spacing * g.diameter;
     const double width = static_cast<double>(g.across) * a, top = 28 * a;
     ASSERT_TRUE(scene.domain.lo && scene.domain.hi) << name;
