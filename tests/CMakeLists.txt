@@ -82,6 +82,9 @@ talus_add_test(test_polyhedra_cubes SOURCES polyhedra/cube_physics_test.cpp LIBS
 talus_add_host_test(test_io_scene SOURCES io/scene_parser_test.cpp LIBS talus_scene)
 talus_add_test(test_io_sphere_bed SOURCES io/sphere_bed_scene_test.cpp LIBS talus_io)
 talus_add_host_test(test_io_cost_model SOURCES io/cost_model_test.cpp LIBS talus_scene)
+talus_add_host_test(test_io_triangle_mesh_file SOURCES io/triangle_mesh_file_test.cpp LIBS talus_scene)
+talus_add_host_test(test_io_shape_scene SOURCES io/shape_scene_test.cpp LIBS talus_scene)
+talus_add_host_test(test_core_random_placement SOURCES core/random_placement_test.cpp LIBS talus_geometry)
 talus_add_test(test_io_watchdog SOURCES io/watchdog_test.cpp LIBS talus_io)
 talus_add_test(test_io_memory_estimate SOURCES io/memory_estimate_test.cpp LIBS talus_io)
 talus_add_host_test(test_io_output SOURCES io/h5_writer_test.cpp io/checkpoint_test.cpp LIBS talus_scene)
@@ -108,7 +111,7 @@ if(TALUS_BUILD_HOST_TESTS)
   add_test(NAME Reproduction.ReducedSquareStudy
            COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction/reduced_study.py $<TARGET_FILE:talus>)
   set_tests_properties(Reproduction.ReducedSquareStudy PROPERTIES LABELS reproduction PROCESSORS ${TALUS_TEST_THREADS} TIMEOUT 900)
-  # The scene parser and the checkpoint reader fuzzed for 20 s each (tests/fuzz/run_fuzz.sh; Debian's clang).
+  # The scene parser, the checkpoint reader and the triangle mesh reader fuzzed for 20 s each (tests/fuzz/run_fuzz.sh; Debian's clang).
   add_test(NAME Fuzz.SceneParserAndCheckpointReader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh 20)
   set_tests_properties(Fuzz.SceneParserAndCheckpointReader PROPERTIES LABELS fuzz PROCESSORS 1 TIMEOUT 600)
   # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
