@@ -7,10 +7,11 @@
 // count n in its header (a binary file may itself begin with "solid"; ASCII
 // text read as that count is a number in the hundreds of millions, so an
 // ASCII file never has that size); else it is read as ASCII, unless it holds
-// bytes no text holds (a binary file of the wrong size, refused as such). OBJ: `v x y z [w]` and `f a b c ...` lines (indices
-// from 1, negative ones counted back from the last vertex, `a/t/n`, `a//n`
-// forms); a polygon of k vertices becomes the fan of k - 2 triangles from its
-// first vertex; every other line (vt, vn, o, g, s, usemtl, comments) is skipped.
+// bytes no text holds (a binary file of the wrong size, refused as such).
+// OBJ: `v x y z [w]` and `f a b c ...` lines (indices from 1, negative ones
+// counted back from the last vertex, `a/t/n`, `a//n` forms); a polygon of k
+// vertices becomes the fan of k - 2 triangles from its first vertex; every
+// other line (vt, vn, o, g, s, usemtl, comments) is skipped.
 #include <array>
 #include <cstdint>
 #include <stdexcept>

@@ -119,6 +119,26 @@ TEST(SceneParser, CharactersOutsideAsciiOnlyInStringsAndComments) {
   EXPECT_EQ(error_of(kSphereScene, {"materials.glass.name=\xcf\xbd"}).find("outside ASCII"), std::string::npos);
 }
 
+// Found by fuzzing: a quote where no string may start (after a digit)
+// opened a string for the check but not for toml++, which then met the bytes
+// outside ASCII in code (undefined behaviour inside toml++ 3.3). Only a quote
+// where TOML lets a string start hides what follows.
+TEST(SceneParser, AQuoteWhereNoStringMayStartHidesNothing) {
+  std::string text = std::string(kSphereScene);
+  const std::string bad("name = \"base\"\nnormal = [0.0, 0'''\0\0\0\xd0\xa9", 38);
+  text.replace(text.find("name = \"base\""), 13, bad);
+  const std::string message = error_of(text);
+  EXPECT_NE(message.find("a character outside ASCII"), std::string::npos) << message;
+  // A multi-line literal string where a value starts still holds them,
+  std::string quoted = std::string(kSphereScene);
+  quoted.replace(quoted.find("name = \"base\""), 13, "name = '''base \xd0\xa9'''");
+  EXPECT_EQ(error_of(quoted), "");
+  // and so does a quoted key at a line's start.
+  std::string key = std::string(kSphereScene);
+  key.replace(key.find("name = \"base\""), 13, "name = \"base\"\n\"n\xd0\xa9\" = 1");
+  EXPECT_EQ(error_of(key).find("outside ASCII"), std::string::npos) << error_of(key);
+}
+
 TEST(SceneParser, WrongTypeNamesWhatIsAccepted) {
   std::string text = kSphereScene;
   text.replace(text.find("density = 2500"), 14, "density = \"heavy\"");
