@@ -7,6 +7,7 @@
 #include <kernels/constants.hpp>
 #include "test_paths.hpp"
 #include "work_files.hpp"
+#include "tests/replaced_text.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -38,6 +39,7 @@ namespace fs = std::filesystem;
 namespace h5 = talus::io::h5;
 
 using talus::test::read_file;
+using talus::test::replaced;
 using talus::test::work_dir;
 using talus::test::write_file;
 
@@ -113,13 +115,6 @@ material = "glass"
 [output]
 frame_interval = 0.05
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 // The spheres scene with four side walls, which keep the rolling spheres in
 // for a long run.

@@ -16,6 +16,7 @@
 #include "io/scene_summary.hpp"
 #include "io/triangle_mesh_file.hpp"
 #include "work_files.hpp"
+#include "tests/replaced_text.hpp"
 
 namespace {
 
@@ -23,6 +24,7 @@ using talus::io::BuiltGrain;
 using talus::io::BuiltScene;
 using talus::io::Scene;
 using talus::io::SceneError;
+using talus::test::replaced;
 using talus::test::work_dir;
 using talus::test::write_file;
 
@@ -44,13 +46,6 @@ friction = 0.3
 name = "base"
 material = "stone"
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 std::string number(double v) {
   char text[64];

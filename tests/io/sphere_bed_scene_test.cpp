@@ -16,10 +16,12 @@
 #include "io/engine_setup.hpp"
 #include "io/scene_builder.hpp"
 #include "io/scene_parser.hpp"
+#include "tests/replaced_text.hpp"
 
 namespace {
 
 using talus::io::BuiltScene;
+using talus::test::replaced;
 using talus::io::GeneratorType;
 using talus::io::parse_scene_text;
 using talus::io::Scene;
@@ -52,13 +54,6 @@ spacing = 1.05
 jitter = 0.02
 material = "glass"
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 // The messages of the SceneError that parsing `text` throws ("" if none is thrown).
 std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
