@@ -15,7 +15,7 @@ stage=$(mktemp -d)
 mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
 # Suites that run kernels (the host-only ones -- core geometry, analysis, io,
 # cli -- prove nothing on a GPU and look for the source tree by its path here).
-binaries=("$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,stability,core_step_pipeline} "$build"/bench/talus_* "$build"/app/talus)
+binaries=("$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,core_step_pipeline} "$build"/tests/stability/test_stability "$build"/bench/talus_* "$build"/app/talus)
 [ "$only_talus" = talus ] && binaries=("$build"/app/talus)
 for f in "${binaries[@]}"; do
   [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
