@@ -63,13 +63,18 @@ std::string short_number(double v) {
     e.material = engine_material(scene.materials[scene.material_index(w.material)]);
     d.walls.push_back(e);
   };
-  for (const Wall& w : scene.walls) add_wall(w);
-  for (const Wall& w : built.walls) add_wall(w);
+  for (const Wall& w : all_walls(scene, built)) add_wall(w);
   d.gravity = scene.gravity;
   if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
   if (scene.domain.hi) d.domain_hi = *scene.domain.hi;
   d.skin = scene.simulation.skin.value_or(0.0);
   return d;
+}
+
+std::vector<Wall> all_walls(const Scene& scene, const BuiltScene& built) {
+  std::vector<Wall> walls = scene.walls;
+  walls.insert(walls.end(), built.walls.begin(), built.walls.end());
+  return walls;
 }
 
 ::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built) {
@@ -79,12 +84,9 @@ std::string short_number(double v) {
   s.pairs_per_grain = static_cast<int>(scene.simulation.pairs_per_grain.value_or(0));
   s.feature_pairs_per_grain = static_cast<int>(scene.simulation.feature_pairs_per_grain);
   s.track_energy = scene.simulation.energy_bookkeeping;
-  std::vector<Wall> walls = scene.walls;
-  walls.insert(walls.end(), built.walls.begin(), built.walls.end());
   // Where walls move the loads are always recorded: the watchdog counts the walls' work from them.
-  bool moving = false;
-  for (const Wall& w : walls) moving = moving || w.moves();
-  s.record_wall_loads = moving || scene.output.records_wall_loads(walls);
+  const std::vector<Wall> walls = all_walls(scene, built);
+  s.record_wall_loads = any_wall_moves(walls) || scene.output.records_wall_loads(walls);
   return s;
 }
 

@@ -24,6 +24,10 @@ BuiltScene prepare_scene(Scene& scene);
 // types, not the scene file's of the same name). Materials given by a
 // restitution coefficient take the equivalent damping ratio.
 ::talus::SceneDescription engine_scene(const Scene& scene, const BuiltScene& built);
+// Every wall of the run in the engine's order: the scene's [[walls]], then
+// its generators' side walls.
+std::vector<Wall> all_walls(const Scene& scene, const BuiltScene& built);
+
 ::talus::SimulationSettings engine_settings(const Scene& scene, const BuiltScene& built);
 ::talus::Material engine_material(const Material& material);
 

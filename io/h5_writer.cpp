@@ -263,6 +263,22 @@ RunFileWriter::~RunFileWriter() {
   }
 }
 
+namespace {
+
+// One row [wall][6] of a per-wall dataset, made at its first row (a run
+// without such rows has none); `rows` empty appends nothing.
+void append_wall_row(hid_t group, const char* name, const std::vector<std::array<double, 6>>& rows, hsize_t chunk,
+                     h5::ExtendibleDataset& dataset, bool& made) {
+  if (rows.empty()) return;
+  if (!made) {
+    dataset = h5::ExtendibleDataset(group, name, H5T_NATIVE_DOUBLE, {rows.size(), 6}, chunk);
+    made = true;
+  }
+  dataset.append(rows.data(), 1);
+}
+
+}  // namespace
+
 void RunFileWriter::append_frame(const GrainFrame& frame) {
   if (frame.position.size() != grain_count_) throw std::invalid_argument("run.h5: a frame has the wrong grain count");
   frame_time_.append(&frame.time, 1);
@@ -284,14 +300,7 @@ void RunFileWriter::append_frame(const GrainFrame& frame) {
     contact_rows_ += static_cast<std::int64_t>(c);
     contact_offset_.append(&contact_rows_, 1);
   }
-  if (!frame.wall_poses.empty()) {
-    if (!has_wall_pose_) {
-      wall_pose_ = h5::ExtendibleDataset(frames_group_.id(), "wall_pose", H5T_NATIVE_DOUBLE,
-                                         {frame.wall_poses.size(), 6}, 64);
-      has_wall_pose_ = true;
-    }
-    wall_pose_.append(frame.wall_poses.data(), 1);
-  }
+  append_wall_row(frames_group_.id(), "wall_pose", frame.wall_poses, 64, wall_pose_, has_wall_pose_);
   frame_times_.push_back(frame.time);
   last_frame_step_ = frame.step;
   ++frames_;
@@ -305,14 +314,7 @@ void RunFileWriter::append_series(const SeriesSample& s) {
   for (std::size_t k = 0; k < series_names().size(); ++k) series_[2 + k].append(&values[k], 1);
   series_[2 + series_names().size()].append(&s.pair_contacts, 1);
   series_[3 + series_names().size()].append(&s.wall_contacts, 1);
-  if (!s.wall_loads.empty()) {
-    if (!has_wall_load_) {
-      wall_load_ = h5::ExtendibleDataset(series_group_.id(), "wall_load", H5T_NATIVE_DOUBLE,
-                                         {s.wall_loads.size(), 6}, 256);
-      has_wall_load_ = true;
-    }
-    wall_load_.append(s.wall_loads.data(), 1);
-  }
+  append_wall_row(series_group_.id(), "wall_load", s.wall_loads, 256, wall_load_, has_wall_load_);
 }
 
 void RunFileWriter::write_surfaces(const BuiltScene& built, const GrainFrame& frame) {

@@ -1,4 +1,6 @@
 #include "io/run_driver.hpp"
+
+#include "io/engine_setup.hpp"
 #include "io/watchdog.hpp"
 
 #include <algorithm>
@@ -220,9 +222,7 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     if (shape.sphero_radius > 0 && (smallest_sphero_radius == 0 || shape.sphero_radius < smallest_sphero_radius))
       smallest_sphero_radius = shape.sphero_radius;
   Watchdog watchdog(sim.energy(), smallest_sphero_radius);
-  std::vector<Wall> walls = scene.walls;
-  walls.insert(walls.end(), built.walls.begin(), built.walls.end());
-  const bool wall_loads = scene.output.records_wall_loads(walls);
+  const bool wall_loads = scene.output.records_wall_loads(all_walls(scene, built));
   // Moving walls' work, by the trapezoid over the series samples, counted
   // where it feeds the grains (a generous budget: the check is for steps
   // gone unstable, off by factors, not for the walls' exact work).

@@ -5,9 +5,7 @@
 namespace talus::io {
 
 RunEngine::RunEngine(const Scene& scene, const BuiltScene& built)
-    : sim_(engine_scene(scene, built), engine_settings(scene, built)) {
-  for (const Wall& w : scene.walls) walls_move_ = walls_move_ || w.moves();
-}
+    : sim_(engine_scene(scene, built), engine_settings(scene, built)), walls_move_(any_wall_moves(scene.walls)) {}
 
 void RunEngine::import_state(const EngineState& state, std::int64_t step) {
   sim_.step_engine().import_state(state);

@@ -97,7 +97,10 @@ double Wall::distance(const Vector3& p) const {
 }
 
 bool OutputSettings::records_wall_loads(const std::vector<Wall>& walls) const {
-  if (wall_loads) return *wall_loads && !walls.empty();
+  return wall_loads ? *wall_loads && !walls.empty() : any_wall_moves(walls);
+}
+
+bool any_wall_moves(const std::vector<Wall>& walls) {
   for (const Wall& w : walls)
     if (w.moves()) return true;
   return false;

@@ -186,6 +186,9 @@ struct OutputSettings {
   bool records_wall_loads(const std::vector<Wall>& walls) const;
 };
 
+// Whether any of the walls has a prescribed motion.
+bool any_wall_moves(const std::vector<Wall>& walls);
+
 struct Scene {
   std::string source;  // file the scene came from (for messages)
   // Where each key given in the file (or by --set) was written, as

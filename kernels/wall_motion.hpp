@@ -6,9 +6,9 @@
 // Positions are piecewise linear in time (rotations piecewise uniform). The
 // pose at t is computed from the schedule in closed form, never summed step
 // by step, so a run resumed at step n sees the walls of the uninterrupted run.
+#include <kernels/integrate.hpp>
 #include <kernels/rigid_wall.hpp>
 
-#include <cmath>
 #include <vector>
 
 namespace talus {
@@ -23,16 +23,6 @@ struct WallMotionSegment {
 
 using WallMotion = std::vector<WallMotionSegment>;
 
-namespace wall_motion_detail {
-// Rotation by the vector angle theta (axis theta / |theta|, angle |theta|).
-inline Quat rotation_of(const Vec3& theta) {
-  const Real angle = norm(theta);
-  if (angle == 0) return {1, 0, 0, 0};
-  const Real s = std::sin(Real(0.5) * angle) / angle;
-  return {std::cos(Real(0.5) * angle), s * theta.x, s * theta.y, s * theta.z};
-}
-}  // namespace wall_motion_detail
-
 // `initial` (its pose at t = 0, still) moved by `motion` up to time t, with
 // the velocity of the segment running at t.
 inline RigidWall wall_at(const RigidWall& initial, const WallMotion& motion, const Real t) {
@@ -42,7 +32,7 @@ inline RigidWall wall_at(const RigidWall& initial, const WallMotion& motion, con
   for (const WallMotionSegment& seg : motion) {
     if (t < seg.start) break;
     const Real tau = (t < seg.stop ? t : seg.stop) - seg.start;
-    const Quat q = wall_motion_detail::rotation_of(tau * seg.angular_velocity);
+    const Quat q = advance_orientation(Quat{1, 0, 0, 0}, seg.angular_velocity, tau);  // omega tau about omega
     const Vec3 shift = tau * seg.velocity;
     w.point = seg.pivot + rotate(q, w.point - seg.pivot) + shift;
     w.normal = rotate(q, w.normal);
