@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -407,6 +408,15 @@ Vector3 rotate(const Quaternion& q, const Vector3& v) {
           v[2] + q[0] * t[2] + (u[0] * t[1] - u[1] * t[0])};
 }
 
+// Divides by the norm unless the norm is already 1 to rounding, so that a
+// normalised vector read again is the same bits (the resolved scene must read
+// back to itself).
+template <std::size_t N>
+void normalise(std::array<double, N>& v, double norm) {
+  if (std::abs(norm - 1.0) <= 8.0 * std::numeric_limits<double>::epsilon()) return;
+  for (double& x : v) x /= norm;
+}
+
 // Smallest dimension of a cross-section (side, width, diameter, or the
 // polygon's smallest width over its edge directions).
 double smallest_dimension(const Generator& g) {
@@ -455,7 +465,7 @@ void resolve_wall(TableContext& c) {
     c.diagnostics.error(c.place, c.path + "." + key, "the " + key + " must be a non-zero vector, for example [0, 0, 1]");
     return;
   }
-  for (double& x : direction) x /= n;
+  normalise(direction, n);
   if (w.motion_stop && !(*w.motion_stop > w.motion_start))
     c.diagnostics.error(c.place, c.path + ".motion_stop",
                         "motion_stop " + format_number(*w.motion_stop) + " s must be after motion_start " +
@@ -584,7 +594,7 @@ void resolve_grain(TableContext& c) {
                         "the orientation must be a unit quaternion [w, x, y, z] (its norm is " + format_real(n) +
                             "; a norm within 1e-3 of 1 is normalised)");
   } else {
-    for (double& x : q) x /= n;
+    normalise(q, n);
   }
   if (grain.shape == GrainShapeKind::Box) {
     const double smallest = std::min({grain.size[0], grain.size[1], grain.size[2]});

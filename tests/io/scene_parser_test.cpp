@@ -4,6 +4,7 @@
 #include "test_paths.hpp"
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -293,6 +294,24 @@ TEST(ResolvedScene, ReadsBackToItself) {
   const auto again = parse_scene_text(resolved, "resolved.toml");
   const std::string again_text = talus::io::resolved_scene_toml(again);
   EXPECT_EQ(again_text.substr(again_text.find('\n')), resolved.substr(resolved.find('\n')));
+}
+
+// A normal, axis or quaternion that is not unit is normalised when read; read
+// again, the normalised one must stay the same bits (found by the fuzzer: a
+// normal [0.5, 0, 1] came back 1 ulp off).
+TEST(ResolvedScene, ANormalisedDirectionReadsBackToTheSameBits) {
+  std::string text = kSphereScene;
+  text.replace(text.find("name = \"base\""), 13, "name = \"base\"\nnormal = [0.5, 0.0, 1.0]");
+  text += "orientation = [0.9995, 0.0, 0.0, 0.0]\n";
+  const auto scene = parse_scene_text(text, "scene.toml");
+  EXPECT_DOUBLE_EQ(scene.walls[0].normal[0], 0.5 / std::sqrt(1.25));
+  EXPECT_DOUBLE_EQ(scene.grains[0].orientation[0], 1.0);
+  const std::string resolved = talus::io::resolved_scene_toml(scene);
+  const auto again = parse_scene_text(resolved, "resolved.toml");
+  EXPECT_EQ(again.walls[0].normal, scene.walls[0].normal);
+  EXPECT_EQ(again.grains[0].orientation, scene.grains[0].orientation);
+  const std::string again_text = talus::io::resolved_scene_toml(again);
+  EXPECT_EQ(talus::io::scene_difference(resolved, again_text, "resolved", "read back"), "");
 }
 
 TEST(ResolvedScene, ShippedConfigsParse) {
