@@ -1,7 +1,9 @@
 // Files never left half-written (io/atomic_file.hpp).
 #include "io/atomic_file.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
@@ -11,7 +13,7 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   const std::string part = path + ".part";
   {
     std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + part);
+    if (!out) throw std::runtime_error("cannot write " + part + " (" + std::strerror(errno) + ")");
     out << text;
     out.flush();
     if (!out) throw std::runtime_error("cannot write " + part + " (disk full?)");

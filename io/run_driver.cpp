@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <limits>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -133,6 +135,17 @@ void check_output_directory(const std::string& dir, bool force) {
                              "replace its run files");
 }
 
+// A directory that exists may still refuse files (permissions, a read-only
+// mount): found by writing a probe before any old output is removed.
+void check_writable(const std::string& dir) {
+  const std::string probe = dir + "/.talus_write_probe";
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f)
+    throw std::runtime_error("cannot write in the output directory " + dir + " (" + std::strerror(errno) +
+                             "): give --out a directory you can write");
+  std::fclose(f);
+  std::filesystem::remove(probe);
+}
 
 void check_resumable(const Checkpoint& c, const std::string& path, const std::string& scene_toml, double dt,
                      const std::string& physics, const RunOptions& options) {
@@ -206,9 +219,11 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
     if (made)
       throw std::runtime_error("cannot create the output directory " + dir + " (" + made.message() +
                                "): give --out a directory you can write");
+    check_writable(dir);
     for (const std::string& name : run_output_files()) std::filesystem::remove(dir + "/" + name);
     for (const std::string& name : analysis_output_files()) std::filesystem::remove(dir + "/" + name);
   }
+  if (in_place) check_writable(dir);
   write_text_atomically(dir + "/scene.resolved.toml", scene_toml);
   const std::int64_t end_steps = planned_steps(scene, dt);
   const std::int64_t frame_steps = steps_for(scene.output.frame_interval, dt);

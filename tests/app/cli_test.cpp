@@ -391,6 +391,38 @@ TEST(Cli, AnOutputDirectoryThatCannotBeMadeIsNamed) {
   }
 }
 
+// An output directory that exists but refuses files (another user's, or
+// /proc) is named with the reason before anything in it is removed, even
+// with --force. As root, permissions are tried as the user nobody.
+TEST(Cli, AnOutputDirectoryThatCannotBeWrittenIsNamed) {
+  const fs::path scene = write_file("readonly.toml", kSpheres);
+  fs::permissions(scene, fs::perms::others_read, fs::perm_options::add);
+  const fs::path locked = work_dir() / "locked";
+  fs::create_directories(locked);
+  write_file("locked/run.h5", "an earlier run's file");
+  fs::permissions(locked, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                              fs::perms::others_read | fs::perms::others_exec);
+  std::string as_other = "env OMP_PROC_BIND=false";
+  if (::geteuid() == 0) {
+    as_other = "setpriv --reuid 65534 --regid 65534 --clear-groups env OMP_PROC_BIND=false";
+  } else {
+    fs::permissions(locked, fs::perms::owner_write, fs::perm_options::remove);
+  }
+  const bool other_can_run =
+      std::system((as_other + " test -x '" + std::string(TALUS_BINARY) + "' -a -r '" + scene.string() + "'").c_str()) == 0;
+  std::vector<std::pair<std::string, fs::path>> cases = {{"env OMP_PROC_BIND=false", fs::path("/proc/self")}};
+  if (other_can_run) cases.emplace_back(as_other, locked);
+  for (const auto& [environment, out] : cases) {
+    const Result run = run_talus(environment, "run '" + scene.string() + "' --out '" + out.string() + "' --force", "&1");
+    EXPECT_EQ(run.code, 1) << run.output;
+    EXPECT_NE(run.output.find("cannot write in the output directory " + out.string() + " ("), std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("give --out a directory you can write"), std::string::npos) << run.output;
+  }
+  EXPECT_EQ(read_file(locked / "run.h5"), "an earlier run's file");
+  fs::permissions(locked, fs::perms::owner_all, fs::perm_options::add);
+}
+
 // Random bytes given as the checkpoint to resume, or as the run file to
 // analyse, are refused by name, and nothing is written.
 TEST(Cli, RandomBytesAsACheckpointOrARunFileAreRefused) {
