@@ -1,4 +1,4 @@
-// talus inspect SCENE.toml [--json]: builds the scene without running it.
+// talus inspect SCENE.toml [--json] [--listing]: builds the scene without running it.
 // talus scene-reference: prints io/scene_reference.md.
 #include <Kokkos_Core.hpp>
 
@@ -6,6 +6,7 @@
 
 #include "app/commands.hpp"
 #include "io/engine_setup.hpp"
+#include "io/first_listing.hpp"
 #include "io/json.hpp"
 #include "io/scene_parser.hpp"
 #include "io/scene_summary.hpp"
@@ -20,6 +21,9 @@ CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args) {
   cmd->add_option("scene", args.scene, "Scene file (TOML)")->required();
   cmd->add_option("--set", args.overrides, "Override a scene key: path.key=value (repeatable)");
   cmd->add_flag("--json", args.json, "Print JSON instead of text");
+  cmd->add_flag("--listing", args.listing,
+                "Also build the step and list the packing once: candidate pairs, feature pairs and their buffer, "
+                "and the memory with it (takes as long as a run's set-up)");
   return cmd;
 }
 
@@ -28,6 +32,7 @@ int inspect_command(const InspectArguments& args) {
     io::Scene scene = io::parse_scene_file(args.scene, args.overrides);
     const io::BuiltScene built = io::prepare_scene(scene);
     io::SceneSummary summary = io::summarize(scene, built);
+    if (args.listing) summary.first_listing = io::measure_first_listing(scene, built);
     const std::string cost =
         predict_summary_cost(summary, summary.steps, scene.simulation.end == io::EndCondition::Rest);
     if (args.json) {

@@ -63,6 +63,7 @@ struct InspectArguments {
   std::string scene;
   std::vector<std::string> overrides;
   bool json = false;
+  bool listing = false;
 };
 CLI::App* add_inspect_command(CLI::App& app, InspectArguments& args);
 int inspect_command(const InspectArguments& args);

@@ -33,6 +33,7 @@ talus_warnings(talus_scene)
 # behind a run, the run driver.
 add_library(talus_io STATIC
   engine_setup.cpp
+  first_listing.cpp
   run_engine.cpp
   run_driver.cpp
   watchdog.cpp

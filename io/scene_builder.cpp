@@ -490,7 +490,7 @@ double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
   // outgrows these constants fails there.
   const double pair_slots = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8));
   if (!polyhedra) return 512.0 + 160.0 * pair_slots;
-  return 8192.0 + 144.0 * pair_slots + 196.0 * static_cast<double>(scene.simulation.feature_pairs_per_grain);
+  return 8192.0 + 144.0 * pair_slots + kFeaturePairSlotBytes * static_cast<double>(scene.simulation.feature_pairs_per_grain);
 }
 
 double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {

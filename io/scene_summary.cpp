@@ -156,6 +156,15 @@ std::string format_summary(const SceneSummary& s, const std::string& backend, st
                                  " feature pair slots per grain, grown to a quarter more than a listing needs"
                            : std::string())
       << ")\n";
+  if (const auto& l = s.first_listing) {
+    const double n = static_cast<double>(std::max<std::int64_t>(l->grains, 1));
+    out << "listing    at the packing (measured in " << g(l->seconds) << " s): " << l->candidate_pairs
+        << " candidate pairs (" << g(l->candidate_pairs / n) << " per grain)";
+    if (st.polyhedra > 0)
+      out << ", " << l->listed_feature_pairs << " feature pairs listed (" << g(l->listed_feature_pairs / n)
+          << " per grain) in " << l->feature_pair_slots << " slots";
+    out << "; memory with it about " << mib(l->device_bytes) << " (a flow that touches more pairs lists more)\n";
+  }
   return out.str();
 }
 
@@ -214,8 +223,16 @@ std::string format_summary_json(const SceneSummary& s) {
                              json_number(s.cost_high_seconds) + "}"
                        : std::string("null"))
       << ",\n"
-      << "  \"cost\": " << json_string(s.cost) << "\n"
-      << "}\n";
+      << "  \"cost\": " << json_string(s.cost) << ",\n"
+      << "  \"first_listing\": ";
+  if (const auto& l = s.first_listing) {
+    out << "{\"candidate_pairs\": " << l->candidate_pairs << ", \"listed_feature_pairs\": " << l->listed_feature_pairs
+        << ", \"feature_pair_slots\": " << l->feature_pair_slots << ", \"seconds\": " << json_number(l->seconds)
+        << ", \"memory_bytes\": " << json_number(l->device_bytes) << "}";
+  } else {
+    out << "null";
+  }
+  out << "\n}\n";
   return out.str();
 }
 

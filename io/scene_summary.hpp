@@ -2,6 +2,7 @@
 // What a built scene holds, in numbers: what `talus inspect` prints and the
 // one-screen summary at the start of `talus run`.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,16 @@ struct FillSummary {
   double region_volume = 0, solid_fraction = 0;
 };
 
+// The engine's first listing of the packing, measured (io/first_listing.hpp).
+struct FirstListing {
+  std::int64_t grains = 0;
+  std::int64_t candidate_pairs = 0;
+  std::int64_t listed_feature_pairs = 0;  // 0 for spheres
+  std::int64_t feature_pair_slots = 0;    // of both lists (current, previous) after the listing
+  double seconds = 0;                     // building the step and listing, on this backend
+  double device_bytes = 0;                // estimated_device_bytes with the slots above
+};
+
 struct SceneSummary {
   std::string source;
   std::int64_t grains = 0, shapes = 0;
@@ -53,6 +64,7 @@ struct SceneSummary {
   bool cost_known = false;
   double cost_low_seconds = 0, cost_high_seconds = 0;
   std::string cost;  // the summary's sentence
+  std::optional<FirstListing> first_listing;  // measured on request (talus inspect --listing)
 };
 
 // Steps a run takes at most: the end condition's time in whole steps of dt.

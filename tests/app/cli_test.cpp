@@ -1440,6 +1440,37 @@ else:
   return (WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "" : "python3 failed: ") + read_file(facts);
 }
 
+// inspect --listing lists the packing once: the text line and the JSON
+// agree, polyhedra list feature pairs into at least twice their count of
+// slots (two lists), spheres list none; without it the JSON says null.
+TEST(Cli, InspectListingReportsTheFirstListing) {
+  const fs::path poly = fs::path(TALUS_SOURCE_DIR) / "configs" / "default.toml";
+  const Result text = talus("inspect '" + poly.string() + "' --listing");
+  ASSERT_EQ(text.code, 0) << text.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text.output, m, std::regex("(\\d+) candidate pairs .* (\\d+) feature pairs listed")))
+      << text.output;
+  const std::string pairs = m[1], listed = m[2];
+  EXPECT_GT(std::stol(listed), 0) << text.output;
+  const auto facts = [&](const std::string& arguments) {
+    const Result json = talus_stdout("inspect " + arguments + " --json");
+    const fs::path file = write_file("listing.json", json.output);
+    const fs::path script = write_file("listing.py", R"(import json, sys
+l = json.load(open(sys.argv[1]))["first_listing"]
+print("null" if l is None else "%d %d %d" % (l["candidate_pairs"], l["listed_feature_pairs"],
+      int(l["feature_pair_slots"] >= 2 * l["listed_feature_pairs"] and l["memory_bytes"] > 0)))
+)");
+    const fs::path out = work_dir() / "listing_facts.txt";
+    std::system(("python3 '" + script.string() + "' '" + file.string() + "' > '" + out.string() + "' 2>&1").c_str());
+    return read_file(out);
+  };
+  EXPECT_EQ(facts("'" + poly.string() + "' --listing"), pairs + " " + listed + " 1\n");
+  EXPECT_EQ(facts("'" + poly.string() + "'"), "null\n");
+  const fs::path spheres = write_file("listing_spheres.toml", kSpheres);
+  const std::string sphere_facts = facts("'" + spheres.string() + "' --listing");
+  EXPECT_EQ(sphere_facts.substr(sphere_facts.find(' ')), " 0 1\n") << sphere_facts;
+}
+
 // talus bench steps a scene as talus run does and reports its throughput,
 // work, kernels and memory as text and as JSON with every field; from a
 // checkpoint it starts at that checkpoint's step, and a checkpoint of

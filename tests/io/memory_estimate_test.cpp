@@ -12,6 +12,7 @@
 
 #include "core/allocation_tracker.hpp"
 #include "io/engine_setup.hpp"
+#include "io/first_listing.hpp"
 #include "io/run_engine.hpp"
 #include "io/scene_builder.hpp"
 #include "io/scene_parser.hpp"
@@ -55,6 +56,35 @@ TEST(MemoryEstimate, PolyhedralColumnWithinAQuarterAboveItsAllocations) {
   expect_estimate_bounds(measure("configs/default.toml", {}));
   expect_estimate_bounds(measure("configs/default.toml", {"simulation.feature_pairs_per_grain=1500",
                                                           "simulation.pairs_per_grain=24"}));
+}
+
+// talus inspect --listing: where the first listing outgrows the scene's
+// feature pair slots, the estimate with the grown buffer holds the peak of
+// the engine's construction and that listing within a quarter, and the count
+// listed does not depend on the buffer it was listed into.
+TEST(MemoryEstimate, TheFirstListingsEstimateHoldsTheBufferItGrew) {
+  const auto first_listing = [](const std::vector<std::string>& overrides, double& peak) {
+    talus::io::Scene scene =
+        talus::io::parse_scene_file(std::string(TALUS_SOURCE_DIR) + "/configs/default.toml", overrides);
+    const talus::io::BuiltScene built = talus::io::prepare_scene(scene);
+    talus::AllocationTracker tracker;
+    tracker.start();
+    const talus::io::FirstListing listing = talus::io::measure_first_listing(scene, built);
+    tracker.stop();
+    peak = static_cast<double>(tracker.peak_bytes(talus::ExecSpace::memory_space::name()));
+    return listing;
+  };
+  double roomy_peak = 0, small_peak = 0;
+  const auto roomy = first_listing({}, roomy_peak);
+  const auto small = first_listing({"simulation.feature_pairs_per_grain=100"}, small_peak);
+  EXPECT_GT(small.listed_feature_pairs, 100 * small.grains);  // it had to grow
+  EXPECT_EQ(small.listed_feature_pairs, roomy.listed_feature_pairs);
+  EXPECT_EQ(small.candidate_pairs, roomy.candidate_pairs);
+  EXPECT_GE(small.feature_pair_slots, 2 * small.listed_feature_pairs);
+  EXPECT_GE(small.device_bytes, small_peak);
+  EXPECT_LE(small.device_bytes, 1.25 * small_peak);
+  EXPECT_GE(roomy.device_bytes, roomy_peak);
+  EXPECT_LE(roomy.device_bytes, 1.25 * roomy_peak);
 }
 
 TEST(MemoryEstimate, SphereBedWithinAQuarterAboveItsAllocations) {
