@@ -162,7 +162,9 @@ JoinedFrames join_pieces(const std::vector<RunPiece>& pieces) {
       if (p.generator != pieces.front().generator || p.volume != pieces.front().volume)
         throw std::runtime_error(join + "its grains are another packing");
       // A resume continues the resolved scene it was written for, physics included.
-      const std::string difference = io::scene_difference(before.scene_text, p.scene_text, "the earlier piece", "it");
+      const std::string difference = io::scene_difference(io::rewritten_recorded_scene(before.scene_text),
+                                                          io::rewritten_recorded_scene(p.scene_text),
+                                                          "the earlier piece", "it");
       if (!difference.empty()) throw std::runtime_error(join + "it runs another scene (" + difference + ")");
       if (p.resumed_at_step < 0)
         throw std::runtime_error(join + "it starts at the release (give the pieces of one run, in run order)");

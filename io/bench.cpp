@@ -111,7 +111,8 @@ BenchResult run_bench(const Scene& scene, const BuiltScene& built, const BenchOp
     const Checkpoint& c = *options.from;
     const std::string head = options.from_path + ": cannot bench from it: ";
     const std::string difference =
-        scene_difference(c.text("scene"), resolved_scene_toml(scene), "the checkpoint", "this scene");
+        scene_difference(rewritten_recorded_scene(c.text("scene")), resolved_scene_toml(scene), "the checkpoint",
+                         "this scene");
     if (!difference.empty())
       throw CheckpointError(head + "it was written for another scene (" + difference +
                             "); give the scene file and --set overrides of the run that wrote it");

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "io/scene_parser.hpp"
 #include "io/scene_schema.hpp"
@@ -16,6 +19,30 @@ std::string short_number(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", v);
   return buffer;
+}
+
+// The mass the automatic time step is scaled by, and its name in the reason.
+std::pair<double, std::string> time_step_mass(const Scene& scene, const ::talus::SceneDescription& engine) {
+  std::vector<double> masses;
+  masses.reserve(engine.grains.size());
+  for (const auto& g : engine.grains) masses.push_back(g.mass);
+  std::sort(masses.begin(), masses.end());
+  switch (scene.simulation.dt_mass) {
+    case TimeStepMass::Mean: {
+      double sum = 0;
+      for (const double m : masses) sum += m;
+      return {sum / static_cast<double>(masses.size()), "m_mean"};
+    }
+    case TimeStepMass::Percentile: {
+      // Nearest rank: the smallest mass with at least p % of the grains at or below it.
+      const double p = scene.simulation.dt_mass_percentile;
+      const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(masses.size())));
+      return {masses[std::clamp<std::size_t>(rank, 1, masses.size()) - 1], "m_p" + short_number(p)};
+    }
+    case TimeStepMass::Lightest:
+      break;
+  }
+  return {masses.front(), "m_min"};
 }
 
 }  // namespace
@@ -91,16 +118,22 @@ std::vector<Wall> all_walls(const Scene& scene, const BuiltScene& built) {
 }
 
 void choose_time_step(const Scene& scene, BuiltScene& built) {
-  // Time step: from the lightest grain and the stiffest material in use.
-  const TimeStepBounds bounds = time_step_bounds(engine_scene(scene, built));
+  // Time step: from the lightest grain (or the mass dt_mass names) and the
+  // stiffest material in use; the explicit scheme's limit is the lightest
+  // grain's whatever the rule.
+  const ::talus::SceneDescription engine = engine_scene(scene, built);
+  const TimeStepBounds bounds = time_step_bounds(engine);
   TimeStepChoice& t = built.time_step;
   t.lightest_mass = bounds.lightest_mass;
   t.stiffest = bounds.stiffest;
   t.time_scale = bounds.time_scale;
   t.stability_limit = bounds.stability_limit;
   t.impact = bounds.impact;
-  const std::string scale_text = "sqrt(m_min / Kn_max) = sqrt(" + short_number(t.lightest_mass) + " kg / " +
-                                 short_number(t.stiffest) + " N/m) = " + short_number(t.time_scale) + " s";
+  const auto scale_of = [&](double mass, const std::string& name) {
+    return "sqrt(" + name + " / Kn_max) = sqrt(" + short_number(mass) + " kg / " + short_number(t.stiffest) +
+           " N/m) = " + short_number(std::sqrt(mass / t.stiffest)) + " s";
+  };
+  const std::string scale_text = scale_of(t.lightest_mass, "m_min");
   if (scene.simulation.dt) {
     t.dt = *scene.simulation.dt;
     const double ratio = t.dt / t.time_scale;
@@ -118,20 +151,25 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
                         t.impact.describe() + "; one step adds up to speed x dt): lower dt to at most " +
                         short_number(t.impact.time_step_limit) + " s or write dt = \"auto\""});
   } else {
-    t.dt = scene.simulation.safety_factor * t.time_scale;
-    t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + scale_text;
+    const auto [mass, name] = time_step_mass(scene, engine);
+    const std::string rule_text = scale_of(mass, name);
+    t.dt = scene.simulation.safety_factor * std::sqrt(mass / t.stiffest);
+    t.reason = "auto: safety_factor " + short_number(scene.simulation.safety_factor) + " x " + rule_text;
     if (t.impact.refuses(t.dt)) {
       t.dt = t.impact.time_step_limit;
       t.reason = "auto: the fastest impact's limit (depth + speed x dt within the sphero-radius), below " +
-                 short_number(scene.simulation.safety_factor) + " x " + scale_text;
+                 short_number(scene.simulation.safety_factor) + " x " + rule_text;
     }
   }
   if (t.dt > t.stability_limit) {
-    const std::string key = scene.simulation.dt ? "simulation.dt" : "simulation.safety_factor";
+    const bool by_rule = !scene.simulation.dt && scene.simulation.dt_mass != TimeStepMass::Lightest;
+    const std::string key = scene.simulation.dt ? "simulation.dt" : by_rule ? "simulation.dt_mass" : "simulation.safety_factor";
     throw SceneError({scene.place_of(key) + ": " + key + ": unsafe time step: dt = " + schema::format_real(t.dt) +
                       " s exceeds the explicit scheme's limit " + short_number(t.stability_limit) +
                       " s for the stiffest contact on the lightest grain: " +
                       (scene.simulation.dt ? "lower dt below that or write dt = \"auto\""
+                       : by_rule           ? "lower safety_factor, or scale dt by a lighter mass (dt_mass = "
+                                             "\"lightest\", or a lower dt_mass_percentile)"
                                            : "lower safety_factor")});
   }
 }

@@ -158,7 +158,7 @@ void check_resumable(const Checkpoint& c, const std::string& path, const std::st
           ? std::vector<std::string>{"output.checkpoint_interval", "output.checkpoint_wall_interval"}
           : std::vector<std::string>{"output.*"};
   const std::string difference =
-      scene_difference(c.text("scene"), scene_toml, "the checkpoint", "this run", output_keys);
+      scene_difference(rewritten_recorded_scene(c.text("scene")), scene_toml, "the checkpoint", "this run", output_keys);
   if (!difference.empty())
     throw CheckpointError(head + "the checkpoint was written for another scene (" + difference +
                           "); give the scene and --set overrides of the interrupted run");

@@ -18,11 +18,15 @@ using Vector2 = std::array<double, 2>;
 using Quaternion = std::array<double, 4>;  // w, x, y, z (unit)
 
 enum class EndCondition { Duration, Rest };
+// The grain mass the automatic time step is scaled by (docs/time_step.md).
+enum class TimeStepMass { Lightest, Mean, Percentile };
 
 struct SimulationSettings {
   // Time step: an explicit value (s) or none for "auto" (safety_factor * sqrt(m_min / Kn_max)).
   std::optional<double> dt;
   double safety_factor = 0.05;
+  TimeStepMass dt_mass = TimeStepMass::Lightest;  // the m of the automatic dt
+  double dt_mass_percentile = 5.0;                // with dt_mass = Percentile: that percentile of the grain masses
   EndCondition end = EndCondition::Duration;
   double duration = 0.0;                   // s; the end time when end == Duration
   double rest_kinetic_energy_ratio = 1e-6;  // rest when E_kin < ratio * peak E_kin (end == Rest)

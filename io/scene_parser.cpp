@@ -594,6 +594,14 @@ Scene parse_recorded_scene_text(const std::string& text, const std::string& sour
   return parse_with_overrides(std::move(root), source_name, {});
 }
 
+std::string rewritten_recorded_scene(const std::string& text) {
+  try {
+    return resolved_scene_toml(parse_recorded_scene_text(text, "the recorded scene"));
+  } catch (const SceneError&) {
+    return text;
+  }
+}
+
 Scene parse_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))

@@ -49,6 +49,13 @@ Scene parse_recorded_scene_text(const std::string& text, const std::string& sour
 // order. Parsing it gives back the same Scene.
 std::string resolved_scene_toml(const Scene& scene);
 
+// A recorded resolved scene (a checkpoint's) written out again by this
+// talus: keys added since it was recorded appear at their defaults, which
+// keep the behaviour of the talus that recorded it, so that a resume
+// compares only what the steps depend on. Text that no longer parses is
+// returned as it is (the comparison then names the difference).
+std::string rewritten_recorded_scene(const std::string& text);
+
 // What names a resolved scene (talus bench, sweeps): the hash of its
 // resolved TOML without the comment lines, so the same scene read from
 // another file or directory has the same hash. 16 hexadecimal digits.

@@ -668,8 +668,9 @@ std::vector<TableSpec> build_tables() {
     Value autodt;
     autodt.is_auto = true;
     Key dt = field(simulation_at, &SimulationSettings::safety_factor, ValueKind::RealOrAuto, "dt",
-                   "Time step. \"auto\": safety_factor * sqrt(m_min / Kn_max), m_min the lightest grain, Kn_max the "
-                   "stiffest material. An explicit value above 0.3 * sqrt(m_min / Kn_max) is refused as unsafe.");
+                   "Time step. \"auto\": safety_factor * sqrt(m / Kn_max), m the lightest grain (or the mass dt_mass "
+                   "names), Kn_max the stiffest material. An explicit value above 0.3 * sqrt(m_min / Kn_max), m_min "
+                   "the lightest grain, is refused as unsafe.");
     dt.spec.set = [](Scene& s, std::size_t, const Value& v) {
       s.simulation.dt = v.is_auto ? std::nullopt : std::optional<double>(v.real);
     };
@@ -681,11 +682,29 @@ std::vector<TableSpec> build_tables() {
     };
     t.keys.push_back(dt.unit("s").by_default(autodt).positive());
     t.keys.push_back(field(simulation_at, &SimulationSettings::safety_factor, ValueKind::Real, "safety_factor",
-                           "Fraction of sqrt(m_min / Kn_max) used as the automatic time step (the paper's engine "
+                           "Fraction of sqrt(m / Kn_max) used as the automatic time step (the paper's engine "
                            "used 0.035).")
                          .unit("-")
                          .by_default(make(0.05))
                          .range(0.0, 0.3, false, true));
+    t.keys.push_back(enum_field(simulation_at, &SimulationSettings::dt_mass,
+                                {{"lightest", TimeStepMass::Lightest},
+                                 {"mean", TimeStepMass::Mean},
+                                 {"percentile", TimeStepMass::Percentile}},
+                                "dt_mass",
+                                "The grain mass m of the automatic time step safety_factor * sqrt(m / Kn_max): the "
+                                "lightest grain (a Voronoi sliver in a column), the mean, or a percentile of the "
+                                "masses (dt_mass_percentile). Whatever the rule, dt stays below the explicit "
+                                "scheme's limit for the lightest grain.")
+                         .by_default(make(std::string("lightest"))));
+    t.keys.push_back(field(simulation_at, &SimulationSettings::dt_mass_percentile, ValueKind::Real,
+                           "dt_mass_percentile",
+                           "Percentile of the grain masses the automatic time step takes with dt_mass = "
+                           "\"percentile\" (nearest rank: 5 is the mass that 5 % of the grains are at or below).")
+                         .unit("%")
+                         .by_default(make(5.0))
+                         .range(0.0, 100.0, false, true)
+                         .when("dt_mass", {"percentile"}));
     t.keys.push_back(enum_field(simulation_at, &SimulationSettings::end,
                                 {{"duration", EndCondition::Duration}, {"rest", EndCondition::Rest}}, "end",
                                 "What ends the run: a fixed simulated duration, or rest (kinetic energy below a "

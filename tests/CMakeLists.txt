@@ -87,6 +87,7 @@ talus_add_host_test(test_io_shape_scene SOURCES io/shape_scene_test.cpp LIBS tal
 talus_add_host_test(test_core_random_placement SOURCES core/random_placement_test.cpp LIBS talus_geometry)
 talus_add_test(test_io_watchdog SOURCES io/watchdog_test.cpp LIBS talus_io)
 talus_add_test(test_io_memory_estimate SOURCES io/memory_estimate_test.cpp LIBS talus_io)
+talus_add_test(test_io_time_step_choice SOURCES io/time_step_choice_test.cpp LIBS talus_io)
 talus_add_host_test(test_io_output SOURCES io/h5_writer_test.cpp io/checkpoint_test.cpp LIBS talus_scene)
 talus_add_test(test_physics_oblique SOURCES physics/oblique_impact_test.cpp LIBS talus_core)
 talus_add_test(test_physics_incline SOURCES physics/incline_test.cpp LIBS talus_core)

@@ -41,7 +41,7 @@ SCALES = {
 KNOBS = {
     "stiffness": [(f"kn_ratio_{r:g}", {"kn_ratio": r}) for r in (1e5, 1e4, 1e3)],
     "safety": [(f"safety_{s:g}", {"safety": s}) for s in (0.07, 0.15)],
-    "dt_rule": [("dt_mean_grain", {"dt_rule": "mean"})],
+    "dt_rule": [("dt_mean_grain", {"dt_rule": "mean"}), ("dt_p5_grain", {"dt_rule": "percentile"})],
     "restitution": [(f"restitution_{e:g}", {"restitution": e}) for e in (0.1, 0.4)],
     "sphero_radius": [(f"sphero_{f:g}d", {"sphero": f}) for f in (0.05, 0.15)],
     "margin": [(f"skin_{f:g}d", {"skin": f}) for f in (0.05, 0.2)],
@@ -84,12 +84,9 @@ def run_one(talus, scale, name, setting, seed, out, threads, stop_after, dry_run
     if record.get("state") == "analysed":
         return f"{name} seed {seed}: done"
     sets, resolved = overrides(scale, setting, seed)
-    if resolved["dt_rule"] == "mean":
-        # dt = safety sqrt(m_mean / Kn): the automatic rule with the mean grain for the lightest.
-        info = talus_json(talus, ["inspect", str(SCENE)] + sum((["--set", s] for s in sets), []) + ["--json"])
-        m_mean = info["total_mass"] / info["grains"]
-        kn = resolved["kn_ratio"] * RHO * G * (SCALES[scale]["d"] * resolved["d_factor"]) ** 2
-        sets.append(f"simulation.dt={resolved['safety'] * math.sqrt(m_mean / kn):.6g}")
+    if resolved["dt_rule"] != "min":
+        # dt = safety sqrt(m / Kn) with m the mean or the 5th percentile of the grain masses (simulation.dt_mass).
+        sets.append(f"simulation.dt_mass={resolved['dt_rule']}")
     set_args = sum((["--set", s] for s in sets), [])
     base = [talus, "run", str(SCENE)] + set_args + ["--threads", str(threads)]
     if stop_after:

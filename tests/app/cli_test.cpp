@@ -956,6 +956,36 @@ TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
   EXPECT_LT(load[load.size() - 30 + 2], 0.0);
 }
 
+// A checkpoint written before a scene key existed (its recorded scene lacks
+// the line) resumes: the key's default keeps the old behaviour, so the
+// recorded scene is compared as this talus writes it. The resumed run ends
+// bit for bit where the whole run does.
+TEST(Cli, ACheckpointOlderThanAKeyStillResumes) {
+  const fs::path scene = write_file("older_key.toml", kSpherePyramid);
+  const fs::path whole = work_dir() / "older_whole", parted = work_dir() / "older_parted";
+  ASSERT_EQ(talus("run '" + scene.string() + "' --out '" + whole.string() + "'").code, 0);
+  ASSERT_EQ(talus("run '" + scene.string() + "' --out '" + parted.string() + "' --stop-at 0.1").code, 75);
+  const fs::path checkpoint = parted / "checkpoint.bin";
+  talus::io::Checkpoint ckp = talus::io::read_checkpoint(checkpoint.string());
+  std::string recorded = ckp.text("scene");
+  for (const std::string key : {"dt_mass = ", "energy_bookkeeping = "}) {
+    const std::size_t at = recorded.find("\n" + key);
+    ASSERT_NE(at, std::string::npos) << key << "\n" << recorded;
+    recorded.erase(at, recorded.find('\n', at + 1) - at);
+  }
+  ckp.put("scene", recorded);
+  talus::io::write_checkpoint(checkpoint.string(), ckp);
+  const Result resumed = talus("run '" + scene.string() + "' --resume '" + checkpoint.string() + "'");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_EQ(read_file(whole / "checkpoint.bin"), read_file(parted / "checkpoint.bin"));
+  // A recorded scene that differs in a key the steps depend on is still refused.
+  ckp.put("scene", replaced(recorded, "friction = 0.3\n", "friction = 0.4\n"));
+  talus::io::write_checkpoint(checkpoint.string(), ckp);
+  const Result refused = talus("run '" + scene.string() + "' --resume '" + checkpoint.string() + "'");
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("the checkpoint was written for another scene"), std::string::npos) << refused.output;
+}
+
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
 // marked incomplete, how to resume printed, exit 75; the resumed run ends
 // complete, with the whole run's frame grid.
