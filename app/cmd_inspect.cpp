@@ -38,7 +38,8 @@ int inspect_command(const InspectArguments& args) {
     if (args.json) {
       std::cout << io::format_summary_json(summary);
     } else {
-      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency()) << cost;
+      std::cout << io::format_summary(summary, default_execution_space(), ExecSpace().concurrency()) << cost
+                << study_summary(scene);
     }
     return kExitOk;
   } catch (const io::SceneError& error) {

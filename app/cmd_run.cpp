@@ -96,7 +96,7 @@ int run_command(const RunArguments& args) {
   const std::int64_t resumed_at = checkpoint.has("step") ? checkpoint.integer("step") : 0;
   const std::string cost = predict_summary_cost(summary, std::max<std::int64_t>(0, summary.steps - resumed_at),
                                                 scene.simulation.end == io::EndCondition::Rest);
-  std::cout << io::format_summary(summary, backend, threads) << cost
+  std::cout << io::format_summary(summary, backend, threads) << cost << study_summary(scene)
             << "output     " << out_dir
             << (args.resume.empty() ? "" : " (resuming from " + args.resume + ")") << "\n"
             << std::flush;

@@ -58,6 +58,9 @@ void add_threads_option(CLI::App& command, int& threads);
 // Fills the summary's predicted wall time of `steps` steps on this device
 // (from the cost model) and returns its "cost" line.
 std::string predict_summary_cost(io::SceneSummary& summary, std::int64_t steps, bool at_most);
+// The next cheaper and dearer settings the accuracy-cost study measured, for
+// a column scene it covered ("" otherwise).
+std::string study_summary(const io::Scene& scene);
 
 struct InspectArguments {
   std::string scene;

@@ -1,8 +1,10 @@
-// The "cost" line of talus inspect and talus run (io/cost_model.hpp).
+// The "cost" line of talus inspect and talus run (io/cost_model.hpp), and
+// the "study" lines (io/accuracy_findings.hpp).
 #include <Kokkos_Core.hpp>
 
 #include "app/commands.hpp"
 #include "app/version.hpp"
+#include "io/accuracy_findings.hpp"
 #include "io/cost_model.hpp"
 #include "kernels/backend_info.hpp"
 #include "kernels/config.hpp"
@@ -24,6 +26,16 @@ std::string predict_summary_cost(io::SceneSummary& summary, std::int64_t steps, 
     summary.cost = std::string("unknown: ") + error.what();
   }
   return "cost       " + summary.cost + "\n";
+}
+
+std::string study_summary(const io::Scene& scene) {
+  const std::string path = io::accuracy_findings_path(TALUS_SOURCE_DIR);
+  try {
+    const auto findings = io::read_accuracy_findings(path);
+    return findings ? io::format_study_neighbours(*findings, scene) : std::string();
+  } catch (const std::exception& error) {
+    return std::string("study      unknown: ") + error.what() + "\n";
+  }
 }
 
 }  // namespace talus::app

@@ -19,6 +19,7 @@ add_library(talus_scene STATIC
   checkpoint.cpp
   content_hash.cpp
   cost_model.cpp
+  accuracy_findings.cpp
   disk_space.cpp
   json.cpp
   progress.cpp

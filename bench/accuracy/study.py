@@ -151,6 +151,40 @@ def mean_std(values):
     return m, s
 
 
+def toml_value(v):
+    return f'"{v}"' if isinstance(v, str) else f"{v:.6g}"
+
+
+def write_findings(out, rows, ref_by_seed, scatter):
+    """findings.toml: what talus inspect tells of a scene's next cheaper and dearer setting (io/accuracy_findings.hpp)."""
+    scale = json.loads(next(out.glob("reference/seed*/study.json")).read_text()).get("scale", "cpu")
+    knob_of = {name: (knob, change) for knob, settings in KNOBS.items() for name, change in settings}
+    def summary(ms):
+        return {"seeds": len(ms), "steps": mean_std([m["steps"] for m in ms])[0],
+                "core_seconds": mean_std([m["wall"] for m in ms])[0]}
+    text = ["# The accuracy-cost study's findings, written by bench/accuracy/study.py report; talus inspect",
+            "# reads them (io/accuracy_findings.hpp). Changes are paired with the reference's seed, in %.",
+            f'scale = "{scale}"', f"column_side = {SCALES[scale]['side']:g}", f"column_height = {SCALES[scale]['height']:g}",
+            f"cell_size = {SCALES[scale]['d']:g}",
+            f"scatter_edge = {scatter['edge']:.3g}", f"scatter_vertex = {scatter['vertex']:.3g}",
+            f"scatter_height = {scatter['height']:.3g}", "", "[reference]"]
+    text += [f"{k} = {toml_value(v)}" for k, v in REFERENCE.items() if v is not None]
+    text += [f"{k} = {toml_value(v)}" for k, v in summary(rows["reference"]).items()]
+    for name in sorted(n for n in rows if n != "reference" and n in knob_of):
+        knob, change = knob_of[name]
+        (parameter, value), = change.items()
+        ms = rows[name]
+        text += ["", "[[settings]]", f'name = "{name}"', f'knob = "{knob}"', f'parameter = "{parameter}"',
+                 f"value = {toml_value(value)}"]
+        text += [f"{k} = {toml_value(v)}" for k, v in summary(ms).items()]
+        for q in ("edge", "vertex", "height"):
+            paired = [100 * (m[q] - ref_by_seed[m["seed"]][q]) / ref_by_seed[m["seed"]][q]
+                      for m in ms if m["seed"] in ref_by_seed]
+            change_mean, spread = mean_std(paired) if paired else (float("nan"), float("nan"))
+            text += [f"{q}_change = {change_mean:.3g}", f"{q}_spread = {spread:.3g}"]
+    (out / "findings.toml").write_text("\n".join(text) + "\n")
+
+
 def cmd_report(a):
     out = Path(a.dir)
     rows = {}
@@ -195,6 +229,7 @@ def cmd_report(a):
     lines += ["", "Scatter of the reference over seeds (std / mean: what one run of a setting may differ by): " +
               ", ".join(f"{q} {scatter[q]:.1f} %" for q in quantities), ""]
     (out / "report.md").write_text("\n".join(lines) + "\n")
+    write_findings(out, rows, ref_by_seed, scatter)
     print("\n".join(lines))
     try:
         import matplotlib
