@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -314,14 +315,27 @@ TEST(ResolvedScene, ANormalisedDirectionReadsBackToTheSameBits) {
   EXPECT_EQ(talus::io::scene_difference(resolved, again_text, "resolved", "read back"), "");
 }
 
+// Every scene shipped under configs/ (sweep files aside) parses and reads
+// back to itself.
 TEST(ResolvedScene, ShippedConfigsParse) {
-  for (const char* name : {"configs/default.toml", "configs/paper/square_5cm.toml", "configs/paper/triangle_6cm.toml",
-                           "configs/paper/rect_6x3cm.toml", "configs/paper/rect_8x2cm.toml",
-                           "configs/paper/circle_equal_area.toml", "configs/bench/sphere_bed_1e4.toml",
-                           "configs/bench/sphere_bed_1e5.toml", "configs/bench/sphere_bed_1e6.toml"}) {
-    const std::string path = std::string(TALUS_SOURCE_DIR) + "/" + name;
-    EXPECT_NO_THROW(talus::io::parse_scene_file(path)) << path;
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(TALUS_SOURCE_DIR) + "/configs")) {
+    const std::filesystem::path path = entry.path();
+    if (path.extension() != ".toml" || path.parent_path().filename() == "sweeps") continue;
+    ++scenes;
+    try {
+      const auto scene = talus::io::parse_scene_file(path.string());
+      const std::string resolved = talus::io::resolved_scene_toml(scene);
+      EXPECT_EQ(talus::io::scene_difference(
+                    resolved, talus::io::resolved_scene_toml(talus::io::parse_scene_text(resolved, "resolved.toml")),
+                    "resolved", "read back"),
+                "")
+          << path;
+    } catch (const std::exception& error) {
+      ADD_FAILURE() << path << ": " << error.what();
+    }
   }
+  EXPECT_GE(scenes, 19);
 }
 
 TEST(SceneReference, DocumentMatchesTheKeyTable) {
