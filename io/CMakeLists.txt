@@ -15,6 +15,7 @@ add_library(talus_scene STATIC
   h5_file.cpp
   h5_writer.cpp
   surface_mesh.cpp
+  wall_surface.cpp
   xdmf_writer.cpp
   checkpoint.cpp
   content_hash.cpp

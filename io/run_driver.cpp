@@ -20,6 +20,7 @@
 #include "io/h5_writer.hpp"
 #include "io/progress.hpp"
 #include "io/scene_parser.hpp"
+#include "io/wall_surface.hpp"
 #include "io/xdmf_writer.hpp"
 
 namespace talus::io {
@@ -133,6 +134,24 @@ void check_output_directory(const std::string& dir, bool force) {
     throw std::runtime_error("the output directory " + dir +
                              " exists; talus never overwrites a run: choose another --out, or add --force to "
                              "replace its run files");
+}
+
+// The walls' surfaces at each of `times` (their schedule's poses, in closed
+// form, so a resumed run's earlier frames get theirs), for run.xdmf.
+std::vector<SurfaceMesh> wall_surfaces(const RunEngine& sim, const std::vector<Wall>& walls,
+                                       const std::vector<double>& times, const Vector3& lo, const Vector3& hi) {
+  std::vector<SurfaceMesh> out;
+  if (walls.empty()) return out;
+  for (const double t : times) {
+    const std::vector<RigidWall> posed = sim.walls_at_time(t);
+    SurfaceMesh mesh;
+    for (std::size_t k = 0; k < walls.size() && k < posed.size(); ++k)
+      append_wall_surface(walls[k], {posed[k].point.x, posed[k].point.y, posed[k].point.z},
+                          {posed[k].normal.x, posed[k].normal.y, posed[k].normal.z}, lo, hi,
+                          static_cast<std::int64_t>(k), mesh);
+    out.push_back(std::move(mesh));
+  }
+  return out;
 }
 
 // A directory that exists may still refuse files (permissions, a read-only
@@ -346,12 +365,15 @@ RunOutcome run_scene(const Scene& scene, const BuiltScene& built, const RunOptio
   const std::int64_t stop_at_step =
       options.stop_at_time >= 0 ? static_cast<std::int64_t>(std::llround(options.stop_at_time / dt)) : -1;
   const auto wall_start = std::chrono::steady_clock::now();
+  const std::vector<Wall> run_walls = all_walls(scene, built);
   auto xdmf_input = [&] {
     XdmfInput xdmf;
     xdmf.grain_count = static_cast<std::int64_t>(built.grains.size());
     xdmf.frame_times = writer.frame_times();
     xdmf.fields = scene.output.fields;
     xdmf.surfaces = writer.surface_frames();
+    xdmf.wall_surfaces = wall_surfaces(sim, run_walls, sim.walls_move() ? xdmf.frame_times : std::vector<double>{0.0},
+                                       scene.domain.lo.value_or(Vector3{0, 0, 0}), scene.domain.hi.value_or(Vector3{1, 1, 1}));
     return xdmf;
   };
   try {

@@ -46,6 +46,7 @@ class RunEngine {
   // The walls now, and the load on each at the last step (empty unless the
   // scene records them: output.wall_loads).
   std::vector<RigidWall> walls() const { return sim_.step_engine().walls(); }
+  std::vector<RigidWall> walls_at_time(double t) const { return sim_.step_engine().walls_at_time(t); }
   bool walls_move() const { return walls_move_; }
   std::vector<WallLoad> wall_loads() const { return sim_.step_engine().wall_loads(); }
 

@@ -31,6 +31,24 @@ void grain_attribute(std::ostringstream& out, const XdmfInput& in, const std::st
       << "      </Attribute>\n";
 }
 
+// A wall surface as an inline (XML) triangle grid.
+void wall_grid(std::ostringstream& out, const SurfaceMesh& m, const std::string& name, const double* time) {
+  const std::size_t points = m.points.size() / 3, triangles = m.grain.size();
+  out << "    <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n";
+  if (time) out << "      <Time Value=\"" << schema::format_number(*time) << "\"/>\n";
+  out << "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << triangles << "\">\n"
+      << "        <DataItem Dimensions=\"" << triangles << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"XML\">";
+  for (const std::int64_t k : m.triangles) out << k << " ";
+  out << "</DataItem>\n      </Topology>\n      <Geometry GeometryType=\"XYZ\">\n"
+      << "        <DataItem Dimensions=\"" << points << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">";
+  for (const double x : m.points) out << schema::format_number(x) << " ";
+  out << "</DataItem>\n      </Geometry>\n"
+      << "      <Attribute Name=\"wall\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+      << "        <DataItem Dimensions=\"" << triangles << "\" NumberType=\"Int\" Precision=\"8\" Format=\"XML\">";
+  for (const std::int64_t w : m.grain) out << w << " ";
+  out << "</DataItem>\n      </Attribute>\n    </Grid>\n";
+}
+
 }  // namespace
 
 std::string xdmf_text(const XdmfInput& in) {
@@ -81,6 +99,14 @@ std::string xdmf_text(const XdmfInput& in) {
           << "      </Attribute>\n"
           << "    </Grid>\n";
     }
+    out << "  </Grid>\n";
+  }
+  if (in.wall_surfaces.size() == 1) {
+    wall_grid(out, in.wall_surfaces.front(), "walls", nullptr);
+  } else if (!in.wall_surfaces.empty()) {
+    out << "  <Grid Name=\"walls\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t f = 0; f < in.wall_surfaces.size() && f < in.frame_times.size(); ++f)
+      wall_grid(out, in.wall_surfaces[f], "walls_" + std::to_string(f), &in.frame_times[f]);
     out << "  </Grid>\n";
   }
   out << "  </Domain>\n</Xdmf>\n";

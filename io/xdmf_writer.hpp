@@ -4,12 +4,15 @@
 // bounding radius, id, shape and material, and the frame fields as point
 // data; Glyph by "radius" draws them as spheres), and "surfaces", the
 // triangulated outer surfaces of the frames that have them (at least the
-// first and the last unless the scene says "none").
+// first and the last unless the scene says "none"); and "walls", the walls'
+// triangulated surfaces (io/wall_surface.hpp) written inline, one grid for
+// every time where no wall moves, else one per frame at its pose.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "io/h5_writer.hpp"
+#include "io/surface_mesh.hpp"
 
 namespace talus::io {
 
@@ -19,6 +22,9 @@ struct XdmfInput {
   std::vector<double> frame_times;
   std::vector<std::string> fields;  // frame fields written in run.h5
   std::vector<SurfaceFrameRecord> surfaces;
+  // None; one (static walls); or one per frame (moving walls). Triangles
+  // carry the wall's index in the run's order as "wall".
+  std::vector<SurfaceMesh> wall_surfaces;
 };
 
 std::string xdmf_text(const XdmfInput& input);

@@ -95,9 +95,11 @@ class StepEngine {
   // Host copy of the touching grain pairs and their forces (read before any
   // rebuild_now(): the records belong to the list they were evaluated on).
   virtual std::vector<PairForceRecord> touching_pair_forces() const = 0;
-  // The walls now (moved where they move), and the load on each at the last
-  // step (empty unless StepSettings::record_wall_loads).
+  // The walls now (moved where they move), the walls at any time t of the
+  // schedule, and the load on each at the last step (empty unless
+  // StepSettings::record_wall_loads).
   virtual std::vector<RigidWall> walls() const = 0;
+  virtual std::vector<RigidWall> walls_at_time(Real t) const = 0;
   virtual std::vector<WallLoad> wall_loads() const = 0;
 };
 
@@ -306,6 +308,9 @@ class Step final : public StepEngine {
   std::vector<RigidWall> walls() const override {
     return walls_move_ ? walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt)
                        : walls_;
+  }
+  std::vector<RigidWall> walls_at_time(const Real t) const override {
+    return walls_move_ ? walls_at(walls_, settings_.wall_motions, t) : walls_;
   }
 
   std::vector<WallLoad> wall_loads() const override {

@@ -5,6 +5,7 @@
 #include <kernels/constants.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -15,6 +16,7 @@
 #include "io/scene_builder.hpp"
 #include "io/scene_parser.hpp"
 #include "io/surface_mesh.hpp"
+#include "io/wall_surface.hpp"
 #include "io/xdmf_writer.hpp"
 
 namespace {
@@ -177,6 +179,57 @@ TEST(Xdmf, ReferencesEveryFrameAndSurface) {
   EXPECT_NE(text.find("run.h5:/grains/bounding_radius"), std::string::npos);
   EXPECT_NE(text.find("run.h5:/surfaces/frame_2/triangles"), std::string::npos);
   EXPECT_EQ(text.find("frames/quaternion"), std::string::npos);
+}
+
+// The walls' surfaces: a plane's patch lies in the plane and covers the
+// domain's footprint; a finite cylinder's points are at its radius from the
+// axis, between its ends; an infinite one spans the domain's diagonal. In
+// run.xdmf, one grid for static walls, a temporal collection for moving ones.
+TEST(WallSurface, PlanesAndCylindersLieOnTheWall) {
+  const Vector3 lo{-1, -1, 0}, hi{1, 1, 2};
+  Wall plane;
+  SurfaceMesh mesh;
+  append_wall_surface(plane, {0, 0, 0.5}, {0, 0, 1}, lo, hi, 0, mesh);
+  ASSERT_EQ(mesh.grain.size(), 2u);
+  for (std::size_t p = 0; p < mesh.points.size(); p += 3) {
+    EXPECT_NEAR(mesh.points[p + 2], 0.5, 1e-15);
+    EXPECT_GE(std::abs(mesh.points[p]), 1.0);  // half the diagonal 2.83 >= the domain's half width
+  }
+  Wall tube;
+  tube.type = WallType::Cylinder;
+  tube.radius = 0.3;
+  tube.length = 1.5;
+  SurfaceMesh finite;
+  append_wall_surface(tube, {0.2, 0, 0.1}, {0, 0, 1}, lo, hi, 4, finite);
+  EXPECT_EQ(finite.grain.size(), 96u);
+  for (const std::int64_t w : finite.grain) EXPECT_EQ(w, 4);
+  for (std::size_t p = 0; p < finite.points.size(); p += 3) {
+    EXPECT_NEAR(std::hypot(finite.points[p] - 0.2, finite.points[p + 1]), 0.3, 1e-12);
+    EXPECT_TRUE(std::abs(finite.points[p + 2] - 0.1) < 1e-12 || std::abs(finite.points[p + 2] - 1.6) < 1e-12);
+  }
+  tube.length = 0;
+  SurfaceMesh infinite;
+  append_wall_surface(tube, {0.2, 0, 0.1}, {0, 0, 1}, lo, hi, 0, infinite);
+  double z_lo = 1e9, z_hi = -1e9;
+  for (std::size_t p = 0; p < infinite.points.size(); p += 3) {
+    z_lo = std::min(z_lo, infinite.points[p + 2]);
+    z_hi = std::max(z_hi, infinite.points[p + 2]);
+  }
+  EXPECT_NEAR(z_hi - z_lo, std::sqrt(12.0), 1e-12);
+  EXPECT_NEAR(0.5 * (z_lo + z_hi), 1.0, 1e-12);  // about the domain's centre
+
+  XdmfInput in;
+  in.grain_count = 1;
+  in.frame_times = {0.0, 0.5};
+  in.fields = {"position"};
+  in.wall_surfaces = {mesh};
+  const std::string still = xdmf_text(in);
+  EXPECT_NE(still.find("<Grid Name=\"walls\" GridType=\"Uniform\">"), std::string::npos) << still;
+  in.wall_surfaces = {mesh, finite};
+  const std::string moving = xdmf_text(in);
+  EXPECT_NE(moving.find("<Grid Name=\"walls\" GridType=\"Collection\" CollectionType=\"Temporal\">"),
+            std::string::npos);
+  EXPECT_NE(moving.find("<Grid Name=\"walls_1\""), std::string::npos);
 }
 
 // Distance from a point to the axis-aligned box [-h, h].
