@@ -24,6 +24,7 @@ using Kokkos::cos;
 using Kokkos::sin;
 using Kokkos::exp;
 using Kokkos::log;
+using Kokkos::floor;
 #else
 using Kokkos::Experimental::fabs;
 using Kokkos::Experimental::sqrt;
@@ -31,6 +32,7 @@ using Kokkos::Experimental::cos;
 using Kokkos::Experimental::sin;
 using Kokkos::Experimental::exp;
 using Kokkos::Experimental::log;
+using Kokkos::Experimental::floor;
 #endif
 
 // Command-line option that sets the host thread count at Kokkos::initialize

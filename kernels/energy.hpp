@@ -5,6 +5,7 @@
 //   + dissipated (damping + friction) = constant,
 // up to the integrator's error (second order in dt).
 #include <kernels/contact_law.hpp>
+#include <kernels/periodic_box.hpp>
 #include <kernels/state.hpp>
 
 namespace talus {
@@ -40,7 +41,10 @@ struct EnergyReport {
 };
 
 // Kinetic and potential energies and the largest speed.
-inline void measure_grain_energy(const GrainState& s, const Vec3 gravity, EnergyReport& r) {
+// With periodic axes (image has rows) the potential is that of the unwrapped
+// positions, so it does not jump when a grain is wrapped.
+inline void measure_grain_energy(const GrainState& s, const Vec3 gravity, EnergyReport& r,
+                                 const DeviceView<Vec3*>& image = {}, const PeriodicBox& box = {}) {
   auto position = s.position;
   auto velocity = s.velocity;
   auto angular_velocity = s.angular_velocity;
@@ -59,7 +63,8 @@ inline void measure_grain_energy(const GrainState& s, const Vec3 gravity, Energy
       r.rotational_kinetic);
   Kokkos::parallel_reduce(
       "talus::energy::potential", Policy(0, s.count),
-      KOKKOS_LAMBDA(const int i, Real& e) { e -= mass(i) * dot(gravity, position(i)); }, r.gravitational_potential);
+      KOKKOS_LAMBDA(const int i, Real& e) { e -= mass(i) * dot(gravity, unwrapped(position(i), image, box, i)); },
+      r.gravitational_potential);
   Real max_speed2 = 0;
   Kokkos::parallel_reduce(
       "talus::energy::max_speed", Policy(0, s.count),

@@ -17,6 +17,7 @@
 
 #include <kernels/config.hpp>
 #include <kernels/feature_distance.hpp>
+#include <kernels/periodic_box.hpp>
 #include <kernels/shape_table.hpp>
 #include <kernels/vec3.hpp>
 
@@ -49,6 +50,8 @@ KOKKOS_INLINE_FUNCTION int feature_pair_j(FeaturePairId id) { return static_cast
 // world_vertices[v + vertex_shift], face f's normal world_normals[f +
 // face_shift]). Without them (null) every access rotates the body-frame value;
 // the cache holds bitwise the same expression, computed once per step.
+// `image`: the periodic image shift of this pose (kernels/periodic_box.hpp),
+// already in `position` and added to every cached vertex read (zero: none).
 struct GrainPose {
   Vec3 position;
   Quat orientation;
@@ -57,6 +60,7 @@ struct GrainPose {
   int vertex_shift = 0;
   const Vec3* world_normals = nullptr;
   int face_shift = 0;
+  Vec3 image{0, 0, 0};
 };
 
 // Feature pair geometry: the contact (valid = the exclusive rule holds) and the
@@ -69,7 +73,7 @@ struct FeaturePairGeometry {
 namespace narrow {
 
 KOKKOS_INLINE_FUNCTION Vec3 world_vertex(const ShapeTable& t, const GrainPose& g, int v) {
-  if (g.world_vertices) return g.world_vertices[v + g.vertex_shift];
+  if (g.world_vertices) return shifted(g.world_vertices[v + g.vertex_shift], g.image);
   return g.position + rotate(g.orientation, t.vertices(v));
 }
 KOKKOS_INLINE_FUNCTION Vec3 world_face_normal(const ShapeTable& t, const GrainPose& g, int f) {

@@ -8,6 +8,7 @@
 // for anisotropic bodies the explicit gyroscopic term makes the kicks first
 // order in that term only (docs/time_step.md).
 #include <kernels/pair_list.hpp>
+#include <kernels/periodic_box.hpp>
 #include <kernels/rigid_body.hpp>
 #include <kernels/state.hpp>
 
@@ -31,7 +32,11 @@ KOKKOS_INLINE_FUNCTION Quat advance_orientation(const Quat& q, const Vec3& w_bod
 
 // First half kick and drift for every grain. Returns the largest squared
 // displacement from the pair list's reference positions (for the rebuild test).
-inline Real kick_drift(const GrainState& s, const DeviceView<Vec3*>& reference, const Vec3 gravity, const Real dt) {
+// Along periodic axes a grain leaving the box is wrapped back (its image
+// counts the periods) and its reference moves with it, so a wrap alone does
+// not call for a rebuild.
+inline Real kick_drift(const GrainState& s, const DeviceView<Vec3*>& reference, const Vec3 gravity, const Real dt,
+                       const PeriodicBox& box = PeriodicBox{}, const DeviceView<Vec3*>& image = {}) {
   auto position = s.position;
   auto orientation = s.orientation;
   auto velocity = s.velocity;
@@ -49,12 +54,22 @@ inline Real kick_drift(const GrainState& s, const DeviceView<Vec3*>& reference, 
         Vec3 w = angular_velocity(i);
         const Quat q = orientation(i);
         half_kick(h, mass(i), inertia(i), q, force(i), torque(i), gravity, v, w);
-        const Vec3 x = position(i) + dt * v;
+        Vec3 x = position(i) + dt * v;
+        Vec3 ref = reference(i);
+        if (box.any()) {
+          Vec3 n = image(i);
+          const Vec3 removed = wrap_grain(box, x, n);
+          if (removed.x != 0 || removed.y != 0 || removed.z != 0) {
+            image(i) = n;
+            ref = ref - periods_length(box, removed);
+            reference(i) = ref;
+          }
+        }
         velocity(i) = v;
         angular_velocity(i) = w;
         position(i) = x;
         orientation(i) = advance_orientation(q, w, dt);
-        const Real d2 = norm2(x - reference(i));
+        const Real d2 = norm2(x - ref);
         if (d2 > m) m = d2;
       },
       Kokkos::Max<Real>(max_d2));

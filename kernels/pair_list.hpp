@@ -8,7 +8,12 @@
 // Validity: built at positions x0 with cutoff r_i + r_j + skin, the list holds
 // every touching pair as long as no grain has moved more than skin / 2 from
 // x0 (the gap of a pair closes by at most the sum of the two displacements).
+//
+// Periodic axes (periodic_box.hpp): the 27-cell stencil wraps around them and
+// each pair carries the image of its second grain that it meets (PairShift's
+// base, sorted with the second grain).
 #include <kernels/binning.hpp>
+#include <kernels/periodic_box.hpp>
 
 namespace talus {
 
@@ -23,9 +28,12 @@ struct PairList {
   DeviceView<int*> as_second_pair;    // capacity: pair indices, ascending
   DeviceView<int*> row_count;         // grain_count + 1 (scratch)
   DeviceView<Vec3*> reference_position;  // positions the list was built at
+  PairShift shift;  // base: capacity with periodic axes, else no rows (every shift 0)
 
   PairList() = default;
-  PairList(int grains, int pair_capacity)
+  // image: the grains' periods removed (periodic axes only, else unused).
+  PairList(int grains, int pair_capacity, const PeriodicBox& box = PeriodicBox{},
+           const DeviceView<Vec3*>& image = DeviceView<Vec3*>())
       : grain_count(grains),
         capacity(pair_capacity),
         row_offset("pair_row_offset", grains + 1),
@@ -34,31 +42,57 @@ struct PairList {
         as_second_offset("pair_as_second_offset", grains + 1),
         as_second_pair("pair_as_second", pair_capacity),
         row_count("pair_row_count", grains + 1),
-        reference_position("pair_reference_position", grains) {}
+        reference_position("pair_reference_position", grains),
+        shift{DeviceView<Vec3*>("pair_image_base", box.any() ? pair_capacity : 0), first, second, image, box} {}
 };
 
 namespace detail {
-// Calls visit(j) for every grain j > i of the 27 cells around grain i whose
-// bounding sphere is within skin of grain i's, in a fixed order.
+// Calls visit(j, m) for every grain j > i of the 27 cells around grain i
+// whose bounding sphere, at its image x_j + m L, is within skin of grain
+// i's, in a fixed order; m is integer valued, 0 but along periodic axes,
+// where the neighbour cells wrap around (the grid has >= 3 cells there, so
+// the three are distinct).
 template <class Visit>
-KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const GridSpec& g, const DeviceView<int*>& cell_start,
+KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const GridSpec& g, const PeriodicBox& box,
+                                               const DeviceView<int*>& cell_start,
                                                const DeviceView<int*>& sorted_grain,
                                                const DeviceView<Vec3*>& position, const DeviceView<Real*>& radius,
                                                const Real skin, Visit&& visit) {
   const Vec3 pi = position(i);
   const Real ri = radius(i);
-  const int cx = GridSpec::axis_cell(pi.x, g.lo.x, g.cell_size.x, g.nx);
-  const int cy = GridSpec::axis_cell(pi.y, g.lo.y, g.cell_size.y, g.ny);
-  const int cz = GridSpec::axis_cell(pi.z, g.lo.z, g.cell_size.z, g.nz);
-  for (int z = (cz > 0 ? cz - 1 : 0); z <= (cz + 1 < g.nz ? cz + 1 : cz); ++z)
-    for (int y = (cy > 0 ? cy - 1 : 0); y <= (cy + 1 < g.ny ? cy + 1 : cy); ++y)
-      for (int x = (cx > 0 ? cx - 1 : 0); x <= (cx + 1 < g.nx ? cx + 1 : cx); ++x) {
-        const int c = g.cell_index(x, y, z);
-        for (int k = cell_start(c); k < cell_start(c + 1); ++k) {
+  const int c[3] = {GridSpec::axis_cell(pi.x, g.lo.x, g.cell_size.x, g.nx),
+                    GridSpec::axis_cell(pi.y, g.lo.y, g.cell_size.y, g.ny),
+                    GridSpec::axis_cell(pi.z, g.lo.z, g.cell_size.z, g.nz)};
+  const int n[3] = {g.nx, g.ny, g.nz};
+  int from[3], to[3];
+  for (int a = 0; a < 3; ++a) {
+    from[a] = box.periodic[a] ? c[a] - 1 : (c[a] > 0 ? c[a] - 1 : 0);
+    to[a] = box.periodic[a] ? c[a] + 1 : (c[a] + 1 < n[a] ? c[a] + 1 : c[a]);
+  }
+  // The cell of coordinate u along axis a, and the period m crossed to it.
+  auto wrapped = [&](const int a, const int u, Real& m) {
+    m = 0;
+    if (u < 0) {
+      m = -1;
+      return u + n[a];
+    }
+    if (u >= n[a]) {
+      m = 1;
+      return u - n[a];
+    }
+    return u;
+  };
+  for (int z = from[2]; z <= to[2]; ++z)
+    for (int y = from[1]; y <= to[1]; ++y)
+      for (int x = from[0]; x <= to[0]; ++x) {
+        Vec3 m{0, 0, 0};
+        const int cell = g.cell_index(wrapped(0, x, m.x), wrapped(1, y, m.y), wrapped(2, z, m.z));
+        const Vec3 shift = periods_length(box, m);
+        for (int k = cell_start(cell); k < cell_start(cell + 1); ++k) {
           const int j = sorted_grain(k);
           if (j <= i) continue;
           const Real cutoff = ri + radius(j) + skin;
-          if (norm2(position(j) - pi) < cutoff * cutoff) visit(j);
+          if (norm2(shifted(position(j), shift) - pi) < cutoff * cutoff) visit(j, m);
         }
       }
 }
@@ -73,6 +107,25 @@ KOKKOS_INLINE_FUNCTION void sort_run(const DeviceView<int*>& v, const int begin,
       --b;
     }
     v(b + 1) = key;
+  }
+}
+
+// The same sort of a run of second grains, moving each pair's image base
+// (where there are images) with it.
+KOKKOS_INLINE_FUNCTION void sort_run(const DeviceView<int*>& v, const DeviceView<Vec3*>& base, const int begin,
+                                     const int end) {
+  if (base.extent(0) == 0) return sort_run(v, begin, end);
+  for (int a = begin + 1; a < end; ++a) {
+    const int key = v(a);
+    const Vec3 key_base = base(a);
+    int b = a - 1;
+    while (b >= begin && v(b) > key) {
+      v(b + 1) = v(b);
+      base(b + 1) = base(b);
+      --b;
+    }
+    v(b + 1) = key;
+    base(b + 1) = key_base;
   }
 }
 
@@ -121,6 +174,7 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
                            const DeviceView<Real*>& radius, const Real skin, PairList& list) {
   const int n = list.grain_count;
   const GridSpec g = bins.grid;
+  const PeriodicBox box = list.shift.box;
   auto cell_start = bins.cell_start;
   auto sorted_grain = bins.sorted_grain;
   auto row_count = list.row_count;
@@ -130,8 +184,8 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
   Kokkos::parallel_for(
       "talus::pair_list::count", Policy(0, n), KOKKOS_LAMBDA(const int i) {
         int count = 0;
-        detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin,
-                                   [&](const int) { ++count; });
+        detail::for_each_candidate(i, g, box, cell_start, sorted_grain, position, radius, skin,
+                                   [&](const int, const Vec3&) { ++count; });
         row_count(i) = count;
       });
   const int total = detail::exclusive_scan(row_count, row_offset, n);
@@ -140,15 +194,22 @@ inline int build_pair_list(const CellBins& bins, const DeviceView<Vec3*>& positi
 
   auto first = list.first;
   auto second = list.second;
+  auto base = list.shift.base;
+  auto image = list.shift.image;
   Kokkos::parallel_for(
       "talus::pair_list::fill", Policy(0, n), KOKKOS_LAMBDA(const int i) {
         int k = row_offset(i);
-        detail::for_each_candidate(i, g, cell_start, sorted_grain, position, radius, skin, [&](const int j) {
-          first(k) = i;
-          second(k) = j;
-          ++k;
-        });
-        detail::sort_run(second, row_offset(i), row_offset(i + 1));
+        detail::for_each_candidate(i, g, box, cell_start, sorted_grain, position, radius, skin,
+                                   [&](const int j, const Vec3& m) {
+                                     first(k) = i;
+                                     second(k) = j;
+                                     if (base.extent(0) > 0) {  // c = m + n_i - n_j (periodic_box.hpp)
+                                       const Vec3 ni = image(i), nj = image(j);
+                                       base(k) = Vec3{m.x + ni.x - nj.x, m.y + ni.y - nj.y, m.z + ni.z - nj.z};
+                                     }
+                                     ++k;
+                                   });
+        detail::sort_run(second, base, row_offset(i), row_offset(i + 1));
       });
 
   // Index by second grain: count, scan, place (integer atomics hand out

@@ -51,6 +51,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
                            const Real prediction_dt) {
   auto first = list.first;
   auto second = list.second;
+  const PairShift shift = list.shift;
   auto position = s.position;
   auto orientation = s.orientation;
   auto velocity = s.velocity;
@@ -69,7 +70,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
         (void)dissipation;
         (void)prediction_dt;
         const int i = first(k), j = second(k);
-        const Vec3 xi_pos = position(i), xj_pos = position(j);
+        const Vec3 xi_pos = position(i), xj_pos = shifted(position(j), shift(k));  // j's image that i meets
         const SphereSphereGeometry g = sphere_sphere_geometry(xi_pos, xj_pos, radius(i), radius(j));
         const PairLaw law = laws(material(i), material(j));
         ContactDissipation lost{0, 0};
@@ -220,6 +221,7 @@ class SphereContacts {
   void measure(const GrainState& s, const PairList& list, const MaterialTable& table, EnergyReport& r) const {
     auto first = list.first;
     auto second = list.second;
+    const PairShift shift = list.shift;
     auto position = s.position;
     auto radius = s.bounding_radius;
     auto material = s.material_id;
@@ -234,7 +236,7 @@ class SphereContacts {
         KOKKOS_LAMBDA(const int k, Real& e) {
           (void)xi_view;  // nvcc: not first captured inside `if constexpr`
           const int i = first(k), j = second(k);
-          const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
+          const Real overlap = radius(i) + radius(j) - norm(shifted(position(j), shift(k)) - position(i));
           if (overlap > 0) {
             Vec3 xi{0, 0, 0};
             if constexpr (Physics::friction) xi = xi_view(k);
@@ -246,14 +248,14 @@ class SphereContacts {
         "talus::sphere::measure::pair_touching", Policy(0, np),
         KOKKOS_LAMBDA(const int k, int& c) {
           const int i = first(k), j = second(k);
-          if (radius(i) + radius(j) - norm(position(j) - position(i)) > 0) ++c;
+          if (radius(i) + radius(j) - norm(shifted(position(j), shift(k)) - position(i)) > 0) ++c;
         },
         contacts);
     Kokkos::parallel_reduce(
         "talus::sphere::measure::pair_max_overlap", Policy(0, np),
         KOKKOS_LAMBDA(const int k, Real& m) {
           const int i = first(k), j = second(k);
-          const Real overlap = radius(i) + radius(j) - norm(position(j) - position(i));
+          const Real overlap = radius(i) + radius(j) - norm(shifted(position(j), shift(k)) - position(i));
           if (overlap > m) m = overlap;
         },
         Kokkos::Max<Real>(max_overlap));

@@ -20,6 +20,7 @@
 #include <kernels/engine_state.hpp>
 #include <kernels/integrate.hpp>
 #include <kernels/pair_list.hpp>
+#include <kernels/periodic_box.hpp>
 #include <kernels/contact_history.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/rigid_wall.hpp>
@@ -27,6 +28,7 @@
 #include <kernels/wall_motion.hpp>
 #include <kernels/state.hpp>
 
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -59,6 +61,9 @@ struct StepSettings {
   Vec3 gravity{0, 0, 0};
   Vec3 domain_lo{0, 0, 0};  // every grain centre must stay inside [lo, hi]
   Vec3 domain_hi{0, 0, 0};
+  // Axes along which the domain is periodic (periodic_box.hpp); its lo and
+  // length are the domain's.
+  bool periodic[3] = {false, false, false};
   int pair_capacity = 0;  // candidate pairs (and history slots) the buffers hold
   // Per wall, in the walls' order (or empty: none moves): its prescribed
   // motion from the walls' poses at t = 0.
@@ -206,9 +211,22 @@ class Step final : public StepEngine {
         settings_(settings),
         bins_(make_grid_spec(settings.domain_lo, settings.domain_hi, 2 * max_bounding_radius(s_) + settings.skin),
               s_.count),
-        lists_{PairList(s_.count, settings.pair_capacity), PairList(s_.count, settings.pair_capacity)},
+        box_(periodic_box(settings)),
+        image_("grain_periodic_image", box_.any() ? s_.count : 0),
+        lists_{PairList(s_.count, settings.pair_capacity, box_, image_),
+               PairList(s_.count, settings.pair_capacity, box_, image_)},
         contacts_(s_, settings.pair_capacity, walls, setup) {
     if (!(settings.dt > 0)) throw std::invalid_argument("Step: time step must be > 0");
+    if (box_.any()) {
+      const int cells[3] = {bins_.grid.nx, bins_.grid.ny, bins_.grid.nz};
+      const char* names[3] = {"x", "y", "z"};
+      for (int a = 0; a < 3; ++a)
+        if (box_.periodic[a] && cells[a] < 3)
+          throw std::invalid_argument(std::string("Step: the periodic ") + names[a] +
+                                      " extent holds fewer than 3 cells of the largest bounding diameter plus "
+                                      "the skin: a grain could meet its own image; lengthen the period");
+      wrap_positions(s_.position, image_, box_);
+    }
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())
       throw std::invalid_argument("Step: the physics policy's walls flag does not match the walls given");
@@ -235,7 +253,7 @@ class Step final : public StepEngine {
     const Real dt = settings_.dt;
     const Real half_skin2 = Real(0.25) * settings_.skin * settings_.skin;
     for (long n = 0; n < steps; ++n) {
-      const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt);
+      const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt, box_, image_);
       if (moved2 > half_skin2) rebuild();
       ++steps_done_;
       if (walls_move_)  // the forces are those at t + dt: so are the walls
@@ -247,7 +265,7 @@ class Step final : public StepEngine {
 
   EnergyReport energy() const override {
     EnergyReport r;
-    measure_grain_energy(s_, settings_.gravity, r);
+    measure_grain_energy(s_, settings_.gravity, r, image_, box_);
     contacts_.measure(s_, lists_[current_], table_, r);
     if constexpr (Physics::track_energy) measure_dissipation(grain_lost_, r);
     return r;
@@ -276,6 +294,7 @@ class Step final : public StepEngine {
     }
     contacts_.export_history(lists_[current_], out);
     if (walls_move_) out.integers["clock.steps"] = {steps_done_};  // where the moving walls are
+    if (box_.any()) out.reals["grain.periodic_image"] = state_io::export_rows(image_);
     return out;
   }
 
@@ -292,6 +311,13 @@ class Step final : public StepEngine {
     if constexpr (Physics::track_energy) {
       state_io::import_rows(grain_lost_, in.real_block("energy.lost"), "energy.lost");
       state_io::import_rows(grain_lost_last_, in.real_block("energy.lost_last"), "energy.lost_last");
+    }
+    if (box_.any()) {
+      const std::vector<double>& image = in.real_block("grain.periodic_image");
+      for (const double n : image)
+        if (!(std::fabs(n) < 4503599627370496.0) || n != std::floor(n))  // whole numbers below 2^52
+          throw std::runtime_error("engine state: grain.periodic_image must hold whole numbers of periods");
+      state_io::import_rows(image_, image, "grain.periodic_image");
     }
     if (walls_move_) {
       const std::vector<std::int64_t>& steps = in.integer_block("clock.steps");
@@ -348,6 +374,14 @@ class Step final : public StepEngine {
     (void)recorder;
   }
 
+  static PeriodicBox periodic_box(const StepSettings& st) {
+    PeriodicBox b;
+    for (int a = 0; a < 3; ++a) b.periodic[a] = st.periodic[a] ? 1 : 0;
+    b.lo = st.domain_lo;
+    b.length = st.domain_hi - st.domain_lo;
+    return b;
+  }
+
   void rebuild() {
     const int outside = bin_grains(s_.position, bins_);
     if (outside >= 0) {
@@ -374,6 +408,8 @@ class Step final : public StepEngine {
   MaterialTable table_;
   StepSettings settings_;
   CellBins bins_;
+  PeriodicBox box_;
+  DeviceView<Vec3*> image_;  // periods removed from each grain's position (periodic axes only)
   PairList lists_[2];
   int current_ = 0;
   Contacts contacts_;

@@ -45,6 +45,7 @@ struct FeaturePairGeometryPerPair {
   GrainState s;
   WorldFrameCache cache;
   DeviceView<int*> first, second;
+  PairShift shift;  // of the second grain's image (periodic axes)
   FeaturePairList fp;
   DeviceView<Real*> path;                           // P_i
   DeviceView<std::uint8_t*> touches;               // every entry of a pair not skipped whole: overlap > 0
@@ -56,7 +57,7 @@ struct FeaturePairGeometryPerPair {
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
     if (skip && moved < fp.pair_clearance(k)) return;
-    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
+    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j, shift(k));
     const Real reach = skip_reach(t, gi.shape, gj.shape);
     for (int m = fp.offset(k); m < fp.offset(k + 1); ++m) {
       if (proven_apart(fp, m, moved, skip)) {
@@ -143,6 +144,7 @@ struct ExactFeaturePairGeometry {
   GrainState s;
   WorldFrameCache cache;
   DeviceView<int*> first, second;
+  PairShift shift;
   FeaturePairList fp;
   DeviceView<Real*> path;
   DeviceView<std::uint8_t*> touches;
@@ -153,7 +155,7 @@ struct ExactFeaturePairGeometry {
     const int m = entry(w);
     const int k = fp.pair_of(m);
     const int i = first(k), j = second(k);
-    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j);
+    const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j, shift(k));
     evaluate_entry(t, gi, gj, skip_reach(t, gi.shape, gj.shape), path(i) + path(j), m, fp, touches, geometry);
   }
 };

@@ -16,13 +16,14 @@ inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& 
                                          const PairList& list, Real margin, const DeviceView<int*>& counts) {
   auto first = list.first;
   auto second = list.second;
+  const PairShift shift = list.shift;
   const GrainState st = s;
   const ShapeTable table = t;
   const WorldFrameCache cache = c;
   Kokkos::parallel_for(
       "talus::polyhedral::listing::count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
         counts(k) = count_feature_pairs(table, cached_pose(st, table, cache, first(k)),
-                                        cached_pose(st, table, cache, second(k)), margin)
+                                        cached_pose(st, table, cache, second(k), shift(k)), margin)
                         .listed;
       });
 }
@@ -50,6 +51,7 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
                                         const PairList& list, Real margin, const FeaturePairList& out) {
   auto first = list.first;
   auto second = list.second;
+  const PairShift shift = list.shift;
   auto offset = out.offset;
   auto ids = out.id;
   auto pair_of = out.pair_of;
@@ -61,8 +63,8 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
       "talus::polyhedral::listing::fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
         const Real reach = skip_reach(table, st.shape_id(first(k)), st.shape_id(second(k)));
         FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, offset(k)};
-        for_each_feature_pair(table, cached_pose(st, table, cache, first(k)), cached_pose(st, table, cache, second(k)),
-                              margin, writer);
+        for_each_feature_pair(table, cached_pose(st, table, cache, first(k)),
+                              cached_pose(st, table, cache, second(k), shift(k)), margin, writer);
       });
 }
 

@@ -29,6 +29,7 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
                                   const PairList& list, const FeaturePairList& fp, const MaterialTable& table) {
   auto first = list.first;
   auto second = list.second;
+  const PairShift shift = list.shift;
   auto offset = fp.offset;
   auto ids = fp.id;
   auto xi_view = fp.xi;
@@ -46,7 +47,7 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
       "talus::polyhedral::measure::pairs", Policy(0, np), KOKKOS_LAMBDA(const int k) {
         (void)xi_view;  // nvcc: a capture may not be first used inside `if constexpr`
         const int i = first(k), j = second(k);
-        const GrainPose gi = cached_pose(st, shapes, cache, i), gj = cached_pose(st, shapes, cache, j);
+        const GrainPose gi = cached_pose(st, shapes, cache, i), gj = cached_pose(st, shapes, cache, j, shift(k));
         const PairLaw law = laws(material(i), material(j));
         Real e = 0, mx = 0;
         int c = 0;

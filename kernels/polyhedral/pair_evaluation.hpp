@@ -36,6 +36,7 @@ struct PairEvaluation {
   ShapeTable t;
   GrainState s;
   DeviceView<int*> first, second;
+  PairShift shift;  // of the second grain's image (periodic axes)
   DeviceView<PairLaw**> laws;
   FeaturePairList fp;
   DeviceView<std::uint8_t*> touches;               // this step's overlap > 0, per listed feature pair
@@ -82,7 +83,7 @@ struct PairEvaluation {
       if constexpr (energy) lost_view(k) = ContactDissipation{0, 0};
       return;
     }
-    const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j);
+    const GrainPose gi = grain_pose(s, i), gj = grain_pose(s, j, shift(k));
     const int begin = entries.begin(k), end = entries.end(k);
     const PairLaw law = laws(s.material_id(i), s.material_id(j));
     const Real mi = s.mass(i), mj = s.mass(j);

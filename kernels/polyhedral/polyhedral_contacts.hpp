@@ -103,13 +103,13 @@ class PolyhedralContacts {
     using Range = Kokkos::RangePolicy<ExecSpace>;
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
       // Geometry, then pairs: a thread per grain pair, entries in list order.
-      polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
-                                                  fp,      motion_.path, touches_, geometry_,  skip_};
+      polyhedral::FeaturePairGeometryPerPair pass{shapes_,  s,        cache_,    list.first, list.second, list.shift,
+                                                  fp,       motion_.path, touches_, geometry_,  skip_};
       int exact = 0;
       Kokkos::parallel_reduce("talus::polyhedral::geometry::per_pair", Range(0, list.pair_count), pass, exact);
       exact_evaluations_ += exact;
       polyhedral::PairEvaluation<Physics, polyhedral::AllEntries> eval{
-          shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+          shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
           touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
           motion_.path, skip_,    {fp}};
       Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
@@ -124,12 +124,12 @@ class PolyhedralContacts {
                          Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()), scan);
     int exact = 0;
     Kokkos::deep_copy(exact, exact_.count);
-    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
+    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,        cache_,    list.first, list.second, list.shift,
                                                   fp,      motion_.path, touches_, geometry_,  exact_.entry};
     Kokkos::parallel_for("talus::polyhedral::geometry::exact", Range(0, exact), geometry);
     exact_evaluations_ += exact;
     polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
-        shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+        shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
         touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
         motion_.path, skip_,    {fp, exact_}};
     Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);

@@ -9,8 +9,11 @@
 namespace talus {
 
 // A grain's pose without the cache: each access rotates the body-frame value.
-KOKKOS_INLINE_FUNCTION GrainPose grain_pose(const GrainState& s, int i) {
-  return GrainPose{s.position(i), s.orientation(i), s.shape_id(i)};
+// `image`: the pair's periodic image shift of this grain (zero: the grain itself).
+KOKKOS_INLINE_FUNCTION GrainPose grain_pose(const GrainState& s, int i, const Vec3& image = {0, 0, 0}) {
+  GrainPose g{shifted(s.position(i), image), s.orientation(i), s.shape_id(i)};
+  g.image = image;
+  return g;
 }
 
 // World-frame core vertices and face normals of every grain at the current
@@ -27,8 +30,9 @@ struct WorldFrameCache {
 };
 
 KOKKOS_INLINE_FUNCTION GrainPose cached_pose(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
-                                             int i) {
-  GrainPose g{s.position(i), s.orientation(i), s.shape_id(i)};
+                                             int i, const Vec3& image = {0, 0, 0}) {
+  GrainPose g{shifted(s.position(i), image), s.orientation(i), s.shape_id(i)};
+  g.image = image;
   g.world_vertices = c.vertices.data();
   g.vertex_shift = c.vertex_slot(i) - t.vertex_begin(g.shape);
   g.world_normals = c.normals.data();
