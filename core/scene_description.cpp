@@ -17,6 +17,52 @@ namespace {
 
 
 bool finite3(const Array3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); }
+
+const char* const kAxisName[3] = {"x", "y", "z"};
+
+Array3 unit(const Array3& a) {
+  const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  return n > 0 ? Array3{a[0] / n, a[1] / n, a[2] / n} : Array3{0, 0, 0};
+}
+Array3 cross3(const Array3& a, const Array3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot3(const Array3& a, const Array3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// A wall must look the same from every image of the domain: a plane's normal
+// perpendicular to each periodic axis, a cylinder's axis along the one
+// periodic axis, infinite; and its rotation, if any, must keep them so.
+void validate_periodic_wall(const WallDescription& wall, std::size_t w, const std::array<bool, 3>& periodic) {
+  constexpr double kTol = 1e-12;
+  const std::string what = "wall " + std::to_string(w) + ": ";
+  const Array3 n = unit(wall.normal), u = unit(wall.angular_velocity);
+  const bool turns = u[0] != 0 || u[1] != 0 || u[2] != 0;
+  for (int a = 0; a < 3; ++a) {
+    if (!periodic[a]) continue;
+    Array3 e{0, 0, 0};
+    e[a] = 1;
+    if (wall.kind == WallKind::Plane) {
+      if (std::fabs(n[a]) > kTol)
+        throw std::invalid_argument(what + "a plane whose normal has a component along the periodic " +
+                                    kAxisName[a] + " axis does not repeat with the period; make its normal "
+                                    "perpendicular to " + kAxisName[a] + " or drop \"" + kAxisName[a] +
+                                    "\" from domain.periodic");
+      if (turns && (std::fabs(dot3(u, n) * u[a]) > kTol || std::fabs(dot3(e, cross3(u, n))) > kTol))
+        throw std::invalid_argument(what + "its rotation turns its normal towards the periodic " + kAxisName[a] +
+                                    " axis; rotate it about its normal or about " + kAxisName[a]);
+    } else {
+      const Array3 off = cross3(n, e);
+      if (std::sqrt(dot3(off, off)) > kTol || wall.length != 0)
+        throw std::invalid_argument(what + "a cylinder across periodic boundaries must be infinite (length 0) "
+                                    "with its axis along the one periodic axis " + kAxisName[a] +
+                                    "; align the axis or drop \"" + kAxisName[a] + "\" from domain.periodic");
+      const Array3 tilt = cross3(u, e);
+      if (turns && std::sqrt(dot3(tilt, tilt)) > kTol)
+        throw std::invalid_argument(what + "a cylinder across periodic boundaries may rotate only about its axis " +
+                                    kAxisName[a]);
+    }
+  }
+}
 Array3 to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 void check_density(double density, const char* who) {
@@ -124,6 +170,24 @@ void validate_scene(const SceneDescription& scene) {
       throw std::invalid_argument("domain: upper corner must exceed the lower corner on every axis (set domain_lo/hi)");
   if (!(scene.skin >= 0) || !std::isfinite(scene.skin))
     throw std::invalid_argument("skin must be finite and >= 0 (0 selects the default)");
+  if (scene.periodic[0] || scene.periodic[1] || scene.periodic[2]) {
+    for (std::size_t w = 0; w < scene.walls.size(); ++w) validate_periodic_wall(scene.walls[w], w, scene.periodic);
+    // The cell grid's cells are at least the largest cutoff 2 r_max + skin;
+    // three of them per period keep a grain from meeting its own image or
+    // two images of another (kernels/periodic_box.hpp).
+    double r_max = 0;
+    for (const core::Shape& s : scene.shapes) r_max = std::max(r_max, core::bounding_radius(s));
+    const double skin = scene.skin > 0 ? scene.skin : core::default_skin(scene.shapes);
+    const double least = 3 * (2 * r_max + skin);
+    for (int a = 0; a < 3; ++a)
+      if (scene.periodic[a] && !(scene.domain_hi[a] - scene.domain_lo[a] >= least))
+        throw std::invalid_argument(std::string("domain.periodic: the period along ") + kAxisName[a] + " (" +
+                                    std::to_string(scene.domain_hi[a] - scene.domain_lo[a]) +
+                                    " m) must be at least 3 x (the largest bounding diameter plus the skin) = " +
+                                    std::to_string(least) +
+                                    " m, so that no grain meets its own image; widen domain.lo/hi along " +
+                                    kAxisName[a]);
+  }
   const int n_shapes = static_cast<int>(scene.shapes.size());
   for (std::size_t i = 0; i < scene.grains.size(); ++i) {
     const auto& g = scene.grains[i];

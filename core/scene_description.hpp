@@ -57,6 +57,9 @@ struct SceneDescription {
   Array3 gravity{0, 0, -9.81};
   Array3 domain_lo{0, 0, 0};  // every grain centre must stay inside the domain
   Array3 domain_hi{0, 0, 0};
+  // Axes (x, y, z) along which the domain repeats with period hi - lo
+  // (docs/periodic_boundaries.md).
+  std::array<bool, 3> periodic{false, false, false};
   double skin = 0;  // pair list skin and feature listing margin, m; 0: core::default_skin
 };
 

@@ -200,6 +200,7 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   in.step.gravity = to_vec(scene.gravity);
   in.step.domain_lo = to_vec(scene.domain_lo);
   in.step.domain_hi = to_vec(scene.domain_hi);
+  for (int a = 0; a < 3; ++a) in.step.periodic[a] = scene.periodic[a];
   in.step.pair_capacity = static_cast<int>(pair_capacity);
   in.step.record_wall_loads = settings.record_wall_loads;
 

@@ -67,6 +67,7 @@ std::string short_number(double v) {
   d.gravity = scene.gravity;
   if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
   if (scene.domain.hi) d.domain_hi = *scene.domain.hi;
+  for (const std::string& axis : scene.domain.periodic) d.periodic[static_cast<std::size_t>(axis[0] - 'x')] = true;
   d.skin = scene.simulation.skin.value_or(0.0);
   return d;
 }
@@ -136,8 +137,32 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
   }
 }
 
+namespace {
+
+// Each period must hold 3 cells of the largest cutoff (2 r_max + skin), so
+// that no grain meets its own image (kernels/periodic_box.hpp); the grains
+// and the skin are known once the scene is built.
+void check_periods(const Scene& scene, const BuiltScene& built) {
+  if (scene.domain.periodic.empty() || !scene.domain.lo || !scene.domain.hi) return;
+  double r_max = 0.0;
+  for (const core::Shape& s : built.shapes) r_max = std::max(r_max, core::bounding_radius(s));
+  const double least = 3.0 * (2.0 * r_max + scene.simulation.skin.value_or(core::default_skin(built.shapes)));
+  for (const std::string& axis : scene.domain.periodic) {
+    const std::size_t a = static_cast<std::size_t>(axis[0] - 'x');
+    const double period = (*scene.domain.hi)[a] - (*scene.domain.lo)[a];
+    if (!(period >= least))
+      throw SceneError({scene.place_of("domain.periodic") + ": domain.periodic: the period along " + axis + " (" +
+                        schema::format_real(period) + " m) must be at least 3 x (the largest bounding diameter "
+                        "plus the skin) = " + short_number(least) +
+                        " m, so that no grain meets its own image: widen domain.lo/hi along " + axis});
+  }
+}
+
+}  // namespace
+
 BuiltScene prepare_scene(Scene& scene) {
   BuiltScene built = build_scene(scene);
+  check_periods(scene, built);
   choose_time_step(scene, built);
   return built;
 }

@@ -43,6 +43,7 @@ struct SimulationSettings {
 struct DomainSettings {
   std::optional<Vector3> lo;
   std::optional<Vector3> hi;
+  std::vector<std::string> periodic;  // axes "x", "y", "z" that repeat with period hi - lo
 };
 
 // A contact material. How two materials combine into a pair: docs/contact_model.md (Materials).

@@ -489,8 +489,11 @@ double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
   // within 25 % above a run's allocations, so a change of the buffers that
   // outgrows these constants fails there.
   const double pair_slots = static_cast<double>(scene.simulation.pairs_per_grain.value_or(polyhedra ? 16 : 8));
-  if (!polyhedra) return 512.0 + 160.0 * pair_slots;
-  return 8192.0 + 144.0 * pair_slots + 196.0 * static_cast<double>(scene.simulation.feature_pairs_per_grain);
+  // Periodic axes: each grain's image, each pair slot's image base in both lists.
+  const double periodic = scene.domain.periodic.empty() ? 0.0 : 24.0 + 48.0 * pair_slots;
+  if (!polyhedra) return 512.0 + 160.0 * pair_slots + periodic;
+  return 8192.0 + 144.0 * pair_slots + 196.0 * static_cast<double>(scene.simulation.feature_pairs_per_grain) +
+         periodic;
 }
 
 double estimated_device_bytes(const Scene& scene, const BuiltScene& built) {

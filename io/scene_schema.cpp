@@ -751,9 +751,17 @@ std::vector<TableSpec> build_tables() {
     t.description =
         "Box every grain centre must stay inside (the contact search's cell grid covers it); a grain leaving it stops "
         "the run with an error. Without lo and hi it is sized from the initial grains: their bounding box grown "
-        "sideways by twice its height plus its width, upwards by its height, downwards by a tenth of it.";
+        "sideways by twice its height plus its width, upwards by its height, downwards by a tenth of it. Along a "
+        "periodic axis the box repeats instead (docs/periodic_boundaries.md).";
     t.resolve = [](TableContext& c) {
       const DomainSettings& d = c.scene.domain;
+      for (std::size_t a = 0; a < d.periodic.size(); ++a)
+        for (std::size_t b = 0; b < a; ++b)
+          if (d.periodic[a] == d.periodic[b])
+            c.diagnostics.error(c.place, "domain.periodic", "names the axis \"" + d.periodic[a] + "\" twice");
+      if (!d.periodic.empty() && !d.lo)
+        c.diagnostics.error(c.place, "domain.periodic",
+                            "needs domain.lo and domain.hi: the period along each periodic axis is hi - lo");
       if (d.lo.has_value() != d.hi.has_value()) {
         c.diagnostics.error(c.place, "domain", "give both lo and hi, or neither (then it is sized from the grains)");
       } else if (d.lo) {
@@ -768,6 +776,14 @@ std::vector<TableSpec> build_tables() {
     t.keys.push_back(optional_vector3(domain_at, &DomainSettings::hi, "hi", "Upper corner.")
                          .unit("m")
                          .derived("from the initial grains (written out when the scene is built)"));
+    t.keys.push_back(field(domain_at, &DomainSettings::periodic, ValueKind::StringList, "periodic",
+                           "Axes along which the domain repeats with period hi - lo: a grain leaving through hi "
+                           "comes back through lo, and grains touch across the boundary. Needs lo and hi; each "
+                           "period must be at least 3 x (the largest bounding diameter plus the skin); walls must "
+                           "repeat too (a plane's normal perpendicular to every periodic axis, a cylinder infinite "
+                           "along the one periodic axis). Stored positions are wrapped into the box.")
+                         .by_default(make(std::vector<std::string>{}))
+                         .choices({"x", "y", "z"}));
     tables.push_back(std::move(t));
   }
   {
@@ -1316,6 +1332,30 @@ void check_scene(const Scene& scene, const std::map<std::string, Place>& places,
       diagnostics.error(place_of(path + ".inside"), path + ".inside",
                         "sphero-polyhedra cannot touch the outside of a cylinder (a face may rest on it between "
                         "its vertices, and only vertices touch walls): use spheres, or inside = true");
+  }
+  // A wall of a periodic domain must repeat with it: a plane perpendicular
+  // to every periodic axis, a cylinder infinite along the one periodic axis
+  // (core's validate_scene also checks the walls generators add, and rotations).
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    const Wall& w = scene.walls[i];
+    const std::string path = "walls[" + std::to_string(i) + "]";
+    for (const std::string& axis : scene.domain.periodic) {
+      if (axis.size() != 1 || axis[0] < 'x' || axis[0] > 'z') continue;  // refused by its own key
+      const std::size_t a = static_cast<std::size_t>(axis[0] - 'x');
+      const Vector3& d = w.type == WallType::Cylinder ? w.axis : w.normal;
+      const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (!(len > 0)) continue;  // refused by its own key
+      if (w.type == WallType::Plane && std::fabs(d[a]) > 1e-12 * len)
+        diagnostics.error(place_of(path + ".normal"), path + ".normal",
+                          "has a component along the periodic axis " + axis +
+                              ": the plane does not repeat with the period; make the normal perpendicular to " +
+                              axis + " or drop \"" + axis + "\" from domain.periodic");
+      if (w.type == WallType::Cylinder && (std::fabs(d[a]) < (1 - 1e-12) * len || w.length != 0.0))
+        diagnostics.error(place_of(path + ".axis"), path + ".axis",
+                          "a cylinder across periodic boundaries must be infinite (length 0) with its axis along "
+                          "the one periodic axis " + axis + ": align it or drop \"" + axis +
+                              "\" from domain.periodic");
+    }
   }
   for (std::size_t i = 0; i < scene.grains.size(); ++i) {
     const std::string path = "grains[" + std::to_string(i) + "]";

@@ -29,6 +29,7 @@ SceneSummary summarize(const Scene& scene, const BuiltScene& built) {
   s.hi = built.hi;
   if (scene.domain.lo) s.domain_lo = *scene.domain.lo;
   if (scene.domain.hi) s.domain_hi = *scene.domain.hi;
+  s.periodic = scene.domain.periodic;
 
   ShapeStatistics& st = s.shape_statistics;
   double vertices = 0, edges = 0, faces = 0;
@@ -130,7 +131,9 @@ std::string format_summary(const SceneSummary& s, const std::string& backend, st
       << " m, sphero " << g(st.sphero_radius_min) << " to " << g(st.sphero_radius_max) << " m\n"
       << "mass       " << g(s.total_mass) << " kg, solid volume " << g(s.solid_volume) << " m^3\n"
       << "bounds     " << vec(s.lo) << " to " << vec(s.hi) << " m\n"
-      << "domain     " << vec(s.domain_lo) << " to " << vec(s.domain_hi) << " m\n";
+      << "domain     " << vec(s.domain_lo) << " to " << vec(s.domain_hi) << " m";
+  for (std::size_t a = 0; a < s.periodic.size(); ++a) out << (a ? ", " : ", periodic in ") << s.periodic[a];
+  out << "\n";
   for (const GeneratorSummary& gs : s.generators)
     out << "column     " << gs.name << ": " << gs.cells << " cells, " << gs.rejected << " rejected, " << gs.removed
         << " removed, " << gs.grains << " grains, solid fraction " << g(gs.solid_fraction) << ", d_eq "

@@ -37,6 +37,7 @@ struct SceneSummary {
   double total_mass = 0, solid_volume = 0;
   Vector3 lo{0, 0, 0}, hi{0, 0, 0};
   Vector3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
+  std::vector<std::string> periodic;  // the domain's periodic axes
   ShapeStatistics shape_statistics;
   std::vector<GeneratorSummary> generators;  // columns
   std::vector<FillSummary> fills;
