@@ -94,6 +94,7 @@ talus_add_test(test_physics_energy SOURCES physics/energy_balance_test.cpp LIBS 
 talus_add_test(test_physics_determinism SOURCES physics/determinism_test.cpp LIBS talus_core)
 talus_add_test(test_physics_broad_phase SOURCES physics/broad_phase_test.cpp LIBS talus_core)
 talus_add_test(test_physics_bed SOURCES physics/bed_settling_test.cpp LIBS talus_core)
+talus_add_test(test_physics_periodic SOURCES physics/periodic_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_pile SOURCES polyhedra/voronoi_pile_test.cpp LIBS talus_core)
 talus_add_test(test_polyhedra_history SOURCES polyhedra/feature_history_test.cpp LIBS talus_core)
 add_subdirectory(stability)
