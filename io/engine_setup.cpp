@@ -93,7 +93,14 @@ std::vector<Wall> all_walls(const Scene& scene, const BuiltScene& built) {
 
 void choose_time_step(const Scene& scene, BuiltScene& built) {
   // Time step: from the lightest grain and the stiffest material in use.
-  const TimeStepBounds bounds = time_step_bounds(engine_scene(scene, built));
+  // The engine's own checks (core's validate_scene) back the scene's: one
+  // that only they catch is still the scene's error, not a crash.
+  TimeStepBounds bounds;
+  try {
+    bounds = time_step_bounds(engine_scene(scene, built));
+  } catch (const std::invalid_argument& error) {
+    throw SceneError({scene.source + ": " + error.what()});
+  }
   TimeStepChoice& t = built.time_step;
   t.lightest_mass = bounds.lightest_mass;
   t.stiffest = bounds.stiffest;
