@@ -224,6 +224,18 @@ material = "glass"
       {replaced(kSpheres, "name = \"base\"",
                 "name = \"base\"\nmaterial = \"glass\"\n[[walls]]\nname = \"drum\"\ntype = \"cylinder\"\npoint = [0.003, 0, 0]\nradius = 0.004"),
        "grains[2].position: the grain starts"},
+      // Periodic domains: without lo and hi, an axis twice, a wall across a
+      // periodic axis, a period shorter than three cells.
+      {replaced(kSpheres, "lo = [-0.1, -0.1, -0.001]\nhi = [0.1, 0.1, 0.05]", "periodic = [\"x\"]"),
+       "domain.periodic: needs domain.lo and domain.hi"},
+      {replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"x\", \"x\"]"),
+       "domain.periodic: names the axis \"x\" twice"},
+      {replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"w\"]"), "domain.periodic"},
+      {replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"z\"]"),
+       "walls[0].normal: has a component along the periodic axis z"},
+      {replaced(kSpheres, "lo = [-0.1, -0.1, -0.001]\nhi = [0.1, 0.1, 0.05]",
+                "lo = [-0.003, -0.1, -0.001]\nhi = [0.003, 0.1, 0.05]\nperiodic = [\"x\"]"),
+       "domain.periodic: the period along x (0.006 m) must be at least 3 x"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
@@ -922,6 +934,37 @@ TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
   const auto load = dataset(work_dir() / "resume_moving_whole" / "run.h5", "series/wall_load");
   ASSERT_GE(load.size(), 30u);
   EXPECT_LT(load[load.size() - 30 + 2], 0.0);
+}
+
+// A chute periodic in x and y (gravity tilted along x, a base plane): the
+// spheres slide and roll through the boundaries and touch across them, and
+// the run resumes bit for bit (the grains' images are in the checkpoint);
+// likewise the polyhedra scene made periodic, pushed towards x = lo.
+double periods_crossed(const fs::path& checkpoint) {
+  const talus::io::Checkpoint c = talus::io::read_checkpoint(checkpoint.string());
+  double n = 0;
+  for (double v : c.doubles("engine.grain.periodic_image")) n += std::fabs(v);
+  return n;
+}
+
+TEST(Cli, APeriodicSphereChuteResumesBitForBit) {
+  std::string scene = replaced(kSpherePyramid, "lo = [-0.01, -0.01, -0.001]\nhi = [0.01, 0.01, 0.02]",
+                               "lo = [-0.0025, -0.004, -0.001]\nhi = [0.0055, 0.004, 0.02]\nperiodic = [\"x\", \"y\"]");
+  scene = replaced(scene, "duration = 0.2", "duration = 0.04");
+  scene = replaced(scene, "frame_interval = 0.05\ncheckpoint_interval = 0.1", "frame_interval = 0.005\ncheckpoint_interval = 0.02");
+  scene = "gravity = [-5.0, 0.5, -8.5]\n" + scene.substr(0, scene.find("[[walls]]\nmaterial")) +
+          scene.substr(scene.find("[[grains]]"));
+  check_periodic_resume({"resume_periodic_spheres", scene, 0.02, "contacts.pair_key"});
+  EXPECT_GE(periods_crossed(work_dir() / "resume_periodic_spheres_whole" / "checkpoint.bin"), 1.0);
+}
+
+TEST(Cli, APeriodicPolyhedralRunResumesBitForBit) {
+  const std::string scene = "gravity = [-8.0, 0.0, -6.0]\n" +
+                            replaced(kPolyhedra, "[[materials]]",
+                                     "[domain]\nlo = [-0.001, -0.012, -0.001]\nhi = [0.023, 0.012, 0.02]\n"
+                                     "periodic = [\"x\", \"y\"]\n[[materials]]");
+  check_periodic_resume({"resume_periodic_poly", scene, 0.02, "contacts.feature_key"});
+  EXPECT_GE(periods_crossed(work_dir() / "resume_periodic_poly_whole" / "checkpoint.bin"), 1.0);
 }
 
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
