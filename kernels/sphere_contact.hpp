@@ -205,6 +205,9 @@ class SphereContacts {
         s, list, history_[current_], table, forces, pair_lost, history_dt, prediction_dt);
   }
 
+  // Spheres' pairs read their images from the pair list: nothing to keep.
+  void set_periodic(const DeviceView<Vec3*>&, const PeriodicBox&) {}
+
   // The walls' poses and velocities for the next evaluation (moving walls).
   void set_walls(const std::vector<RigidWall>& walls) {
     if constexpr (Physics::walls) copy_walls(walls, walls_);

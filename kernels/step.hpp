@@ -226,6 +226,7 @@ class Step final : public StepEngine {
                                       " extent holds fewer than 3 cells of the largest bounding diameter plus "
                                       "the skin: a grain could meet its own image; lengthen the period");
       wrap_positions(s_.position, image_, box_);
+      contacts_.set_periodic(image_, box_);
     }
     if (!(settings.skin > 0)) throw std::invalid_argument("Step: pair list skin must be > 0");
     if (Physics::walls != !walls.empty())

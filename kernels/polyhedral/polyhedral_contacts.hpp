@@ -98,7 +98,7 @@ class PolyhedralContacts {
   void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
                 const Real prediction_dt) {
     polyhedral::refresh_world_frame(s, shapes_, cache_);
-    if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_) relist(list, list);
+    if (polyhedral::track_vertex_motion(s, shapes_, motion_, image_, box_) > Real(0.5) * margin_) relist(list, list);
     const FeaturePairList& fp = lists_[current_];
     using Range = Kokkos::RangePolicy<ExecSpace>;
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
@@ -133,6 +133,13 @@ class PolyhedralContacts {
         touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
         motion_.path, skip_,    {fp, exact_}};
     Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+  }
+
+  // The grains' periodic images (kernels/periodic_box.hpp), before the first
+  // listing: the motion bound reads unwrapped positions.
+  void set_periodic(const DeviceView<Vec3*>& image, const PeriodicBox& box) {
+    image_ = image;
+    box_ = box;
   }
 
   // The walls' poses and velocities for the next evaluation (moving walls).
@@ -200,7 +207,7 @@ class PolyhedralContacts {
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
     polyhedral::set_pair_clearance(new_pairs, fresh, Physics::friction);
-    polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
+    polyhedral::reset_motion_reference(state_, motion_, image_, box_);  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
   }
@@ -253,6 +260,8 @@ class PolyhedralContacts {
   polyhedral::ExactEvaluations exact_;  // TeamPerPair: this step's exact evaluations (ExactEvaluationScan)
   WorldFrameCache cache_;               // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;  // u_i and P_i since the listing
+  DeviceView<Vec3*> image_;             // periodic images (no rows: none)
+  PeriodicBox box_;
   DeviceView<int*> counts_;
   DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;

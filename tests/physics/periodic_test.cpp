@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "core/shape.hpp"
@@ -37,6 +39,8 @@ double crossings(const Simulation& sim) {
   for (double v : st.real_block("grain.periodic_image")) n += std::fabs(v);
   return n;
 }
+
+double crossings_or_zero(const Simulation& sim, bool periodic) { return periodic ? crossings(sim) : 0.0; }
 
 SceneDescription box_scene(const std::array<bool, 3>& periodic, const Array3& lo, const Array3& hi,
                            const Array3& gravity = {0, 0, 0}) {
@@ -246,6 +250,28 @@ TEST(Periodic, AGrainFallingAlongAPeriodicAxisKeepsItsEnergy) {
   const double total0 = e0.kinetic() + e0.gravitational_potential, total1 = e1.kinetic() + e1.gravitational_potential;
   EXPECT_NEAR(total1, total0, 1e-9 * e1.kinetic());
   EXPECT_GT(e1.kinetic(), 0.5 * grain.mass * g * 0.09);
+}
+
+// A box drifting along a periodic axis, wrapping again and again, is
+// relisted as often as the same box drifting through a closed box as wide
+// as its path: a wrap is no motion for the polyhedral motion bound.
+TEST(Periodic, AWrapAloneCallsForNoRelisting) {
+  auto drift = [](const std::array<bool, 3>& periodic, double length) {
+    SceneDescription s = box_scene(periodic, {0, -0.01, -0.01}, {length, 0.01, 0.01});
+    s.materials[0] = make_material(10, 5, 0.5, 0.3);  // soft: a few hundred steps
+    const int g = add_grain(s, core::make_box_shape(1.6e-3, 1.6e-3, 1.2e-3, 2e-4), test::kDensity, 0,
+                            {0.006, 0, 0});
+    s.grains[g].velocity = {1.0, 0, 0};
+    Simulation sim(s);
+    sim.run_for(0.05);  // 5 cm: four periods of 12 mm
+    return std::make_pair(sim.step_engine().contact_work().feature_listings, crossings_or_zero(sim, periodic[0]));
+  };
+  const auto periodic = drift({true, false, false}, 0.012), closed = drift({false, false, false}, 0.1);
+  std::printf("drift: periodic %ld feature listings over %.0f wraps, closed %ld\n", periodic.first, periodic.second,
+              closed.first);
+  EXPECT_GE(periodic.second, 3.0);
+  EXPECT_GT(closed.first, 2);  // the drift alone relists
+  EXPECT_LE(periodic.first, closed.first + 1) << "relisted at wraps";
 }
 
 // A period shorter than 3 cells (a grain could meet its own image) and a
