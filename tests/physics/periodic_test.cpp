@@ -123,6 +123,65 @@ TEST(Periodic, APairAcrossTheBoundaryCollidesLikeThePairInsideTheBox) {
   EXPECT_LT(worst_position, 1e-12);
 }
 
+std::vector<Array3> torques_of(const Simulation& sim) {
+  auto t = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sim.step_engine().state().torque);
+  std::vector<Array3> out;
+  for (std::size_t i = 0; i < t.extent(0); ++i) out.push_back({t(i).x, t(i).y, t(i).z});
+  return out;
+}
+
+// Two rotated boxes (friction, damping, spins) touching across the boundary
+// and the same pair translated into a closed box: forces and torques (the
+// listing, exact evaluation, contact point and arms at the image) agree to
+// round-off at every step, while grain 0 wraps through hi mid-contact.
+TEST(Periodic, PolyhedraAcrossTheBoundaryCollideLikeThePairInsideTheBox) {
+  const double half = 0.01, period = 2 * half;
+  const Array3 lo{-half, -half, -half}, hi{half, half, half};
+  const core::Shape shape = core::make_box_shape(1.6e-3, 1.6e-3, 1.2e-3, 2e-4);
+  const std::array<double, 4> qi{0.9, 0.3, 0.2, 0.1}, qj{0.8, -0.1, 0.4, 0.3};
+  auto unit = [](std::array<double, 4> q) {
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (double& c : q) c /= n;
+    return q;
+  };
+  const Array3 xi{half - 2e-6, 0, 0}, xj{-half + 2e-6, 1.7e-3, 0.2e-3};  // j's image beside i, across hi
+  const Array3 vi{0.06, 0.02, 0}, vj{0.04, -0.03, 0.01}, wi{0, 0, 20}, wj{10, 0, -15};
+  auto scene = [&](bool periodic, double shift_i, double shift_j) {
+    SceneDescription s = box_scene({periodic, false, false}, lo, hi);
+    const int a = add_grain(s, shape, test::kDensity, 0, {xi[0] + shift_i, xi[1], xi[2]}, unit(qi));
+    const int b = add_grain(s, shape, test::kDensity, 0, {xj[0] + shift_j, xj[1], xj[2]}, unit(qj));
+    s.grains[a].velocity = vi;
+    s.grains[a].angular_velocity = wi;
+    s.grains[b].velocity = vj;
+    s.grains[b].angular_velocity = wj;
+    return s;
+  };
+  Simulation across(scene(true, 0, 0)), inside(scene(false, -half, period - half));
+  ASSERT_EQ(across.time_step(), inside.time_step());
+  double largest = 0, worst_force = 0, worst_torque = 0, largest_torque = 0;
+  bool wrapped = false;
+  long touching_steps = 0;
+  for (int n = 0; n < 300; ++n) {
+    const auto fa = forces_of(across), fb = forces_of(inside), ta = torques_of(across), tb = torques_of(inside);
+    if (fb[1][0] != 0 || fb[1][1] != 0 || fb[1][2] != 0) ++touching_steps;
+    for (int g = 0; g < 2; ++g)
+      for (int c = 0; c < 3; ++c) {
+        largest = std::max(largest, std::fabs(fb[g][c]));
+        largest_torque = std::max(largest_torque, std::fabs(tb[g][c]));
+        worst_force = std::max(worst_force, std::fabs(fa[g][c] - fb[g][c]));
+        worst_torque = std::max(worst_torque, std::fabs(ta[g][c] - tb[g][c]));
+      }
+    if (across.grains()[0].position[0] < 0) wrapped = true;
+    across.run_steps(1);
+    inside.run_steps(1);
+  }
+  EXPECT_TRUE(wrapped) << "grain 0 never crossed the boundary";
+  EXPECT_GT(touching_steps, 20);
+  EXPECT_GT(largest, 0.1);  // N
+  EXPECT_LT(worst_force, 1e-7 * largest);
+  EXPECT_LT(worst_torque, 1e-7 * largest_torque);
+}
+
 struct SlabStats {
   double momentum_drift = 0;  // largest |P(t) - P(0)| along the periodic axes
   double momentum_scale = 0;  // sum of m |v| at the start
