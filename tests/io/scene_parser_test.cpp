@@ -314,11 +314,28 @@ TEST(ResolvedScene, ANormalisedDirectionReadsBackToTheSameBits) {
   EXPECT_EQ(talus::io::scene_difference(resolved, again_text, "resolved", "read back"), "");
 }
 
+// The periodic axes are written out and read back as given.
+TEST(ResolvedScene, PeriodicAxesReadBack) {
+  const std::string text =
+      std::string(kSphereScene) + "\n[domain]\nlo = [-0.1, -0.1, -0.01]\nhi = [0.1, 0.1, 0.1]\nperiodic = [\"y\", \"x\"]\n";
+  const auto scene = parse_scene_text(text, "scene.toml");
+  EXPECT_EQ(scene.domain.periodic, (std::vector<std::string>{"y", "x"}));
+  const std::string resolved = talus::io::resolved_scene_toml(scene);
+  EXPECT_NE(resolved.find("periodic = [\"y\", \"x\"]"), std::string::npos) << resolved;
+  const auto again = parse_scene_text(resolved, "resolved.toml");
+  EXPECT_EQ(again.domain.periodic, scene.domain.periodic);
+  EXPECT_EQ(talus::io::scene_difference(resolved, talus::io::resolved_scene_toml(again), "resolved", "read back"), "");
+  // A scene without them writes an empty list, which reads back to none.
+  const auto plain = parse_scene_text(kSphereScene, "scene.toml");
+  EXPECT_TRUE(parse_scene_text(talus::io::resolved_scene_toml(plain), "resolved.toml").domain.periodic.empty());
+}
+
 TEST(ResolvedScene, ShippedConfigsParse) {
   for (const char* name : {"configs/default.toml", "configs/paper/square_5cm.toml", "configs/paper/triangle_6cm.toml",
                            "configs/paper/rect_6x3cm.toml", "configs/paper/rect_8x2cm.toml",
                            "configs/paper/circle_equal_area.toml", "configs/bench/sphere_bed_1e4.toml",
-                           "configs/bench/sphere_bed_1e5.toml", "configs/bench/sphere_bed_1e6.toml"}) {
+                           "configs/bench/sphere_bed_1e5.toml", "configs/bench/sphere_bed_1e6.toml",
+                           "configs/examples/periodic_chute.toml"}) {
     const std::string path = std::string(TALUS_SOURCE_DIR) + "/" + name;
     EXPECT_NO_THROW(talus::io::parse_scene_file(path)) << path;
   }
