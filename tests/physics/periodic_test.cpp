@@ -354,6 +354,44 @@ TEST(Periodic, BadPeriodicScenesAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("periodic z axis"), std::string::npos) << e.what();
   }
+  // A base turning about y would tilt its normal towards the periodic x axis.
+  SceneDescription turning = box_scene({true, false, false}, {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  add_sphere(turning, {0, 0, 0.002}, kR, test::kDensity);
+  turning.walls.push_back(WallDescription{});
+  turning.walls.back().material = turning.materials[0];
+  turning.walls.back().angular_velocity = {0, 1, 0};
+  try {
+    Simulation sim(turning);
+    ADD_FAILURE() << "a plane turning towards the periodic x axis was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("its rotation turns its normal towards the periodic x axis"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A slice of a long drum: an infinite cylinder along the periodic axis x,
+// turning about its axis, is accepted, and friction drags a sphere resting
+// on its bottom the way the drum's surface moves there: omega x r =
+// (-2, 0, 0) x (0, 0, -R) points to -y; nothing pushes it along x.
+TEST(Periodic, ADrumAlongThePeriodicAxisMayTurnAboutIt) {
+  SceneDescription s = box_scene({true, false, false}, {-0.01, -0.02, -0.02}, {0.01, 0.02, 0.02}, {0, 0, -9.81});
+  s.materials[0] = make_material(10, 5, 0.5, 0.3);  // soft: a time step of about 50 us
+  WallDescription drum;
+  drum.kind = WallKind::Cylinder;
+  drum.point = {0, 0, 0};
+  drum.normal = {1, 0, 0};
+  drum.radius = 0.015;
+  drum.material = s.materials[0];
+  drum.angular_velocity = {-2, 0, 0};
+  drum.motion_stop = 1.0;
+  s.walls.push_back(drum);
+  add_sphere(s, {0, 0, -0.015 + kR}, kR, test::kDensity);
+  Simulation sim(s);
+  sim.run_for(0.05);
+  const GrainDescription g = sim.grains()[0];
+  EXPECT_LT(g.velocity[1], -1e-3);  // m/s: dragged by the turning drum
+  EXPECT_NEAR(g.velocity[0], 0.0, 1e-12);
 }
 
 }  // namespace
