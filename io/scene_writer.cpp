@@ -1,4 +1,5 @@
-// The resolved scene: every key of the table written out, defaults included.
+// The resolved scene: every key of the table written out, defaults included
+// (an empty list that is its key's default left out).
 #include <sstream>
 
 #include "io/content_hash.hpp"
@@ -24,6 +25,12 @@ void write_keys(std::ostringstream& out, const std::vector<schema::KeySpec>& key
     }
     const auto value = spec.get(scene, index);
     if (!value) continue;  // an Optional key the scene does not use
+    // An empty list whose default is empty (domain.periodic of a closed box)
+    // reads back the same when left out, and a scene from before the key
+    // resolves as it did (its checkpoints resume).
+    if (spec.kind == schema::ValueKind::StringList && value->texts.empty() && spec.default_value &&
+        spec.default_value->texts.empty())
+      continue;
     out << spec.key << " = " << schema::to_toml(spec, *value) << "\n";
   }
 }

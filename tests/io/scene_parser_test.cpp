@@ -325,9 +325,12 @@ TEST(ResolvedScene, PeriodicAxesReadBack) {
   const auto again = parse_scene_text(resolved, "resolved.toml");
   EXPECT_EQ(again.domain.periodic, scene.domain.periodic);
   EXPECT_EQ(talus::io::scene_difference(resolved, talus::io::resolved_scene_toml(again), "resolved", "read back"), "");
-  // A scene without them writes an empty list, which reads back to none.
+  // A scene without them resolves as before the key existed (its
+  // checkpoints resume): no periodic line, which reads back to none.
   const auto plain = parse_scene_text(kSphereScene, "scene.toml");
-  EXPECT_TRUE(parse_scene_text(talus::io::resolved_scene_toml(plain), "resolved.toml").domain.periodic.empty());
+  const std::string plain_text = talus::io::resolved_scene_toml(plain);
+  EXPECT_EQ(plain_text.find("periodic"), std::string::npos) << plain_text;
+  EXPECT_TRUE(parse_scene_text(plain_text, "resolved.toml").domain.periodic.empty());
 }
 
 TEST(ResolvedScene, ShippedConfigsParse) {
