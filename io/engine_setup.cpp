@@ -94,6 +94,7 @@ std::pair<double, std::string> time_step_mass(const Scene& scene, const ::talus:
   d.gravity = scene.gravity;
   if (scene.domain.lo) d.domain_lo = *scene.domain.lo;
   if (scene.domain.hi) d.domain_hi = *scene.domain.hi;
+  for (const std::string& axis : scene.domain.periodic) d.periodic[static_cast<std::size_t>(axis[0] - 'x')] = true;
   d.skin = scene.simulation.skin.value_or(0.0);
   return d;
 }
@@ -120,9 +121,16 @@ std::vector<Wall> all_walls(const Scene& scene, const BuiltScene& built) {
 void choose_time_step(const Scene& scene, BuiltScene& built) {
   // Time step: from the lightest grain (or the mass dt_mass names) and the
   // stiffest material in use; the explicit scheme's limit is the lightest
-  // grain's whatever the rule.
+  // grain's whatever the rule. The engine's own checks (core's
+  // validate_scene) back the scene's: one that only they catch is still the
+  // scene's error, not a crash.
   const ::talus::SceneDescription engine = engine_scene(scene, built);
-  const TimeStepBounds bounds = time_step_bounds(engine);
+  TimeStepBounds bounds;
+  try {
+    bounds = time_step_bounds(engine);
+  } catch (const std::invalid_argument& error) {
+    throw SceneError({scene.source + ": " + error.what()});
+  }
   TimeStepChoice& t = built.time_step;
   t.lightest_mass = bounds.lightest_mass;
   t.stiffest = bounds.stiffest;
@@ -174,8 +182,32 @@ void choose_time_step(const Scene& scene, BuiltScene& built) {
   }
 }
 
+namespace {
+
+// Each period must hold 3 cells of the largest cutoff (2 r_max + skin), so
+// that no grain meets its own image (kernels/periodic_box.hpp); the grains
+// and the skin are known once the scene is built.
+void check_periods(const Scene& scene, const BuiltScene& built) {
+  if (scene.domain.periodic.empty() || !scene.domain.lo || !scene.domain.hi) return;
+  double r_max = 0.0;
+  for (const core::Shape& s : built.shapes) r_max = std::max(r_max, core::bounding_radius(s));
+  const double least = 3.0 * (2.0 * r_max + scene.simulation.skin.value_or(core::default_skin(built.shapes)));
+  for (const std::string& axis : scene.domain.periodic) {
+    const std::size_t a = static_cast<std::size_t>(axis[0] - 'x');
+    const double period = (*scene.domain.hi)[a] - (*scene.domain.lo)[a];
+    if (!(period >= least))
+      throw SceneError({scene.place_of("domain.periodic") + ": domain.periodic: the period along " + axis + " (" +
+                        schema::format_real(period) + " m) must be at least 3 x (the largest bounding diameter "
+                        "plus the skin) = " + short_number(least) +
+                        " m, so that no grain meets its own image: widen domain.lo/hi along " + axis});
+  }
+}
+
+}  // namespace
+
 BuiltScene prepare_scene(Scene& scene) {
   BuiltScene built = build_scene(scene);
+  check_periods(scene, built);
   choose_time_step(scene, built);
   return built;
 }

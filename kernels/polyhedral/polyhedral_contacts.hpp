@@ -98,18 +98,18 @@ class PolyhedralContacts {
   void evaluate(const GrainState& s, const PairList& list, const MaterialTable& table, const Real history_dt,
                 const Real prediction_dt) {
     polyhedral::refresh_world_frame(s, shapes_, cache_);
-    if (polyhedral::track_vertex_motion(s, shapes_, motion_) > Real(0.5) * margin_) relist(list, list);
+    if (polyhedral::track_vertex_motion(s, shapes_, motion_, image_, box_) > Real(0.5) * margin_) relist(list, list);
     const FeaturePairList& fp = lists_[current_];
     using Range = Kokkos::RangePolicy<ExecSpace>;
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
       // Geometry, then pairs: a thread per grain pair, entries in list order.
-      polyhedral::FeaturePairGeometryPerPair pass{shapes_, s,            cache_,   list.first, list.second,
-                                                  fp,      motion_.path, touches_, geometry_,  skip_};
+      polyhedral::FeaturePairGeometryPerPair pass{shapes_,  s,        cache_,    list.first, list.second, list.shift,
+                                                  fp,       motion_.path, touches_, geometry_,  skip_};
       int exact = 0;
       Kokkos::parallel_reduce("talus::polyhedral::geometry::per_pair", Range(0, list.pair_count), pass, exact);
       exact_evaluations_ += exact;
       polyhedral::PairEvaluation<Physics, polyhedral::AllEntries> eval{
-          shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+          shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
           touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
           motion_.path, skip_,    {fp}};
       Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
@@ -124,15 +124,22 @@ class PolyhedralContacts {
                          Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()), scan);
     int exact = 0;
     Kokkos::deep_copy(exact, exact_.count);
-    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,            cache_,   list.first, list.second,
+    polyhedral::ExactFeaturePairGeometry geometry{shapes_, s,        cache_,    list.first, list.second, list.shift,
                                                   fp,      motion_.path, touches_, geometry_,  exact_.entry};
     Kokkos::parallel_for("talus::polyhedral::geometry::exact", Range(0, exact), geometry);
     exact_evaluations_ += exact;
     polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
-        shapes_,    s,          list.first,    list.second,  table.grain_grain, fp,
+        shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
         touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
         motion_.path, skip_,    {fp, exact_}};
     Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+  }
+
+  // The grains' periodic images (kernels/periodic_box.hpp), before the first
+  // listing: the motion bound reads unwrapped positions.
+  void set_periodic(const DeviceView<Vec3*>& image, const PeriodicBox& box) {
+    image_ = image;
+    box_ = box;
   }
 
   // The walls' poses and velocities for the next evaluation (moving walls).
@@ -200,7 +207,7 @@ class PolyhedralContacts {
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
     polyhedral::set_pair_clearance(new_pairs, fresh, Physics::friction);
-    polyhedral::reset_motion_reference(state_, motion_);  // the poses are the new reference
+    polyhedral::reset_motion_reference(state_, motion_, image_, box_);  // the poses are the new reference
     current_ = 1 - current_;
     ++relists_;
   }
@@ -253,6 +260,8 @@ class PolyhedralContacts {
   polyhedral::ExactEvaluations exact_;  // TeamPerPair: this step's exact evaluations (ExactEvaluationScan)
   WorldFrameCache cache_;               // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;  // u_i and P_i since the listing
+  DeviceView<Vec3*> image_;             // periodic images (no rows: none)
+  PeriodicBox box_;
   DeviceView<int*> counts_;
   DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;

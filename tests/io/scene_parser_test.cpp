@@ -315,6 +315,25 @@ TEST(ResolvedScene, ANormalisedDirectionReadsBackToTheSameBits) {
   EXPECT_EQ(talus::io::scene_difference(resolved, again_text, "resolved", "read back"), "");
 }
 
+// The periodic axes are written out and read back as given.
+TEST(ResolvedScene, PeriodicAxesReadBack) {
+  const std::string text =
+      std::string(kSphereScene) + "\n[domain]\nlo = [-0.1, -0.1, -0.01]\nhi = [0.1, 0.1, 0.1]\nperiodic = [\"y\", \"x\"]\n";
+  const auto scene = parse_scene_text(text, "scene.toml");
+  EXPECT_EQ(scene.domain.periodic, (std::vector<std::string>{"y", "x"}));
+  const std::string resolved = talus::io::resolved_scene_toml(scene);
+  EXPECT_NE(resolved.find("periodic = [\"y\", \"x\"]"), std::string::npos) << resolved;
+  const auto again = parse_scene_text(resolved, "resolved.toml");
+  EXPECT_EQ(again.domain.periodic, scene.domain.periodic);
+  EXPECT_EQ(talus::io::scene_difference(resolved, talus::io::resolved_scene_toml(again), "resolved", "read back"), "");
+  // A scene without them resolves as before the key existed (its
+  // checkpoints resume): no periodic line, which reads back to none.
+  const auto plain = parse_scene_text(kSphereScene, "scene.toml");
+  const std::string plain_text = talus::io::resolved_scene_toml(plain);
+  EXPECT_EQ(plain_text.find("periodic"), std::string::npos) << plain_text;
+  EXPECT_TRUE(parse_scene_text(plain_text, "resolved.toml").domain.periodic.empty());
+}
+
 // Every scene shipped under configs/ (sweep files aside) parses and reads
 // back to itself.
 TEST(ResolvedScene, ShippedConfigsParse) {
@@ -335,7 +354,7 @@ TEST(ResolvedScene, ShippedConfigsParse) {
       ADD_FAILURE() << path << ": " << error.what();
     }
   }
-  EXPECT_GE(scenes, 19);
+  EXPECT_GE(scenes, 20);
 }
 
 TEST(SceneReference, DocumentMatchesTheKeyTable) {
