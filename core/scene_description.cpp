@@ -113,6 +113,22 @@ void validate_scene(const SceneDescription& scene) {
             ": sphero-polyhedra against the outside of a cylinder need edge and face contacts with it, which "
             "talus does not have (only vertices touch walls); use spheres, or grains inside the cylinder");
     }
+    if (wall.kind == WallKind::Mesh) {
+      if (!(wall.sphero_radius > 0) || !std::isfinite(wall.sphero_radius))
+        throw std::invalid_argument("wall " + std::to_string(w) + ": a mesh wall needs a finite sphero-radius > 0");
+      if (wall.mesh_triangles.empty())
+        throw std::invalid_argument("wall " + std::to_string(w) + ": a mesh wall needs at least one triangle");
+      for (const Array3& v : wall.mesh_vertices)
+        if (!finite3(v)) throw std::invalid_argument("wall " + std::to_string(w) + ": a mesh vertex is not finite");
+      for (const auto& t : wall.mesh_triangles)
+        for (int v : t)
+          if (v < 0 || v >= static_cast<int>(wall.mesh_vertices.size()))
+            throw std::invalid_argument("wall " + std::to_string(w) + ": a triangle names vertex " +
+                                        std::to_string(v) + " of " + std::to_string(wall.mesh_vertices.size()));
+      if (wall.moves())
+        throw std::invalid_argument("wall " + std::to_string(w) +
+                                    ": a mesh wall cannot move (no prescribed motion for meshes yet)");
+    }
     if (!finite3(wall.velocity) || !finite3(wall.angular_velocity) || !finite3(wall.pivot) ||
         !(wall.motion_start >= 0) || !std::isfinite(wall.motion_start) || !std::isfinite(wall.motion_stop))
       throw std::invalid_argument("wall " + std::to_string(w) +

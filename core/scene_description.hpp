@@ -27,7 +27,7 @@ struct GrainDescription {
   int material_id = 0;
 };
 
-enum class WallKind { Plane, Cylinder };
+enum class WallKind { Plane, Cylinder, Mesh };
 
 // A rigid wall (kernels/rigid_wall.hpp) and its prescribed motion
 // (kernels/wall_motion.hpp): still before motion_start and from motion_stop
@@ -39,6 +39,12 @@ struct WallDescription {
   double radius = 0;       // cylinder
   double length = 0;       // cylinder; 0: infinite
   bool inside = true;      // cylinder: grains inside it
+  // Mesh (kernels/mesh_wall.hpp): world-frame vertices at t = 0, triangles
+  // by vertex index, the triangles' sphero-radius; `point` is the reference
+  // point of its load's torque. A mesh wall does not move.
+  std::vector<Array3> mesh_vertices;
+  std::vector<std::array<int, 3>> mesh_triangles;
+  double sphero_radius = 0;
   Array3 velocity{0, 0, 0};
   Array3 angular_velocity{0, 0, 0};
   Array3 pivot{0, 0, 0};

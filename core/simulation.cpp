@@ -171,7 +171,18 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   for (const auto& w : scene.walls) walls_move = walls_move || w.moves();
   for (const auto& w : scene.walls) {
     RigidWall rigid;
-    rigid.shape = w.kind == WallKind::Cylinder ? WallShape::Cylinder : WallShape::Plane;
+    rigid.shape = w.kind == WallKind::Cylinder ? WallShape::Cylinder
+                  : w.kind == WallKind::Mesh   ? WallShape::Mesh
+                                               : WallShape::Plane;
+    if (w.kind == WallKind::Mesh) {
+      MeshWallInput mesh;
+      mesh.wall = static_cast<int>(in.walls.size());
+      mesh.sphero_radius = w.sphero_radius;
+      mesh.point = to_vec(w.point);
+      for (const Array3& v : w.mesh_vertices) mesh.vertices.push_back(to_vec(v));
+      mesh.triangles = w.mesh_triangles;
+      in.step.meshes.push_back(std::move(mesh));
+    }
     rigid.point = to_vec(w.point);
     const Vec3 normal = to_vec(w.normal);
     rigid.normal = normal / norm(normal);

@@ -13,7 +13,9 @@
 
 namespace talus {
 
-enum class WallShape : int { Plane = 0, Cylinder = 1 };
+// A mesh wall's row here carries its material, load and pose rows; its
+// triangles are kernels/mesh_wall.hpp's, and wall_gap sees no surface.
+enum class WallShape : int { Plane = 0, Cylinder = 1, Mesh = 2 };
 
 struct RigidWall {
   WallShape shape = WallShape::Plane;
@@ -45,6 +47,7 @@ inline constexpr Real kNoWallContact = Real(1e300);
 // least gap(centre) - reach from the surface (the skip of wall_contacts).
 KOKKOS_INLINE_FUNCTION WallGap wall_gap(const RigidWall& w, const Vec3& p, const bool bounded = true) {
   if (w.shape == WallShape::Plane) return {dot(p - w.point, w.normal), w.normal};
+  if (w.shape == WallShape::Mesh) return {kNoWallContact, w.normal};
   const Vec3 d = p - w.point;
   const Real s = dot(d, w.normal);
   const Vec3 radial = d - s * w.normal;

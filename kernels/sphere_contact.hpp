@@ -105,6 +105,7 @@ void evaluate_sphere_pairs(const GrainState& s, const PairList& list, const Cont
 
 #include <kernels/energy.hpp>
 #include <kernels/engine_state.hpp>
+#include <kernels/mesh_wall_contacts.hpp>
 #include <kernels/rigid_wall.hpp>
 #include <kernels/wall_load.hpp>
 
@@ -131,6 +132,8 @@ struct SphereWallContacts {
   DeviceView<Vec3*> last_force;
   Vec3 gravity;
   WallLoadRecorder load;
+  MeshWalls mesh;  // the mesh walls' triangles (none: triangle_count 0)
+  MeshContactHistory mesh_history;
 
   // Called before the gather stores the new force: last_force(i) is still the
   // previous step's, used to predict the dashpot's velocity (contact_law.hpp).
@@ -156,6 +159,10 @@ struct SphereWallContacts {
       // and cross(arm, f) is what the call added to the grain's torque.
       if (load.record) load.store(i, k, {-f, cross(x - wall.point, -f) - (torque - torque_before)});
     }
+    // After the analytic walls, whose loop stored a mesh wall's load row empty.
+    if (mesh.triangle_count > 0)
+      add_sphere_mesh_contacts<Physics>(mesh, mesh_history, laws, load, i, mat, x, r, v, v_predicted, w, m,
+                                        history_dt, force, torque, lost);
   }
 };
 
@@ -213,7 +220,14 @@ class SphereContacts {
   SphereWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table, const Vec3& gravity,
                                             const WallLoadRecorder& load) const {
     return {wall_count_, walls_, table.wall_grain, wall_history_, s.position, s.orientation, s.velocity,
-            s.angular_velocity, s.bounding_radius, s.mass, s.material_id, s.force, gravity, load};
+            s.angular_velocity, s.bounding_radius, s.mass, s.material_id, s.force, gravity, load, mesh_,
+            mesh_history_};
+  }
+
+  // The mesh walls (step.hpp builds them and owns their history).
+  void set_meshes(const MeshWalls& mesh, const MeshContactHistory& history) {
+    mesh_ = mesh;
+    mesh_history_ = history;
   }
 
   // Elastic energy, contact counts and the largest overlap.
@@ -368,6 +382,8 @@ class SphereContacts {
   ContactHistory history_[2];
   DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;
+  MeshWalls mesh_;
+  MeshContactHistory mesh_history_;
 };
 
 struct SphereFamily {

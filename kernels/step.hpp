@@ -22,6 +22,8 @@
 #include <kernels/pair_list.hpp>
 #include <kernels/contact_history.hpp>
 #include <kernels/contact_law.hpp>
+#include <kernels/mesh_wall.hpp>
+#include <kernels/mesh_wall_contacts.hpp>
 #include <kernels/rigid_wall.hpp>
 #include <kernels/wall_load.hpp>
 #include <kernels/wall_motion.hpp>
@@ -66,6 +68,10 @@ struct StepSettings {
   // Record the load on each wall (kernels/wall_load.hpp) at the last step of
   // every advance(), for wall_loads().
   bool record_wall_loads = false;
+  // The mesh walls' triangles (kernels/mesh_wall.hpp), each naming its row
+  // among the walls (a WallShape::Mesh wall, which carries its material and
+  // load row).
+  std::vector<MeshWallInput> meshes;
 };
 
 // Host-side interface: the time loop holds one instantiation through it.
@@ -225,10 +231,23 @@ class Step final : public StepEngine {
       grain_lost_ = DeviceView<ContactDissipation*>("grain_lost", s_.count);
       grain_lost_last_ = DeviceView<ContactDissipation*>("grain_lost_last", s_.count);
     }
+    if (!settings.meshes.empty()) {
+      for (const MeshWallInput& m : settings.meshes)
+        if (m.wall < 0 || m.wall >= static_cast<int>(walls.size()) || walls[m.wall].shape != WallShape::Mesh)
+          throw std::invalid_argument("Step: a mesh names a wall row that is not a mesh wall");
+      if (walls_move_)
+        for (const MeshWallInput& m : settings.meshes)
+          if (!settings.wall_motions[m.wall].empty())
+            throw std::invalid_argument("Step: mesh walls do not move (a prescribed motion on a mesh wall)");
+      mesh_ = build_mesh_walls(settings.meshes, max_bounding_radius(s_));
+      if constexpr (Physics::friction) mesh_history_ = MeshContactHistory(s_.count);
+      contacts_.set_meshes(mesh_, mesh_history_);
+    }
     rebuild();
     // Forces at t = 0 for the first half kick; history does not grow (dt 0).
     contacts_.evaluate(s_, lists_[current_], table_, 0, 0);
     gather<false>(0, true);
+    mesh_history_.check();
   }
 
   void advance(long steps) override {
@@ -243,6 +262,7 @@ class Step final : public StepEngine {
       contacts_.evaluate(s_, lists_[current_], table_, dt, Real(0.5) * dt);
       gather<true>(dt, n == steps - 1);
     }
+    mesh_history_.check();  // once an advance: a grain beyond its mesh contact slots stops the run
   }
 
   EnergyReport energy() const override {
@@ -275,6 +295,24 @@ class Step final : public StepEngine {
       out.reals["energy.lost_last"] = state_io::export_rows(grain_lost_last_);
     }
     contacts_.export_history(lists_[current_], out);
+    if (mesh_history_.count.extent(0) > 0) {
+      auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.count);
+      out.integers["contacts.mesh_count"] = std::vector<std::int64_t>(count.data(), count.data() + count.extent(0));
+      auto key = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.key);
+      auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.xi);
+      auto point = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.point);
+      std::vector<std::int64_t> keys;
+      std::vector<double> values, points;
+      for (std::size_t i = 0; i < key.extent(0); ++i)
+        for (std::size_t k = 0; k < key.extent(1); ++k) {
+          keys.push_back(static_cast<std::int64_t>(key(i, k)));
+          state_io::put(values, xi(i, k));
+          state_io::put(points, point(i, k));
+        }
+      out.integers["contacts.mesh_key"] = keys;
+      out.reals["contacts.mesh_xi"] = values;
+      out.reals["contacts.mesh_point"] = points;
+    }
     if (walls_move_) out.integers["clock.steps"] = {steps_done_};  // where the moving walls are
     return out;
   }
@@ -301,6 +339,38 @@ class Step final : public StepEngine {
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
+    if (mesh_history_.count.extent(0) > 0) {
+      const std::vector<std::int64_t>& counts = in.integer_block("contacts.mesh_count");
+      if (counts.size() != mesh_history_.count.extent(0))
+        throw std::runtime_error("engine state: contacts.mesh_count has the wrong size");
+      auto count = Kokkos::create_mirror_view(mesh_history_.count);
+      for (std::size_t i = 0; i < counts.size(); ++i) {
+        if (counts[i] < 0 || counts[i] > kMeshContactsPerGrain)
+          throw std::runtime_error("engine state: contacts.mesh_count out of range");
+        count(i) = static_cast<int>(counts[i]);
+      }
+      Kokkos::deep_copy(mesh_history_.count, count);
+      const std::vector<std::int64_t>& keys = in.integer_block("contacts.mesh_key");
+      const std::vector<double>& values = in.real_block("contacts.mesh_xi");
+      const std::vector<double>& points = in.real_block("contacts.mesh_point");
+      const std::size_t slots = mesh_history_.key.extent(0) * mesh_history_.key.extent(1);
+      if (keys.size() != slots) throw std::runtime_error("engine state: contacts.mesh_key has the wrong size");
+      state_io::check_size(values, 3 * slots, "contacts.mesh_xi");
+      state_io::check_size(points, 3 * slots, "contacts.mesh_point");
+      auto key = Kokkos::create_mirror_view(mesh_history_.key);
+      auto xi = Kokkos::create_mirror_view(mesh_history_.xi);
+      auto point = Kokkos::create_mirror_view(mesh_history_.point);
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < key.extent(0); ++i)
+        for (std::size_t k = 0; k < key.extent(1); ++k, ++at) {
+          key(i, k) = static_cast<std::uint64_t>(keys[at]);
+          xi(i, k) = state_io::vec3_at(values, at);
+          point(i, k) = state_io::vec3_at(points, at);
+        }
+      Kokkos::deep_copy(mesh_history_.key, key);
+      Kokkos::deep_copy(mesh_history_.xi, xi);
+      Kokkos::deep_copy(mesh_history_.point, point);
+    }
   }
 
   std::vector<RigidWall> walls() const override {
@@ -384,6 +454,8 @@ class Step final : public StepEngine {
   bool walls_move_ = false;
   std::int64_t steps_done_ = 0;   // since t = 0, resumes included
   DeviceView<WallLoad**> wall_loads_;  // [grain][wall], where recorded
+  MeshWalls mesh_;                      // the mesh walls' triangles, where the scene has them
+  MeshContactHistory mesh_history_;     // their contacts' springs (friction)
 };
 
 }  // namespace talus

@@ -70,6 +70,7 @@ talus_add_host_test(test_core_shape SOURCES core/shape_test.cpp LIBS talus_geome
 talus_add_host_test(test_core_mass_properties SOURCES core/mass_properties_test.cpp LIBS talus_geometry)
 talus_add_test(test_physics_impact SOURCES physics/sphere_impact_test.cpp LIBS talus_core)
 talus_add_test(test_physics_moving_wall SOURCES physics/moving_wall_test.cpp LIBS talus_core)
+talus_add_test(test_physics_mesh_wall SOURCES physics/mesh_wall_test.cpp LIBS talus_core)
 talus_add_test(test_core_step_pipeline SOURCES core/step_pipeline_test.cpp LIBS talus_io)
 talus_add_host_test(test_core_erosion SOURCES core/erosion_test.cpp LIBS talus_geometry)
 talus_add_host_test(test_core_cross_section SOURCES core/cross_section_test.cpp LIBS talus_geometry)

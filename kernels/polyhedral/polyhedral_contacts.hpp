@@ -143,7 +143,14 @@ class PolyhedralContacts {
 
   PolyhedralWallContacts<Physics> wall_contacts(const GrainState& s, const MaterialTable& table, const Vec3& gravity,
                                                 const WallLoadRecorder& load) const {
-    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity, load};
+    return {wall_count_, walls_, table.wall_grain, wall_history_, wall_touching_, shapes_, cache_, s, gravity, load,
+            mesh_, mesh_history_};
+  }
+
+  // The mesh walls (step.hpp builds them and owns their history).
+  void set_meshes(const MeshWalls& mesh, const MeshContactHistory& history) {
+    mesh_ = mesh;
+    mesh_history_ = history;
   }
 
   // Elastic energy, contact counts and the largest overlap. pair_contacts
@@ -257,6 +264,8 @@ class PolyhedralContacts {
   DeviceView<RigidWall*> walls_;
   DeviceView<Vec3**> wall_history_;
   DeviceView<int**> wall_touching_;
+  MeshWalls mesh_;
+  MeshContactHistory mesh_history_;
 };
 
 struct PolyhedronFamily {

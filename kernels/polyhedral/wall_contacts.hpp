@@ -4,6 +4,7 @@
 #include <kernels/contact_kinematics.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/materials.hpp>
+#include <kernels/polyhedral/mesh_wall_contacts.hpp>
 #include <kernels/rigid_wall.hpp>
 #include <kernels/wall_load.hpp>
 #include <kernels/polyhedral/world_frame.hpp>
@@ -31,6 +32,8 @@ struct PolyhedralWallContacts {
   GrainState s;
   Vec3 gravity;
   WallLoadRecorder load;
+  MeshWalls mesh;  // the mesh walls' triangles (none: triangle_count 0)
+  MeshContactHistory mesh_history;
 
   // Called before the gather stores the new force: s.force(i) and s.torque(i)
   // are still the previous step's, used to predict the dashpot's velocity.
@@ -100,6 +103,10 @@ struct PolyhedralWallContacts {
       (void)touching;
       if (load.record) load.store(i, k, on_wall);
     }
+    // After the analytic walls, whose loop stored a mesh wall's load row empty.
+    if (mesh.triangle_count > 0)
+      add_polyhedral_mesh_contacts<Physics>(mesh, mesh_history, laws, load, shapes, s, g, i, gravity, history_dt,
+                                            prediction_dt, force, torque, lost);
   }
 };
 

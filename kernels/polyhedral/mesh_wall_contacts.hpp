@@ -1,0 +1,138 @@
+#pragma once
+// Mesh wall contacts of a polyhedral grain (docs/mesh_walls.md), inside the
+// per-grain gather. Each near triangle is a flat core of sphero-radius r_t;
+// the feature pairs are those of the narrow phase (docs/narrow_phase.md)
+// with the triangle as the second core:
+//  * grain vertex – triangle face, mesh edge or mesh vertex: the closest
+//    point of the triangle to the vertex under mesh_point_contact's rule
+//    (one contact per mesh feature however many triangles share it); a
+//    vertex near a mesh edge defers to an edge of its own that crosses that
+//    edge (the crossing rule, crossing_owns), and one near a mesh vertex to
+//    a face of its own that takes the mesh vertex;
+//  * grain edge – mesh edge: the crossing rule, with the normal in the
+//    mesh edge's region; taken by the edge's lowest triangle;
+//  * grain face – mesh vertex: the vertex in the face's prism, the normal
+//    in the vertex's region; taken by the vertex's lowest triangle.
+// Flat features (a coplanar diagonal, a vertex inside a flat patch) take no
+// edge-edge or face-vertex contact: the faces around them carry it.
+// Not covered: a mesh vertex against a grain edge outside both of its
+// faces' prisms (the E–V pair of the narrow phase); a spike of the mesh
+// there is touched by the grain's faces or vertices only.
+#include <kernels/contact_kinematics.hpp>
+#include <kernels/feature_distance.hpp>
+#include <kernels/feature_pairs.hpp>
+#include <kernels/mesh_wall_contacts.hpp>
+#include <kernels/polyhedral/world_frame.hpp>
+#include <kernels/shape_table.hpp>
+#include <kernels/state.hpp>
+
+namespace talus {
+
+template <class Physics>
+KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, const MeshContactHistory& history,
+                                                         const DeviceView<PairLaw**>& laws,
+                                                         const WallLoadRecorder& load, const ShapeTable& shapes,
+                                                         const GrainState& s, const GrainPose& g, const int i,
+                                                         const Vec3& gravity, const Real history_dt,
+                                                         const Real prediction_dt, Vec3& force, Vec3& torque,
+                                                         ContactDissipation& lost) {
+  const Vec3 vel = s.velocity(i), wb = s.angular_velocity(i);
+  const Vec3 w = rotate(g.orientation, wb);
+  const Real m = s.mass(i), r = shapes.sphero_radius(g.shape), core = shapes.core_radius(g.shape);
+  const int v0 = shapes.vertex_begin(g.shape), v1 = shapes.vertex_begin(g.shape + 1);
+  const int e0 = shapes.edge_begin(g.shape), e1 = shapes.edge_begin(g.shape + 1);
+  const int f0 = shapes.face_begin(g.shape), f1 = shapes.face_begin(g.shape + 1);
+  const Vec3 centre = g.position;
+  MeshContactStep<Physics> step(mesh, history, laws, load, i, s.material_id(i), m, history_dt, centre);
+  // One contact: p_grain on the core, n from the mesh to the grain.
+  const auto touch = [&](const std::uint64_t key, const int mi, const Vec3& p_grain, const Vec3& n,
+                         const Real overlap) {
+    const Vec3 arm = (p_grain - centre) - (r - Real(0.5) * overlap) * n;
+    Real vn_predicted = 0;
+    if constexpr (Physics::damping)
+      vn_predicted = dot(predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
+                                                  s.torque(i), gravity, arm, prediction_dt),
+                         n);
+    (void)prediction_dt;
+    step.contact(key, mi, n, overlap, arm, point_velocity(vel, w, arm), vn_predicted, force, torque, lost);
+  };
+  const Real reach = core + r + mesh.max_radius;
+  const Vec3 box{reach, reach, reach};
+  for_each_near_triangle(mesh, centre - box, centre + box, [&](const int t) {
+    const int mi = mesh.tri_mesh(t);
+    const Real rt = mesh.mesh_radius(mi), touching = r + rt;
+    if (norm(centre - closest_triangle_feature(mesh, t, centre).closest) > core + touching) return;
+    const Vec3 nt = mesh.tri_normal(t);
+    // Grain vertices against the triangle's closest feature.
+    for (int v = v0; v < v1; ++v) {
+      const Vec3 p = narrow::world_vertex(shapes, g, v);
+      const MeshPointContact c = mesh_point_contact(mesh, t, p);
+      if (!c.owned) continue;
+      const Vec3 d = p - c.closest;
+      const Real overlap = touching - norm(d);
+      if (!(overlap > 0)) continue;
+      bool deferred = false;
+      if (c.kind == MeshFeature::Edge) {
+        const int slot = edge_slot(mesh, t, c.id);
+        const Vec3 a = mesh.corner(t, slot), b = mesh.corner(t, slot + 1 < 3 ? slot + 1 : 0);
+        for (int k = shapes.vertex_edge_begin(v); k < shapes.vertex_edge_begin(v + 1) && !deferred; ++k) {
+          const Vec3 other = narrow::world_vertex(shapes, g, narrow::other_vertex(shapes, shapes.vertex_edges(k), v));
+          deferred = narrow::crossing_owns(p, other, a, b);
+        }
+      } else if (c.kind == MeshFeature::Vertex && mesh.vertex_active(c.id)) {
+        for (int k = shapes.vertex_face_begin(v); k < shapes.vertex_face_begin(v + 1) && !deferred; ++k) {
+          const int f = shapes.vertex_faces(k), begin = shapes.face_loop_begin(f);
+          const Vec3 nf = narrow::world_face_normal(shapes, g, f);
+          const PointPolygonDistance pp = point_polygon_distance(
+              c.closest, nf, shapes.face_loop_begin(f + 1) - begin, narrow::WorldLoopVertex{shapes, g, begin});
+          deferred = pp.inside && pp.height > Real(-0.5) * shapes.face_depth(f) && in_vertex_region(mesh, c.id, -nf);
+        }
+      }
+      if (deferred) continue;
+      bool ok = true;
+      const Vec3 side = dot(centre - c.closest, nt) < 0 ? -nt : nt;
+      const Vec3 n = unit_or_fallback(d, max_abs_coordinate(p) + max_abs_coordinate(c.closest), side, ok);
+      const auto kind = c.kind == MeshFeature::Face   ? MeshContactKind::PointFace
+                        : c.kind == MeshFeature::Edge ? MeshContactKind::PointEdge
+                                                      : MeshContactKind::PointVertex;
+      touch(mesh_contact_key(kind, v - v0, c.id), mi, p, n, overlap);
+    }
+    // Grain edges against the mesh edges this triangle takes.
+    for (int slot = 0; slot < 3; ++slot) {
+      const int e = mesh.tri_edge(t, slot);
+      if (mesh.edge_owner(e) != t || !mesh.edge_active(e)) continue;
+      const Vec3 a = mesh.corner(t, slot), b = mesh.corner(t, slot + 1 < 3 ? slot + 1 : 0);
+      for (int ge = e0; ge < e1; ++ge) {
+        const Vec3 q0 = narrow::world_vertex(shapes, g, shapes.edge_vertex(ge, 0));
+        const Vec3 q1 = narrow::world_vertex(shapes, g, shapes.edge_vertex(ge, 1));
+        if (!narrow::crossing_owns(a, b, q0, q1)) continue;
+        const SegmentSegmentDistance sd = segment_segment_distance(a, b, q0, q1, centre - a);
+        Vec3 n = cross(b - a, q1 - q0);
+        n = n / norm(n);  // not parallel: crossing_owns
+        if (dot(n, centre - sd.p_i) < 0) n = -n;
+        const Real overlap = touching - dot(sd.p_j - sd.p_i, n);
+        if (!(overlap > 0) || !in_edge_region(mesh, e, n)) continue;
+        touch(mesh_contact_key(MeshContactKind::EdgeEdge, ge - e0, e), mi, sd.p_j, n, overlap);
+      }
+    }
+    // Mesh vertices this triangle takes against the grain's faces.
+    for (int slot = 0; slot < 3; ++slot) {
+      const int q = mesh.tri_vertex(t, slot);
+      if (mesh.vertex_owner(q) != t || !mesh.vertex_active(q)) continue;
+      const Vec3 Q = mesh.vertex(q);
+      for (int f = f0; f < f1; ++f) {
+        const Vec3 nf = narrow::world_face_normal(shapes, g, f);
+        const int begin = shapes.face_loop_begin(f);
+        const PointPolygonDistance pp = point_polygon_distance(Q, nf, shapes.face_loop_begin(f + 1) - begin,
+                                                               narrow::WorldLoopVertex{shapes, g, begin});
+        if (!pp.inside || !(pp.height > Real(-0.5) * shapes.face_depth(f))) continue;
+        const Real overlap = touching - pp.height;
+        if (!(overlap > 0) || !in_vertex_region(mesh, q, -nf)) continue;
+        touch(mesh_contact_key(MeshContactKind::FaceVertex, f - f0, q), mi, Q - pp.height * nf, -nf, overlap);
+      }
+    }
+  });
+  step.finish(force, torque, lost);
+}
+
+}  // namespace talus

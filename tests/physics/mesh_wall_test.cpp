@@ -1,0 +1,280 @@
+// Triangle-mesh walls (docs/mesh_walls.md) against the analytic plane and
+// against theory: a sphere and a cube on a square of two triangles follow the
+// plane's trajectory (one contact where the diagonal is, not two) and rest
+// with their weight on it; a sphere rolls across the diagonal and over a
+// convex ridge without a force jump; a resumed run is bitwise the
+// uninterrupted one; a mesh of many triangles gives the two-triangle result.
+#include "tests/polyhedra/polyhedra_helpers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace talus::test {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr double kMeshRadius = 1e-5;  // the triangles' sphero-radius, m
+constexpr double kStiffness = 1e4;    // of grain and wall: a grain-wall contact is the two in series
+constexpr double kContact = 0.5 * kStiffness;
+
+// The square [-L, L]^2 at height z0 as two triangles whose shared edge is the
+// diagonal x = y: its surface (the cores dilated by kMeshRadius) is the
+// plane z = z0 + kMeshRadius.
+WallDescription two_triangles(const Material& m, double L, double z0 = 0) {
+  WallDescription w;
+  w.kind = WallKind::Mesh;
+  w.mesh_vertices = {{-L, -L, z0}, {L, -L, z0}, {L, L, z0}, {-L, L, z0}};
+  w.mesh_triangles = {{0, 1, 2}, {0, 2, 3}};
+  w.sphero_radius = kMeshRadius;
+  w.material = m;
+  return w;
+}
+
+// The same square as an n x n grid of cells, two triangles each, diagonals
+// alternating (vertices shared by 4 or 8 triangles).
+WallDescription grid_of_triangles(const Material& m, double L, int n) {
+  WallDescription w;
+  w.kind = WallKind::Mesh;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) w.mesh_vertices.push_back({-L + 2 * L * i / n, -L + 2 * L * j / n, 0});
+  const auto at = [n](int i, int j) { return i + (n + 1) * j; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if ((i + j) % 2 == 0) {
+        w.mesh_triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+        w.mesh_triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      } else {
+        w.mesh_triangles.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+        w.mesh_triangles.push_back({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+      }
+    }
+  w.sphero_radius = kMeshRadius;
+  w.material = m;
+  return w;
+}
+
+struct Trace {
+  std::vector<Eigen::Vector3d> position, force;  // grain 0, every step
+  Eigen::Vector3d wall_force{0, 0, 0};           // at the last step
+};
+
+Trace run(const SceneDescription& scene, long steps) {
+  SimulationSettings settings;
+  settings.record_wall_loads = true;
+  auto built = make_step_engine(scene, settings);
+  Trace t;
+  for (long k = 0; k < steps; ++k) {
+    built.engine->advance(1);
+    const HostState s = host_state(*built.engine);
+    t.position.push_back(s.position[0]);
+    t.force.push_back(s.force[0]);
+  }
+  const std::vector<WallLoad> loads = built.engine->wall_loads();
+  t.wall_force = {loads[0].force.x, loads[0].force.y, loads[0].force.z};
+  return t;
+}
+
+double largest_gap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  double gap = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) gap = std::max(gap, (a[k] - b[k]).norm());
+  return gap;
+}
+
+// A sphere (r 5 mm) dropped from 0.2 mm above the surface with damping (e =
+// 0.3) settles in about 0.1 s. Over the two triangles it must follow the
+// plane z = kMeshRadius step for step: the two geometries differ only in
+// rounding (the closest point of a triangle against a plane's height), so
+// the trajectories agree to 1e-12 m, and a double contact on the diagonal
+// (twice the stiffness) would put them micrometres apart. At rest the force
+// on the mesh is the weight (1e-6, the damped oscillation's remainder).
+// Places: inside one triangle, on the diagonal, and at (L/2, L/2) on it.
+TEST(MeshWall, ASphereOnTwoTrianglesFollowsThePlaneAndRestsWithItsWeight) {
+  const double radius = 0.005, L = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  const Array3 places[] = {{0.013, -0.021, 0}, {0.01, 0.01, 0}, {0.5 * L, 0.5 * L, 0}};
+  for (const Array3& at : places) {
+    SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+    mesh.materials = plane.materials = {m};
+    mesh.walls = {two_triangles(m, L)};
+    plane.walls = {base_wall(m, kMeshRadius)};
+    const Array3 centre{at[0], at[1], kMeshRadius + radius + 2e-4};
+    add_sphere(mesh, centre, radius, kDensity);
+    add_sphere(plane, centre, radius, kDensity);
+    const long steps = 4000;
+    const Trace a = run(mesh, steps), b = run(plane, steps);
+    EXPECT_LT(largest_gap(a.position, b.position), 1e-12) << at[0] << ", " << at[1];
+    EXPECT_LT(largest_gap(a.force, b.force), 1e-9 * mesh.grains[0].mass * kG) << at[0] << ", " << at[1];
+    const Eigen::Vector3d weight(0, 0, -mesh.grains[0].mass * kG);
+    EXPECT_LT((a.wall_force - weight).norm(), 1e-6 * weight.norm()) << a.wall_force.transpose();
+    // It did land: the overlap at rest is m g / (kn / 2).
+    EXPECT_NEAR(a.position.back().z(), kMeshRadius + radius - mesh.grains[0].mass * kG / kContact, 1e-9);
+  }
+}
+
+// A rounded cube (6 mm, r 0.5 mm) dropped onto the two triangles, axis
+// aligned with two of its bottom core corners exactly on the diagonal, and
+// turned 30 degrees about z so that two of its bottom edges cross the
+// diagonal: the same trajectory as on the plane (a contact of a corner on
+// the diagonal counted twice, or an edge–edge contact with the flat
+// diagonal, would change the stiffness), and at rest its weight on the mesh.
+TEST(MeshWall, ACubeOnTwoTrianglesFollowsThePlaneAndRestsWithItsWeight) {
+  const double edge = 0.006, r = 0.0005, L = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  const Eigen::Quaterniond turns[] = {Eigen::Quaterniond::Identity(),
+                                      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()))};
+  for (const Eigen::Quaterniond& q : turns) {
+    SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+    mesh.materials = plane.materials = {m};
+    mesh.walls = {two_triangles(m, L)};
+    plane.walls = {base_wall(m, kMeshRadius)};
+    const Eigen::Vector3d centre(0, 0, kMeshRadius + 0.5 * edge + 2e-4);
+    add_cube(mesh, edge, r, centre, q);
+    add_cube(plane, edge, r, centre, q);
+    const long steps = 4000;
+    const Trace a = run(mesh, steps), b = run(plane, steps);
+    const double weight_norm = mesh.grains[0].mass * kG;
+    EXPECT_LT(largest_gap(a.position, b.position), 1e-12) << q.coeffs().transpose();
+    EXPECT_LT(largest_gap(a.force, b.force), 1e-9 * weight_norm) << q.coeffs().transpose();
+    const Eigen::Vector3d weight(0, 0, -weight_norm);
+    EXPECT_LT((a.wall_force - weight).norm(), 1e-6 * weight_norm) << a.wall_force.transpose();
+    // Four corners share the weight: overlap m g / (4 kn / 2).
+    EXPECT_NEAR(a.position.back().z(), kMeshRadius + 0.5 * edge - weight_norm / (4 * kContact), 1e-9);
+  }
+}
+
+// The same cube and sphere on a 16 x 16 grid of triangles (vertices shared
+// by up to 8 triangles, the cube's face over interior vertices and
+// diagonals, which are flat and take no face–vertex or edge–edge contact):
+// the plane's trajectory again.
+TEST(MeshWall, AGridOfTrianglesActsAsThePlane) {
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  for (int sphere = 0; sphere < 2; ++sphere) {
+    SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+    mesh.materials = plane.materials = {m};
+    mesh.walls = {grid_of_triangles(m, 0.02, 16)};
+    plane.walls = {base_wall(m, kMeshRadius)};
+    if (sphere) {
+      add_sphere(mesh, {0.0025, 0.0025, kMeshRadius + 0.005 + 2e-4}, 0.005, kDensity);  // over a vertex
+      add_sphere(plane, {0.0025, 0.0025, kMeshRadius + 0.005 + 2e-4}, 0.005, kDensity);
+    } else {
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+      add_cube(mesh, 0.006, 0.0005, {0.001, 0.0007, kMeshRadius + 0.003 + 2e-4}, q);
+      add_cube(plane, 0.006, 0.0005, {0.001, 0.0007, kMeshRadius + 0.003 + 2e-4}, q);
+    }
+    const Trace a = run(mesh, 3000), b = run(plane, 3000);
+    EXPECT_LT(largest_gap(a.position, b.position), 1e-12) << (sphere ? "sphere" : "cube");
+  }
+}
+
+// A sphere rolling (v = 0.05 m/s, spin v / r) across the flat diagonal: the
+// force on it is the plane's at every step, to 1e-9 m g (a double or a lost
+// contact at the crossing would be a jump of m g), and the contact's spring
+// is handed over from one triangle to the next.
+TEST(MeshWall, ASphereRollsAcrossTheDiagonalWithThePlanesForce) {
+  const double radius = 0.005, v = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+  mesh.materials = plane.materials = {m};
+  mesh.walls = {two_triangles(m, 0.05)};
+  plane.walls = {base_wall(m, kMeshRadius)};
+  const double mass = 4.0 / 3.0 * M_PI * radius * radius * radius * kDensity;
+  const Array3 centre{-0.01, 0.0, kMeshRadius + radius - mass * kG / kContact};
+  add_sphere(mesh, centre, radius, kDensity, 0, {v, 0, 0}, {0, v / radius, 0});
+  add_sphere(plane, centre, radius, kDensity, 0, {v, 0, 0}, {0, v / radius, 0});
+  SimulationSettings settings;
+  auto built = make_step_engine(mesh, settings);
+  const long steps = static_cast<long>(0.4 / built.time_step);  // 2 cm: across x = y = 0
+  const Trace a = run(mesh, steps), b = run(plane, steps);
+  ASSERT_GT(a.position.back().x(), 0.005);
+  EXPECT_LT(largest_gap(a.force, b.force), 1e-9 * mass * kG);
+  EXPECT_LT(largest_gap(a.position, b.position), 1e-12);
+}
+
+// A sphere rolling over a convex ridge: two triangles strips meeting along
+// the y axis, each falling away at 2 degrees. Crossing the ridge the contact
+// goes face – edge – face; the normal force's direction turns by 4 degrees
+// over the edge's arc and its size dips by the centripetal v^2 / (r + r_t)
+// = 5 % of m g, spread over the arc (about 3.5 ms, 80 steps): the bound on
+// the change of the force between two steps within 2 mm of the ridge is 1 %
+// of m g (a lost or double contact would be a change of m g).
+TEST(MeshWall, ASphereRollsOverARidgeWithoutAForceJump) {
+  const double radius = 0.005, slope = 2.0 * M_PI / 180, L = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+  scene.materials = {m};
+  WallDescription w;
+  w.kind = WallKind::Mesh;
+  const double drop = L * std::tan(slope);
+  w.mesh_vertices = {{0, -L, 0}, {0, L, 0}, {L, L, -drop}, {L, -L, -drop}, {-L, L, -drop}, {-L, -L, -drop}};
+  w.mesh_triangles = {{0, 3, 2}, {0, 2, 1}, {0, 1, 4}, {0, 4, 5}};
+  w.sphero_radius = kMeshRadius;
+  w.material = m;
+  scene.walls = {w};
+  const double mass = 4.0 / 3.0 * M_PI * radius * radius * radius * kDensity;
+  // On the left slope, 5 mm from the ridge, rolling up towards it.
+  const double x0 = -0.005, rest = kMeshRadius + radius - mass * kG * std::cos(slope) / kContact;
+  const Eigen::Vector3d normal(-std::sin(slope), 0, std::cos(slope));
+  const Eigen::Vector3d on_slope(x0, 0, x0 * std::tan(slope));
+  const Eigen::Vector3d c = on_slope + rest * normal;
+  const double speed = 0.08;  // up the slope, loses about 0.4 of v^2 to the rise
+  add_sphere(scene, {c.x(), c.y(), c.z()}, radius, kDensity, 0,
+             {speed * std::cos(slope), 0, speed * std::sin(slope)}, {0, speed / radius, 0});
+  SimulationSettings settings;
+  auto built = make_step_engine(scene, settings);
+  const long steps = static_cast<long>(0.25 / built.time_step);
+  const Trace a = run(scene, steps);
+  ASSERT_GT(a.position.back().x(), 0.004) << "the sphere did not cross the ridge";
+  double jump = 0;
+  std::size_t where = 0;
+  for (std::size_t k = 1; k < a.force.size(); ++k)
+    if (std::fabs(a.position[k].x()) < 0.002 && (a.force[k] - a.force[k - 1]).norm() > jump) {
+      jump = (a.force[k] - a.force[k - 1]).norm();
+      where = k;
+    }
+  if (std::getenv("MESH_DEBUG"))
+    for (std::size_t k = where > 30 ? where - 30 : 0; k < std::min(a.force.size(), where + 30); ++k)
+      std::printf("%zu x %.6e z %.6e f %.6e %.6e %.6e\n", k, a.position[k].x(), a.position[k].z(), a.force[k].x(),
+                  a.force[k].y(), a.force[k].z());
+  EXPECT_LT(jump, 0.01 * mass * kG);
+}
+
+// A run with a frictional sphere and cube on a mesh, stopped and resumed from
+// its exported state (the mesh contacts' springs by grain), is bitwise the
+// uninterrupted run.
+TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
+  auto scene_of = [] {
+    SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+    const Material m = make_material(kStiffness, 5e3, 0.3, 0.5);
+    scene.materials = {m};
+    scene.walls = {grid_of_triangles(m, 0.03, 6)};
+    add_sphere(scene, {0.0, 0.0, 0.0052}, 0.005, kDensity, 0, {0.05, 0.02, 0}, {0, 0, 0});
+    // Tilted: it lands on a corner and tips onto a face (its lowest point starts 0.4 mm up).
+    add_cube(scene, 0.006, 0.0005, {0.012, 0.01, 0.0046},
+             Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized())));
+    return scene;
+  };
+  SimulationSettings settings;
+  auto straight = make_step_engine(scene_of(), settings);
+  straight.engine->advance(3000);
+  auto first = make_step_engine(scene_of(), settings);
+  first.engine->advance(1300);
+  const EngineState half = first.engine->export_state();
+  auto second = make_step_engine(scene_of(), settings);
+  second.engine->import_state(half);
+  second.engine->advance(1700);
+  const HostState a = host_state(*straight.engine), b = host_state(*second.engine);
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    EXPECT_EQ(a.position[i], b.position[i]) << i;
+    EXPECT_EQ(a.velocity[i], b.velocity[i]) << i;
+  }
+  // And the mesh did act: the sphere slid and rolled, not fell.
+  EXPECT_GT(a.position[0].z(), 0.004);
+  EXPECT_GT(std::fabs(a.position[0].x()), 0.001);
+}
+
+}  // namespace
+}  // namespace talus::test
