@@ -3,6 +3,7 @@
 #include <kernels/restitution.hpp>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace talus::io {
@@ -90,6 +91,7 @@ std::vector<std::string> accepted_frame_fields() {
 double Wall::distance(const Vector3& p) const {
   const Vector3 d{p[0] - point[0], p[1] - point[1], p[2] - point[2]};
   if (type == WallType::Plane) return d[0] * normal[0] + d[1] * normal[1] + d[2] * normal[2];
+  if (type == WallType::Mesh) return std::numeric_limits<double>::infinity();
   const double s = d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2];
   const double rx = d[0] - s * axis[0], ry = d[1] - s * axis[1], rz = d[2] - s * axis[2];
   const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);

@@ -57,10 +57,11 @@ struct Material {
   double friction = 0.0;                // Coulomb coefficient mu
 };
 
-enum class WallType { Plane, Cylinder };
+enum class WallType { Plane, Cylinder, Mesh };
 
-// A rigid wall: an infinite plane (grains on the side the normal points to)
-// or a cylinder (grains inside it, or outside), optionally moving: still
+// A rigid wall: an infinite plane (grains on the side the normal points to),
+// a cylinder (grains inside it, or outside), or a triangle mesh (touched
+// from either side, still; docs/mesh_walls.md), optionally moving: still
 // until motion_start, then at velocity and angular_velocity about a pivot
 // that travels with it, still again from motion_stop on (if given).
 struct Wall {
@@ -72,6 +73,16 @@ struct Wall {
   double radius = 0.0;            // cylinder
   double length = 0.0;            // cylinder, from point along the axis; 0: infinite
   bool inside = true;             // cylinder: grains inside it
+  // Mesh: the triangles as read (a file's, or given), placed by
+  // point + R(orientation) (scale x vertex); `file` as written, relative to
+  // the scene file ("" where vertices are given; the resolved scene states
+  // vertices and triangles instead).
+  std::string file;
+  std::vector<Vector3> vertices;
+  std::vector<Vector3> triangles;  // vertex indices (from 0), whole numbers
+  double scale = 1.0;
+  Quaternion orientation{1.0, 0.0, 0.0, 0.0};
+  double sphero_radius = 0.0;  // m, of every triangle, not scaled
   Vector3 velocity{0.0, 0.0, 0.0};          // m/s
   Vector3 angular_velocity{0.0, 0.0, 0.0};  // rad/s
   Vector3 pivot{0.0, 0.0, 0.0};             // where the rotation axis passes at motion_start; resolved to point
@@ -82,7 +93,8 @@ struct Wall {
   bool moves() const;
   // Signed distance of a point from the wall's surface at t = 0, positive on
   // the grains' side (kernels/rigid_wall.hpp's wall_gap; a finite cylinder's
-  // ends ignored); the unit normal and axis of a parsed scene.
+  // ends ignored); the unit normal and axis of a parsed scene. A mesh: +inf
+  // (a grain that starts through a mesh is not detected).
   double distance(const Vector3& p) const;
 };
 

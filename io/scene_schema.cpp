@@ -453,10 +453,88 @@ void resolve_material(TableContext& c) {
                         "normal damping");
 }
 
+// A mesh wall: its triangles from `file` or from `vertices` and
+// `triangles` (exactly one of the two forms), checked; the orientation
+// normalised as a grain's; no motion.
+void resolve_mesh_wall(TableContext& c) {
+  Wall& w = c.scene.walls[c.index];
+  const bool has_file = c.given.count("file") > 0, has_vertices = c.given.count("vertices") > 0,
+             has_triangles = c.given.count("triangles") > 0;
+  if (has_file == (has_vertices || has_triangles) || has_vertices != has_triangles) {
+    c.diagnostics.error(c.place, c.path,
+                        "a mesh wall needs exactly one of 'file' (an STL or OBJ mesh) and 'vertices' with "
+                        "'triangles' (the triangles' vertex indices, from 0)");
+    return;
+  }
+  if (has_file) {
+    const Place place{c.scene.place_of(c.path + ".file"), 0};
+    std::filesystem::path path(w.file);
+    if (path.is_relative()) path = std::filesystem::path(c.scene.source).parent_path() / path;
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      c.diagnostics.error(place, c.path + ".file",
+                          "no mesh file \"" + path.string() + "\" (the path is relative to the scene file): give the "
+                          "path of an STL or OBJ file, or the mesh's vertices and triangles");
+      return;
+    }
+    try {
+      const TriangleMesh mesh = read_triangle_mesh(path.string());
+      w.vertices = mesh.vertices;
+      w.triangles.clear();
+      for (const auto& t : mesh.triangles) w.triangles.push_back({double(t[0]), double(t[1]), double(t[2])});
+    } catch (const MeshFileError& error) {
+      c.diagnostics.error(place, c.path + ".file",
+                          std::string("cannot read the mesh: ") + error.what() +
+                              ": correct or re-export the file (STL, ASCII or binary, or OBJ)");
+      return;
+    }
+  }
+  const std::string key = has_file ? c.path + ".file" : c.path + ".triangles";
+  const Place place{c.scene.place_of(key), 0};
+  for (std::size_t k = 0; k < w.triangles.size(); ++k) {
+    const Vector3& t = w.triangles[k];
+    for (double v : t)
+      if (!(v >= 0.0) || v != std::floor(v) || !(v < static_cast<double>(w.vertices.size()))) {
+        c.diagnostics.error(place, key,
+                            "triangle " + std::to_string(k) + " names vertex " + format_real(v) +
+                                ": a triangle is three whole vertex indices from 0 to " +
+                                std::to_string(w.vertices.size()) + " - 1");
+        return;
+      }
+    const Vector3& a = w.vertices[static_cast<std::size_t>(t[0])];
+    const Vector3& b = w.vertices[static_cast<std::size_t>(t[1])];
+    const Vector3& d = w.vertices[static_cast<std::size_t>(t[2])];
+    const Vector3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, x{d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+    const Vector3 n{u[1] * x[2] - u[2] * x[1], u[2] * x[0] - u[0] * x[2], u[0] * x[1] - u[1] * x[0]};
+    const double longest = std::max(norm3(u), norm3(x));
+    if (!(norm3(n) > 1e-12 * longest * longest)) {
+      c.diagnostics.error(place, key,
+                          "impossible geometry: triangle " + std::to_string(k) +
+                              " has no area (its vertices are collinear or coincide): remove it from the mesh");
+      return;
+    }
+  }
+  Quaternion& q = w.orientation;
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(std::abs(n - 1.0) <= 1e-3))
+    c.diagnostics.error(c.place, c.path + ".orientation",
+                        "the orientation must be a unit quaternion [w, x, y, z] (its norm is " + format_real(n) +
+                            "; a norm within 1e-3 of 1 is normalised)");
+  else
+    normalise(q, n);
+  if (w.moves())
+    c.diagnostics.error(c.place, c.path + ".velocity",
+                        "a mesh wall cannot move yet: remove velocity and angular_velocity, or use plane walls");
+}
+
 void resolve_wall(TableContext& c) {
   Wall& w = c.scene.walls[c.index];
   if (!c.given.count("name")) w.name = "wall" + std::to_string(c.index);
   if (!c.given.count("pivot")) w.pivot = w.point;
+  if (w.type == WallType::Mesh) {
+    resolve_mesh_wall(c);
+    return;
+  }
   const bool plane = w.type == WallType::Plane;
   Vector3& direction = plane ? w.normal : w.axis;
   const std::string key = plane ? "normal" : "axis";
@@ -807,17 +885,20 @@ std::vector<TableSpec> build_tables() {
   {
     TableSpec t = array_table("walls", &Scene::walls,
                               "Rigid walls (docs/contact_model.md, Walls): an infinite plane (grains on the side "
-                              "the normal points to) or a cylinder (grains inside it or, spheres only, outside), "
+                              "the normal points to), a cylinder (grains inside it or, spheres only, outside) or a "
+                              "still triangle mesh touched from either side (docs/mesh_walls.md), "
                               "still or moving as prescribed: still until motion_start, then at velocity and "
                               "angular_velocity about pivot (which travels with the wall), still again from "
                               "motion_stop on.");
     t.resolve = resolve_wall;
     t.keys.push_back(field(wall_at, &Wall::name, ValueKind::String, "name", "Name of the wall.").derived("\"wall<index>\""));
-    t.keys.push_back(enum_field(wall_at, &Wall::type, {{"plane", WallType::Plane}, {"cylinder", WallType::Cylinder}},
+    t.keys.push_back(enum_field(wall_at, &Wall::type,
+                                {{"plane", WallType::Plane}, {"cylinder", WallType::Cylinder}, {"mesh", WallType::Mesh}},
                                 "type", "Kind of wall; the keys of the other kind are refused.")
                          .by_default(make(std::string("plane"))));
     t.keys.push_back(field(wall_at, &Wall::point, ValueKind::Vector3, "point",
-                           "A point of the plane; of a cylinder, a point of its axis (a finite cylinder's first end).")
+                           "A point of the plane; of a cylinder, a point of its axis (a finite cylinder's first end); "
+                           "of a mesh, where its origin is placed (and the point its load's torque is about).")
                          .unit("m")
                          .by_default(vec({0.0, 0.0, 0.0})));
     t.keys.push_back(field(wall_at, &Wall::normal, ValueKind::Vector3, "normal",
@@ -847,6 +928,45 @@ std::vector<TableSpec> build_tables() {
                            "spheres only).")
                          .by_default(make(true))
                          .when("type", {"cylinder"}));
+    Key mesh_file = field(wall_at, &Wall::file, ValueKind::String, "file",
+                          "STL (ASCII or binary) or OBJ mesh of the wall's triangles, its path relative to the scene "
+                          "file. Read with the scene; the resolved scene states vertices and triangles instead.");
+    mesh_file.spec.get = [](const Scene&, std::size_t) -> std::optional<Value> { return std::nullopt; };
+    t.keys.push_back(mesh_file.optional("none: give exactly one of file, vertices with triangles").when("type", {"mesh"}));
+    t.keys.push_back(field(wall_at, &Wall::vertices, ValueKind::Vector3List, "vertices",
+                           "The mesh's vertices, in m once multiplied by scale, in the mesh's frame (placed by point "
+                           "and orientation). A mesh read from file is written with its vertices here in the "
+                           "resolved scene.")
+                         .unit("m")
+                         .optional("none: give exactly one of file, vertices with triangles")
+                         .at_least(3)
+                         .when("type", {"mesh"}));
+    t.keys.push_back(field(wall_at, &Wall::triangles, ValueKind::Vector3List, "triangles",
+                           "The mesh's triangles, each three vertex indices from 0 (either winding: a mesh is touched "
+                           "from both sides).")
+                         .unit("-")
+                         .optional("none: give exactly one of file, vertices with triangles")
+                         .at_least(1)
+                         .when("type", {"mesh"}));
+    t.keys.push_back(field(wall_at, &Wall::scale, ValueKind::Real, "scale",
+                           "Factor on the mesh's vertex coordinates (0.001 for a mesh in mm); the sphero-radius is not "
+                           "scaled.")
+                         .unit("-")
+                         .by_default(make(1.0))
+                         .positive()
+                         .when("type", {"mesh"}));
+    t.keys.push_back(field(wall_at, &Wall::orientation, ValueKind::Quaternion, "orientation",
+                           "Orientation of the mesh as a unit quaternion [w, x, y, z] (normalised when read): a vertex "
+                           "v lands at point + R (scale v).")
+                         .unit("-")
+                         .by_default(vec({1.0, 0.0, 0.0, 0.0}))
+                         .when("type", {"mesh"}));
+    t.keys.push_back(field(wall_at, &Wall::sphero_radius, ValueKind::Real, "sphero_radius",
+                           "Sphero-radius of every triangle: a triangle is its flat core dilated by it. Small against "
+                           "the grains is fine (the grains' own sphero-radius carries the contact); it must be > 0.")
+                         .unit("m")
+                         .positive()
+                         .when("type", {"mesh"}));
     t.keys.push_back(field(wall_at, &Wall::velocity, ValueKind::Vector3, "velocity",
                            "Velocity of the wall while it moves.")
                          .unit("m/s")

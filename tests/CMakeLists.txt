@@ -85,6 +85,7 @@ talus_add_test(test_io_sphere_bed SOURCES io/sphere_bed_scene_test.cpp LIBS talu
 talus_add_host_test(test_io_cost_model SOURCES io/cost_model_test.cpp LIBS talus_scene)
 talus_add_host_test(test_io_triangle_mesh_file SOURCES io/triangle_mesh_file_test.cpp LIBS talus_scene)
 talus_add_host_test(test_io_shape_scene SOURCES io/shape_scene_test.cpp LIBS talus_scene)
+talus_add_test(test_io_mesh_wall SOURCES io/mesh_wall_scene_test.cpp LIBS talus_io)
 talus_add_host_test(test_core_random_placement SOURCES core/random_placement_test.cpp LIBS talus_geometry)
 talus_add_test(test_io_watchdog SOURCES io/watchdog_test.cpp LIBS talus_io)
 talus_add_test(test_io_memory_estimate SOURCES io/memory_estimate_test.cpp LIBS talus_io)

@@ -924,6 +924,39 @@ TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
   EXPECT_LT(load[load.size() - 30 + 2], 0.0);
 }
 
+// The pyramid on a mesh base of two triangles (its surface at z = 0, the
+// diagonal under the spheres): the mesh contacts' springs are in the
+// checkpoint, and the resumed run is the whole one bit for bit, its wall
+// loads included; the mesh carries the pyramid.
+TEST(Cli, ARunOnAMeshWallResumesBitForBit) {
+  const std::string scene =
+      replaced(kSpherePyramid, "[[walls]]\nname = \"base\"\nmaterial = \"glass\"\n",
+               "[[walls]]\nname = \"base\"\ntype = \"mesh\"\n"
+               "vertices = [[-0.01, -0.01, -1e-5], [0.01, -0.01, -1e-5], [0.01, 0.01, -1e-5], [-0.01, 0.01, -1e-5]]\n"
+               "triangles = [[0, 1, 2], [0, 2, 3]]\nsphero_radius = 1e-5\nmaterial = \"glass\"\n");
+  check_periodic_resume({"resume_mesh", replaced(scene, "[output]\n", "[output]\nwall_loads = true\n"), 0.1,
+                         "contacts.mesh_count"});
+  const talus::io::Checkpoint half = talus::io::read_checkpoint((work_dir() / "resume_mesh_half.bin").string());
+  const std::vector<std::int64_t> counts = half.integers("engine.contacts.mesh_count");
+  EXPECT_GE(std::count_if(counts.begin(), counts.end(), [](std::int64_t n) { return n > 0; }), 4)
+      << "the four lower spheres touch the mesh at the checkpoint";
+  const auto a = dataset(work_dir() / "resume_mesh_whole" / "run.h5", "series/wall_load"),
+             b = dataset(work_dir() / "resume_mesh_parted" / "run.h5", "series/wall_load");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  // At the last sample ([sample][wall][6], five walls) the pyramid is at
+  // rest: the walls' vertical loads sum to the five spheres' weight (1 %),
+  // and the mesh (wall 0) carries most of it (the side walls only by
+  // friction).
+  ASSERT_GE(a.size(), 30u);
+  const std::size_t last = a.size() - 30;
+  const double weight = 5 * 2500 * 4.0 / 3.0 * M_PI * 1e-9 * 9.81;
+  double vertical = 0;
+  for (int k = 0; k < 5; ++k) vertical += a[last + 6 * k + 2];
+  EXPECT_NEAR(vertical, -weight, 0.01 * weight);
+  EXPECT_LT(a[last + 2], -0.5 * weight);
+}
+
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
 // marked incomplete, how to resume printed, exit 75; the resumed run ends
 // complete, with the whole run's frame grid.
