@@ -59,12 +59,14 @@ inline void put(std::vector<double>& out, const Quat& q) { out.insert(out.end(),
 inline void put(std::vector<double>& out, const ContactDissipation& d) {
   out.insert(out.end(), {d.damping, d.friction});
 }
+inline void put(std::vector<double>& out, const double v) { out.push_back(v); }
 inline void get(const double* in, Vec3& v) { v = Vec3{in[0], in[1], in[2]}; }
+inline void get(const double* in, double& v) { v = in[0]; }
 inline void get(const double* in, Quat& q) { q = Quat{in[0], in[1], in[2], in[3]}; }
 inline void get(const double* in, ContactDissipation& d) { d = ContactDissipation{in[0], in[1]}; }
 template <class T>
 constexpr std::size_t width() {
-  return sizeof(T) / sizeof(double);  // Vec3 3, Quat 4, ContactDissipation 2: plain aggregates of doubles
+  return sizeof(T) / sizeof(double);  // double 1, Vec3 3, Quat 4, ContactDissipation 2: plain aggregates of doubles
 }
 static_assert(width<Vec3>() == 3 && width<Quat>() == 4 && width<ContactDissipation>() == 2,
               "carried element types are plain aggregates of doubles");

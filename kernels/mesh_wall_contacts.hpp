@@ -6,6 +6,7 @@
 // contacts are kernels/polyhedral/mesh_wall_contacts.hpp.
 #include <kernels/contact_kinematics.hpp>
 #include <kernels/contact_law.hpp>
+#include <kernels/energy.hpp>
 #include <kernels/materials.hpp>
 #include <kernels/mesh_wall.hpp>
 #include <kernels/state.hpp>
@@ -38,24 +39,59 @@ KOKKOS_INLINE_FUNCTION std::uint64_t mesh_contact_key(const MeshContactKind kind
          static_cast<std::uint64_t>(mesh_feature);
 }
 
-// The tangential springs of the grains' mesh contacts: row i holds count(i)
-// contacts, each its key, spring and last contact point (for the
-// hand-over). `needed` is the most contacts one grain had at one step where
-// that was beyond the capacity (0: never).
+// The grains' mesh contacts. With friction, their tangential springs: row i
+// holds count(i) contacts, each its key, spring and last contact point (for
+// the hand-over); `needed` is the most contacts one grain had at one step
+// where that was beyond the capacity (0: never). Always, what the energy
+// report takes of them at the last step: per grain the elastic energy, the
+// number of mesh walls it touches and the largest overlap.
 struct MeshContactHistory {
   DeviceView<std::uint64_t**> key;
   DeviceView<Vec3**> xi;
   DeviceView<Vec3**> point;
   DeviceView<int*> count;
   DeviceView<int> needed;
+  DeviceView<Real*> elastic;
+  DeviceView<int*> touching;
+  DeviceView<Real*> deepest;
 
   MeshContactHistory() = default;
-  explicit MeshContactHistory(const int grains)
-      : key("mesh_contact_key", grains, kMeshContactsPerGrain),
-        xi("mesh_contact_xi", grains, kMeshContactsPerGrain),
-        point("mesh_contact_point", grains, kMeshContactsPerGrain),
-        count("mesh_contact_count", grains),
-        needed("mesh_contact_needed") {}
+  MeshContactHistory(const int grains, const bool friction)
+      : elastic("mesh_contact_elastic", grains),
+        touching("mesh_contact_touching", grains),
+        deepest("mesh_contact_deepest", grains) {
+    if (!friction) return;
+    key = DeviceView<std::uint64_t**>("mesh_contact_key", grains, kMeshContactsPerGrain);
+    xi = DeviceView<Vec3**>("mesh_contact_xi", grains, kMeshContactsPerGrain);
+    point = DeviceView<Vec3**>("mesh_contact_point", grains, kMeshContactsPerGrain);
+    count = DeviceView<int*>("mesh_contact_count", grains);
+    needed = DeviceView<int>("mesh_contact_needed");
+  }
+
+  // The energy report's share of the mesh contacts (energy.hpp).
+  void measure(EnergyReport& r) const {
+    const int n = static_cast<int>(elastic.extent(0));
+    auto e = elastic;
+    auto c = touching;
+    auto d = deepest;
+    Real energy = 0, deep = 0;
+    int contacts = 0;
+    using Policy = Kokkos::RangePolicy<ExecSpace>;
+    Kokkos::parallel_reduce(
+        "talus::mesh::measure::elastic", Policy(0, n), KOKKOS_LAMBDA(const int i, Real& sum) { sum += e(i); }, energy);
+    Kokkos::parallel_reduce(
+        "talus::mesh::measure::touching", Policy(0, n), KOKKOS_LAMBDA(const int i, int& sum) { sum += c(i); },
+        contacts);
+    Kokkos::parallel_reduce(
+        "talus::mesh::measure::max_overlap", Policy(0, n),
+        KOKKOS_LAMBDA(const int i, Real& m) {
+          if (d(i) > m) m = d(i);
+        },
+        Kokkos::Max<Real>(deep));
+    r.elastic += energy;
+    r.wall_contacts += contacts;
+    if (deep > r.max_overlap) r.max_overlap = deep;
+  }
 
   // Throws where a grain had more mesh contacts than its slots: their
   // springs were not all kept, so the run cannot go on as the law says.
@@ -113,6 +149,7 @@ struct MeshContactStep {
   Vec3 normal[C], arm[C], v_contact[C];
   Real overlap[C], vn_predicted[C];
   Vec3 centre{0, 0, 0};
+  Real elastic = 0, deepest = 0;  // of the contacts applied, for the energy report
 
   KOKKOS_INLINE_FUNCTION MeshContactStep(const MeshWalls& m, const MeshContactHistory& h,
                                          const DeviceView<PairLaw**>& l, const WallLoadRecorder& rec, const int i,
@@ -154,10 +191,13 @@ struct MeshContactStep {
 
   KOKKOS_INLINE_FUNCTION void apply(const std::uint64_t k, const int mi, const Vec3& n, const Real o, const Vec3& a,
                                     const Vec3& v, const Real vn, Vec3& xi, Vec3& force, Vec3& torque,
-                                    ContactDissipation& lost) const {
+                                    ContactDissipation& lost) {
     const int wall = mesh.mesh_wall(mi);
-    const Vec3 f = contact_force<Physics::friction, Physics::damping, Physics::track_energy>(
-        laws(wall, material), mass, n, o, v, vn, history_dt, xi, lost);
+    const PairLaw law = laws(wall, material);
+    const Vec3 f = contact_force<Physics::friction, Physics::damping, Physics::track_energy>(law, mass, n, o, v, vn,
+                                                                                         history_dt, xi, lost);
+    elastic += contact_elastic_energy<Physics::friction>(law, o, xi);
+    if (o > deepest) deepest = o;
     force += f;
     torque += cross(a, f);
     if (load.record) {
@@ -223,6 +263,16 @@ struct MeshContactStep {
       history.count(grain) = n;
       if (count > C) Kokkos::atomic_fetch_max(&history.needed(), count);
     }
+    // Touching (grain, wall) pairs, as the energy report counts walls.
+    int walls = 0;
+    for (int c = 0; c < n; ++c) {
+      bool first = true;
+      for (int b = 0; b < c && first; ++b) first = mesh_index[b] != mesh_index[c];
+      if (first) ++walls;
+    }
+    history.elastic(grain) = elastic;
+    history.touching(grain) = walls;
+    history.deepest(grain) = deepest;
   }
 };
 

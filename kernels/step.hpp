@@ -240,7 +240,7 @@ class Step final : public StepEngine {
           if (!settings.wall_motions[m.wall].empty())
             throw std::invalid_argument("Step: mesh walls do not move (a prescribed motion on a mesh wall)");
       mesh_ = build_mesh_walls(settings.meshes, max_bounding_radius(s_));
-      if constexpr (Physics::friction) mesh_history_ = MeshContactHistory(s_.count);
+      mesh_history_ = MeshContactHistory(s_.count, Physics::friction);
       contacts_.set_meshes(mesh_, mesh_history_);
     }
     rebuild();
@@ -269,6 +269,7 @@ class Step final : public StepEngine {
     EnergyReport r;
     measure_grain_energy(s_, settings_.gravity, r);
     contacts_.measure(s_, lists_[current_], table_, r);
+    if (mesh_.triangle_count > 0) mesh_history_.measure(r);
     if constexpr (Physics::track_energy) measure_dissipation(grain_lost_, r);
     return r;
   }
@@ -295,6 +296,13 @@ class Step final : public StepEngine {
       out.reals["energy.lost_last"] = state_io::export_rows(grain_lost_last_);
     }
     contacts_.export_history(lists_[current_], out);
+    if (mesh_.triangle_count > 0) {  // what the energy report reads, as of the last step
+      out.reals["contacts.mesh_elastic"] = state_io::export_rows(mesh_history_.elastic);
+      out.reals["contacts.mesh_deepest"] = state_io::export_rows(mesh_history_.deepest);
+      auto touching = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.touching);
+      out.integers["contacts.mesh_touching"] =
+          std::vector<std::int64_t>(touching.data(), touching.data() + touching.extent(0));
+    }
     if (mesh_history_.count.extent(0) > 0) {
       auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_history_.count);
       out.integers["contacts.mesh_count"] = std::vector<std::int64_t>(count.data(), count.data() + count.extent(0));
@@ -339,6 +347,16 @@ class Step final : public StepEngine {
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
+    if (mesh_.triangle_count > 0) {
+      state_io::import_rows(mesh_history_.elastic, in.real_block("contacts.mesh_elastic"), "contacts.mesh_elastic");
+      state_io::import_rows(mesh_history_.deepest, in.real_block("contacts.mesh_deepest"), "contacts.mesh_deepest");
+      const std::vector<std::int64_t>& touching = in.integer_block("contacts.mesh_touching");
+      if (touching.size() != mesh_history_.touching.extent(0))
+        throw std::runtime_error("engine state: contacts.mesh_touching has the wrong size");
+      auto host = Kokkos::create_mirror_view(mesh_history_.touching);
+      for (std::size_t i = 0; i < touching.size(); ++i) host(i) = static_cast<int>(touching[i]);
+      Kokkos::deep_copy(mesh_history_.touching, host);
+    }
     if (mesh_history_.count.extent(0) > 0) {
       const std::vector<std::int64_t>& counts = in.integer_block("contacts.mesh_count");
       if (counts.size() != mesh_history_.count.extent(0))

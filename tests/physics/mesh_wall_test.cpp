@@ -60,6 +60,7 @@ WallDescription grid_of_triangles(const Material& m, double L, int n) {
 struct Trace {
   std::vector<Eigen::Vector3d> position, force;  // grain 0, every step
   Eigen::Vector3d wall_force{0, 0, 0};           // at the last step
+  EnergyReport energy;                           // at the last step
 };
 
 Trace run(const SceneDescription& scene, long steps) {
@@ -75,7 +76,18 @@ Trace run(const SceneDescription& scene, long steps) {
   }
   const std::vector<WallLoad> loads = built.engine->wall_loads();
   t.wall_force = {loads[0].force.x, loads[0].force.y, loads[0].force.z};
+  t.energy = built.engine->energy();
   return t;
+}
+
+// The energy report of a grain at rest on the mesh is the plane's: elastic
+// energy and largest overlap to rounding, one touching grain-wall pair.
+void expect_same_report(const EnergyReport& mesh, const EnergyReport& plane) {
+  EXPECT_GT(plane.elastic, 0.0);
+  EXPECT_NEAR(mesh.elastic, plane.elastic, 1e-9 * plane.elastic);
+  EXPECT_NEAR(mesh.max_overlap, plane.max_overlap, 1e-12);
+  EXPECT_EQ(mesh.wall_contacts, 1);
+  EXPECT_EQ(plane.wall_contacts, 1);
 }
 
 double largest_gap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
@@ -90,7 +102,8 @@ double largest_gap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eige
 // rounding (the closest point of a triangle against a plane's height), so
 // the trajectories agree to 1e-12 m, and a double contact on the diagonal
 // (twice the stiffness) would put them micrometres apart. At rest the force
-// on the mesh is the weight (1e-6, the damped oscillation's remainder).
+// on the mesh is the weight (1e-6, the damped oscillation's remainder), and
+// the energy report is the plane's.
 // Places: inside one triangle, on the diagonal, and at (L/2, L/2) on it.
 TEST(MeshWall, ASphereOnTwoTrianglesFollowsThePlaneAndRestsWithItsWeight) {
   const double radius = 0.005, L = 0.05;
@@ -110,6 +123,7 @@ TEST(MeshWall, ASphereOnTwoTrianglesFollowsThePlaneAndRestsWithItsWeight) {
     EXPECT_LT(largest_gap(a.force, b.force), 1e-9 * mesh.grains[0].mass * kG) << at[0] << ", " << at[1];
     const Eigen::Vector3d weight(0, 0, -mesh.grains[0].mass * kG);
     EXPECT_LT((a.wall_force - weight).norm(), 1e-6 * weight.norm()) << a.wall_force.transpose();
+    expect_same_report(a.energy, b.energy);
     // It did land: the overlap at rest is m g / (kn / 2).
     EXPECT_NEAR(a.position.back().z(), kMeshRadius + radius - mesh.grains[0].mass * kG / kContact, 1e-9);
   }
@@ -141,6 +155,7 @@ TEST(MeshWall, ACubeOnTwoTrianglesFollowsThePlaneAndRestsWithItsWeight) {
     EXPECT_LT(largest_gap(a.force, b.force), 1e-9 * weight_norm) << q.coeffs().transpose();
     const Eigen::Vector3d weight(0, 0, -weight_norm);
     EXPECT_LT((a.wall_force - weight).norm(), 1e-6 * weight_norm) << a.wall_force.transpose();
+    expect_same_report(a.energy, b.energy);
     // Four corners share the weight: overlap m g / (4 kn / 2).
     EXPECT_NEAR(a.position.back().z(), kMeshRadius + 0.5 * edge - weight_norm / (4 * kContact), 1e-9);
   }
