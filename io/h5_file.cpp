@@ -50,11 +50,24 @@ void Handle::close() {
   id_ = -1;
 }
 
+// Files in the HDF5 1.8 format or later, where an attribute may exceed
+// 64 KiB (dense attribute storage): the run's scene text does, with a mesh
+// wall of many triangles.
+namespace {
+Handle file_access() {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make file access properties");
+  check_status(H5Pset_libver_bounds(fapl.id(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), "set the file format bounds");
+  return fapl;
+}
+}  // namespace
+
 Handle create_file(const std::string& path) {
-  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create " + path);
+  const Handle fapl = file_access();
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id()), H5Fclose, "create " + path);
 }
 Handle open_file(const std::string& path, bool writable) {
-  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+  const Handle fapl = file_access();
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl.id()), H5Fclose,
                 "open " + path + " (is it an HDF5 file?)");
 }
 Handle create_group(hid_t parent, const std::string& name) {

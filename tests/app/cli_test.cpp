@@ -28,6 +28,7 @@
 #include "core/voronoi_packing.hpp"
 #include "io/checkpoint.hpp"
 #include "io/h5_file.hpp"
+#include "io/scene_parser.hpp"
 
 #ifndef TALUS_BINARY
 #error "TALUS_BINARY (the talus executable) must be defined"
@@ -955,6 +956,38 @@ TEST(Cli, ARunOnAMeshWallResumesBitForBit) {
   for (int k = 0; k < 5; ++k) vertical += a[last + 6 * k + 2];
   EXPECT_NEAR(vertical, -weight, 0.01 * weight);
   EXPECT_LT(a[last + 2], -0.5 * weight);
+}
+
+// A mesh wall of 3200 triangles from an OBJ file: the resolved scene, which
+// states them, is far beyond an HDF5 attribute's 64 KiB compact limit; the
+// run records it in run.h5 all the same, and it reads back to itself.
+TEST(Cli, ARunWithALargeMeshWallRecordsItsScene) {
+  std::string obj;
+  const int n = 40;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      obj += "v " + std::to_string(-0.01 + 0.02 * i / n) + " " + std::to_string(-0.01 + 0.02 * j / n) + " -1e-5\n";
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = 1 + i + (n + 1) * j, b = a + 1, c = a + n + 2, d = a + n + 1;
+      obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + " " + std::to_string(d) + "\n";
+    }
+  write_file("large_floor.obj", obj);
+  const fs::path scene = write_file(
+      "large_mesh.toml",
+      replaced(replaced(kSpherePyramid, "[[walls]]\nname = \"base\"\nmaterial = \"glass\"\n",
+                        "[[walls]]\nname = \"base\"\ntype = \"mesh\"\nfile = \"large_floor.obj\"\n"
+                        "sphero_radius = 1e-5\nmaterial = \"glass\"\n"),
+               "duration = 0.2", "duration = 0.02"));
+  const fs::path out = work_dir() / "large_mesh_out";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const std::string resolved = read_file(out / "scene.resolved.toml");
+  EXPECT_GT(resolved.size(), 65536u);
+  EXPECT_NE(resolved.find("triangles = [["), std::string::npos);
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  EXPECT_EQ(h5::read_string_attribute(file.id(), "scene"), resolved);
+  EXPECT_EQ(talus::io::resolved_scene_toml(talus::io::parse_scene_text(resolved, scene.string())), resolved);
 }
 
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and
