@@ -225,6 +225,16 @@ material = "glass"
       {replaced(kSpheres, "name = \"base\"",
                 "name = \"base\"\nmaterial = \"glass\"\n[[walls]]\nname = \"drum\"\ntype = \"cylinder\"\npoint = [0.003, 0, 0]\nradius = 0.004"),
        "grains[2].position: the grain starts"},
+      // Mesh walls: no file there, no triangles with the vertices, a moving mesh.
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"mesh\"\nfile = \"floor.stl\"\nsphero_radius = 1e-5"),
+       "walls[0].file: no mesh file \"" + (work_dir() / "floor.stl").string() + "\""},
+      {replaced(kSpheres, "name = \"base\"",
+                "name = \"base\"\ntype = \"mesh\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nsphero_radius = 1e-5"),
+       "walls[0]: a mesh wall needs exactly one of 'file' (an STL or OBJ mesh) and 'vertices' with 'triangles'"},
+      {replaced(kSpheres, "name = \"base\"",
+                "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
+                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5\nvelocity = [0, 0, 0.1]"),
+       "walls[0].velocity: a mesh wall cannot move yet"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
