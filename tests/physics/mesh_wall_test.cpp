@@ -185,6 +185,43 @@ TEST(MeshWall, AGridOfTrianglesActsAsThePlane) {
   }
 }
 
+// A cube (6 mm, r 0.5 mm, core face [-1.5, 3.5] mm square about its centre
+// at (1, 1) mm) overhanging the corner of a mesh square [0, 5 cm]^2: one
+// core corner is over the mesh (vertex–face); two bottom core edges cross
+// the mesh's boundary edges (edge–edge) and the mesh's corner is under the
+// core face (face–vertex). The four make the support square [0, 3.5] mm^2,
+// which holds the centre's projection (1, 1) mm: the cube rests, tilted by
+// no more than the springs' give (overlaps ~ 1e-6 m over 3.5 mm: < 1e-3
+// rad), its weight on the mesh. With the corner's contact alone it would
+// tip over the mesh's edge.
+TEST(MeshWall, ACubeOverhangingTheMeshCornerRestsOnItsEdgesAndCorner) {
+  const double edge = 0.006, r = 0.0005, L = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+  scene.materials = {m};
+  WallDescription w = two_triangles(m, L);
+  w.mesh_vertices = {{0, 0, 0}, {L, 0, 0}, {L, L, 0}, {0, L, 0}};
+  scene.walls = {w};
+  add_cube(scene, edge, r, {0.001, 0.001, kMeshRadius + 0.5 * edge + 2e-4});
+  const Trace a = run(scene, 8000);
+  SimulationSettings settings;
+  const HostState s = [&] {
+    auto built = make_step_engine(scene, settings);
+    built.engine->advance(8000);
+    return host_state(*built.engine);
+  }();
+  // The turn from the start (the grain's body frame is its principal axes, not the scene's).
+  const auto& q0 = scene.grains[0].orientation;
+  const Eigen::Quaterniond start(q0[0], q0[1], q0[2], q0[3]);
+  const double tilt = 2 * std::acos(std::min(1.0, std::fabs(start.dot(s.orientation[0]))));
+  EXPECT_LT(tilt, 1e-3);
+  EXPECT_NEAR(s.position[0].z(), kMeshRadius + 0.5 * edge, 2e-6);  // overlaps ~ m g / kn
+  EXPECT_LT(s.velocity[0].norm(), 1e-4);
+  const double weight = scene.grains[0].mass * kG;
+  EXPECT_LT((a.wall_force - Eigen::Vector3d(0, 0, -weight)).norm(), 1e-4 * weight) << a.wall_force.transpose();
+  EXPECT_EQ(a.energy.wall_contacts, 1);
+}
+
 // A sphere rolling (v = 0.05 m/s, spin v / r) across the flat diagonal: the
 // force on it is the plane's at every step, to 1e-9 m g (a double or a lost
 // contact at the crossing would be a jump of m g), and the contact's spring
