@@ -302,9 +302,10 @@ inline bool coplanar_normals(const Vec3& a, const Vec3& b) { return norm(cross(a
 
 // The meshes on the device, with the grid. `reach` is the largest distance
 // from a grain's centre at which it can touch a triangle's core beyond the
-// triangle's sphero-radius (the largest bounding radius): a cell of at least
-// twice that keeps a grain's box within 2 x 2 x 2 cells. Throws
+// triangle's sphero-radius (the largest bounding radius). Throws
 // std::invalid_argument for a degenerate triangle or an index out of range.
+// On a mesh finer than the grains, a grain visits about (2 reach + cell)^2
+// / (2 reach)^2 times its near triangles: 2 with a cell of the reach.
 inline MeshWalls build_mesh_walls(const std::vector<MeshWallInput>& meshes, const Real reach) {
   MeshWalls out;
   out.mesh_count = static_cast<int>(meshes.size());
@@ -393,8 +394,9 @@ inline MeshWalls build_mesh_walls(const std::vector<MeshWallInput>& meshes, cons
     }
     vertex_active[v] = !active.empty() && !flat;
   }
-  // The grid: cells of at least 2 x reach + the largest sphero-radius and
-  // at least the mean triangle size, at most about 8 per triangle.
+  // The grid: cells of at least reach + half the largest sphero-radius (a
+  // grain's box spans at most 3 per axis) and at least the mean triangle
+  // size (a triangle spans few), at most about 8 per triangle.
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   std::vector<std::array<Vec3, 2>> box(nt);
   double mean_size = 0;
@@ -413,7 +415,7 @@ inline MeshWalls build_mesh_walls(const std::vector<MeshWallInput>& meshes, cons
     lo = {std::min(lo.x, bl.x), std::min(lo.y, bl.y), std::min(lo.z, bl.z)};
     hi = {std::max(hi.x, bh.x), std::max(hi.y, bh.y), std::max(hi.z, bh.z)};
   }
-  Real cell = std::max<Real>(2 * reach + out.max_radius, mean_size);
+  Real cell = std::max<Real>(reach + Real(0.5) * out.max_radius, mean_size);
   if (nt > 0) {
     const Vec3 span = hi - lo;
     cell = std::max<Real>(cell, 1e-9 * std::max({span.x, span.y, span.z}));

@@ -6,6 +6,8 @@
 // uninterrupted one; a mesh of many triangles gives the two-triangle result.
 #include "tests/polyhedra/polyhedra_helpers.hpp"
 
+#include <kernels/mesh_wall.hpp>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -326,6 +328,65 @@ TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
   // And the mesh did act: the sphere slid and rolled, not fell.
   EXPECT_GT(a.position[0].z(), 0.004);
   EXPECT_GT(std::fabs(a.position[0].x()), 0.001);
+}
+
+// The grid of a mesh of 100352 triangles (a 10 cm square, 224 x 224 cells
+// of two): a grain's box (radius 2 mm, reach 2 mm + r_t) visits every
+// triangle near it exactly once, and few beyond them (the cells' rounding):
+// its cost is its near triangles', not the mesh's. Near: the triangle's box,
+// widened by r_t, meets the grain's box. 40 boxes across the square, some
+// over its edges.
+TEST(MeshWall, AGrainVisitsEachNearTriangleOnceAndFewOthers) {
+  MeshWallInput in;
+  in.sphero_radius = kMeshRadius;
+  const int n = 224;
+  const double L = 0.1;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) in.vertices.push_back({L * i / n, L * j / n, 0});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = i + (n + 1) * j;
+      in.triangles.push_back({a, a + 1, a + n + 2});
+      in.triangles.push_back({a, a + n + 2, a + n + 1});
+    }
+  const double reach = 0.002;
+  const MeshWalls mesh = build_mesh_walls({in}, reach);
+  const int nt = mesh.triangle_count;
+  ASSERT_EQ(nt, 2 * n * n);
+  DeviceView<int*> visits("visits", nt);
+  for (int k = 0; k < 40; ++k) {
+    const Vec3 centre{-0.002 + 0.104 * ((k * 37) % 40) / 40.0, -0.002 + 0.104 * ((k * 13) % 40) / 40.0, 0.001};
+    const Real half = reach + kMeshRadius;
+    const Vec3 lo = centre - Vec3{half, half, half}, hi = centre + Vec3{half, half, half};
+    Kokkos::deep_copy(visits, 0);
+    Kokkos::parallel_for(
+        "test::mesh::visit", Kokkos::RangePolicy<ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
+          for_each_near_triangle(mesh, lo, hi, [&](const int t) { visits(t) += 1; });
+        });
+    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), visits);
+    int near = 0, visited = 0, twice = 0, missed = 0;
+    for (int t = 0; t < nt; ++t) {
+      const auto& tri = in.triangles[static_cast<std::size_t>(t)];
+      Vec3 bl = in.vertices[tri[0]], bh = bl;
+      for (int c = 1; c < 3; ++c) {
+        const Vec3 p = in.vertices[tri[c]];
+        bl = {std::min(bl.x, p.x), std::min(bl.y, p.y), std::min(bl.z, p.z)};
+        bh = {std::max(bh.x, p.x), std::max(bh.y, p.y), std::max(bh.z, p.z)};
+      }
+      const double r = kMeshRadius;
+      const bool is_near = bl.x - r <= hi.x && bh.x + r >= lo.x && bl.y - r <= hi.y && bh.y + r >= lo.y &&
+                           bl.z - r <= hi.z && bh.z + r >= lo.z;
+      near += is_near;
+      visited += v(t) > 0;
+      twice += v(t) > 1;
+      missed += is_near && v(t) == 0;
+    }
+    EXPECT_EQ(twice, 0) << k;
+    EXPECT_EQ(missed, 0) << k;
+    EXPECT_GT(near, 0) << k;
+    EXPECT_LE(visited, 2 * near + 200) << k << ": " << near << " near, " << visited << " visited";
+    EXPECT_LT(visited, nt / 100) << k;
+  }
 }
 
 }  // namespace
