@@ -18,15 +18,6 @@ std::string short_number(double v) {
   return buffer;
 }
 
-// A mesh wall's vertex in the world: point + R(orientation) (scale v).
-Array3 placed_vertex(const Wall& w, const Vector3& v) {
-  const Quaternion& q = w.orientation;
-  const double x = w.scale * v[0], y = w.scale * v[1], z = w.scale * v[2];
-  // t = 2 (q_v x p); p' = p + w t + q_v x t
-  const double tx = 2 * (q[2] * z - q[3] * y), ty = 2 * (q[3] * x - q[1] * z), tz = 2 * (q[1] * y - q[2] * x);
-  return {w.point[0] + x + q[0] * tx + (q[2] * tz - q[3] * ty), w.point[1] + y + q[0] * ty + (q[3] * tx - q[1] * tz),
-          w.point[2] + z + q[0] * tz + (q[1] * ty - q[2] * tx)};
-}
 
 }  // namespace
 
@@ -61,7 +52,7 @@ Array3 placed_vertex(const Wall& w, const Vector3& v) {
              : w.type == WallType::Mesh   ? WallKind::Mesh
                                           : WallKind::Plane;
     if (w.type == WallType::Mesh) {
-      for (const Vector3& v : w.vertices) e.mesh_vertices.push_back(placed_vertex(w, v));
+      for (const Vector3& v : w.vertices) e.mesh_vertices.push_back(w.placed_vertex(v));
       for (const Vector3& t : w.triangles)
         e.mesh_triangles.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
       e.sphero_radius = w.sphero_radius;

@@ -2,6 +2,7 @@
 
 #include <kernels/restitution.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -88,10 +89,66 @@ std::vector<std::string> accepted_frame_fields() {
   return fields;
 }
 
+namespace {
+
+Vector3 sub(const Vector3& a, const Vector3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot3(const Vector3& a, const Vector3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Distance from p to the closed triangle a b c (Ericson, Real-Time Collision
+// Detection, 5.1.5: the Voronoi region of p, then its closest point).
+double point_triangle_distance(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c) {
+  const Vector3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+  const auto at = [&](double v, double w) {
+    const Vector3 q{a[0] + v * ab[0] + w * ac[0], a[1] + v * ab[1] + w * ac[1], a[2] + v * ab[2] + w * ac[2]};
+    const Vector3 d = sub(p, q);
+    return std::sqrt(dot3(d, d));
+  };
+  const double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return at(0, 0);
+  const Vector3 bp = sub(p, b);
+  const double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return at(1, 0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return at(d1 / (d1 - d3), 0);
+  const Vector3 cp = sub(p, c);
+  const double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return at(0, 1);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return at(0, d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return at(1 - w, w);
+  }
+  const double denom = 1 / (va + vb + vc);
+  return at(vb * denom, vc * denom);
+}
+
+}  // namespace
+
+Vector3 Wall::placed_vertex(const Vector3& v) const {
+  const Quaternion& q = orientation;
+  const double x = scale * v[0], y = scale * v[1], z = scale * v[2];
+  // t = 2 (q_v x p); p' = p + w t + q_v x t
+  const double tx = 2 * (q[2] * z - q[3] * y), ty = 2 * (q[3] * x - q[1] * z), tz = 2 * (q[1] * y - q[2] * x);
+  return {point[0] + x + q[0] * tx + (q[2] * tz - q[3] * ty), point[1] + y + q[0] * ty + (q[3] * tx - q[1] * tz),
+          point[2] + z + q[0] * tz + (q[1] * ty - q[2] * tx)};
+}
+
 double Wall::distance(const Vector3& p) const {
   const Vector3 d{p[0] - point[0], p[1] - point[1], p[2] - point[2]};
   if (type == WallType::Plane) return d[0] * normal[0] + d[1] * normal[1] + d[2] * normal[2];
-  if (type == WallType::Mesh) return std::numeric_limits<double>::infinity();
+  if (type == WallType::Mesh) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Vector3& t : triangles) {
+      const std::size_t i = static_cast<std::size_t>(t[0]), j = static_cast<std::size_t>(t[1]),
+                        k = static_cast<std::size_t>(t[2]);
+      if (i >= vertices.size() || j >= vertices.size() || k >= vertices.size()) continue;  // refused elsewhere
+      nearest = std::min(nearest, point_triangle_distance(p, placed_vertex(vertices[i]), placed_vertex(vertices[j]),
+                                                          placed_vertex(vertices[k])));
+    }
+    return nearest - sphero_radius;
+  }
   const double s = d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2];
   const double rx = d[0] - s * axis[0], ry = d[1] - s * axis[1], rz = d[2] - s * axis[2];
   const double rho = std::sqrt(rx * rx + ry * ry + rz * rz);

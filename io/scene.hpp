@@ -93,9 +93,12 @@ struct Wall {
   bool moves() const;
   // Signed distance of a point from the wall's surface at t = 0, positive on
   // the grains' side (kernels/rigid_wall.hpp's wall_gap; a finite cylinder's
-  // ends ignored); the unit normal and axis of a parsed scene. A mesh: +inf
-  // (a grain that starts through a mesh is not detected).
+  // ends ignored); the unit normal and axis of a parsed scene. A mesh: the
+  // distance to its nearest triangle less its sphero-radius (either side;
+  // every triangle is visited: for the start checks only).
   double distance(const Vector3& p) const;
+  // A mesh vertex in the world: point + R(orientation) (scale v).
+  Vector3 placed_vertex(const Vector3& v) const;
 };
 
 enum class CrossSection { Square, Triangle, Rectangle, Circle, Polygon };

@@ -150,6 +150,9 @@ TEST(MeshWallScene, BadMeshWallsAreRefusedByKey) {
       {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nvelocity = [0, 0, 1]\n"),
        "walls[0].velocity: a mesh wall cannot move yet"},
       {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nnormal = [0, 0, 1]\n"), "walls[0].normal"},
+      // The sphere (r 5 mm at z = 2 cm) over a floor 1.8 cm up (surface 1.9 cm): it starts 4 mm into the mesh.
+      {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nscale = 0.1\npoint = [-0.05, -0.05, 0.018]\n"),
+       "grains[0].position: the grain starts 0.0039"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const std::string name = "bad_mesh_wall_" + std::to_string(k) + ".toml";
