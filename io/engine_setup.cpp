@@ -74,9 +74,17 @@ std::pair<double, std::string> time_step_mass(const Scene& scene, const ::talus:
   for (const Material& m : scene.materials) d.materials.push_back(engine_material(m));
   const auto add_wall = [&](const Wall& w) {
     WallDescription e;
-    e.kind = w.type == WallType::Cylinder ? WallKind::Cylinder : WallKind::Plane;
+    e.kind = w.type == WallType::Cylinder ? WallKind::Cylinder
+             : w.type == WallType::Mesh   ? WallKind::Mesh
+                                          : WallKind::Plane;
+    if (w.type == WallType::Mesh) {
+      for (const Vector3& v : w.vertices) e.mesh_vertices.push_back(w.placed_vertex(v));
+      for (const Vector3& t : w.triangles)
+        e.mesh_triangles.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+      e.sphero_radius = w.sphero_radius;
+    }
     e.point = w.point;
-    e.normal = w.type == WallType::Cylinder ? w.axis : w.normal;
+    e.normal = w.type == WallType::Cylinder ? w.axis : w.normal;  // a mesh: unused, the default
     e.radius = w.radius;
     e.length = w.length;
     e.inside = w.inside;

@@ -41,6 +41,15 @@ void add_triangle(SurfaceMesh& mesh, std::int64_t a, std::int64_t b, std::int64_
 
 void append_wall_surface(const Wall& wall, const Vector3& point, const Vector3& direction, const Vector3& lo,
                          const Vector3& hi, std::int64_t index, SurfaceMesh& mesh) {
+  if (wall.type == WallType::Mesh) {
+    // Its own triangles, placed (a mesh wall does not move).
+    const std::int64_t first = static_cast<std::int64_t>(mesh.points.size() / 3);
+    for (const Vector3& v : wall.vertices) add_point(mesh, wall.placed_vertex(v));
+    for (const Vector3& t : wall.triangles)
+      add_triangle(mesh, first + static_cast<std::int64_t>(t[0]), first + static_cast<std::int64_t>(t[1]),
+                   first + static_cast<std::int64_t>(t[2]), index);
+    return;
+  }
   const Vector3 centre{0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
   const Vector3 span{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   const double diagonal = std::sqrt(dot(span, span));

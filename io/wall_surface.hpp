@@ -4,7 +4,7 @@
 // the domain's centre projects onto it, its side the domain's diagonal), a
 // cylinder as a tube of 48 facets, a finite one over its length, an infinite
 // one over the domain's diagonal about where the domain's centre projects
-// onto its axis.
+// onto its axis; a mesh as its own triangles.
 #include <cstdint>
 
 #include "io/scene.hpp"

@@ -28,6 +28,7 @@
 #include "core/voronoi_packing.hpp"
 #include "io/checkpoint.hpp"
 #include "io/h5_file.hpp"
+#include "io/scene_parser.hpp"
 
 #ifndef TALUS_BINARY
 #error "TALUS_BINARY (the talus executable) must be defined"
@@ -236,6 +237,21 @@ material = "glass"
       {replaced(kSpheres, "lo = [-0.1, -0.1, -0.001]\nhi = [0.1, 0.1, 0.05]",
                 "lo = [-0.003, -0.1, -0.001]\nhi = [0.003, 0.1, 0.05]\nperiodic = [\"x\"]"),
        "domain.periodic: the period along x (0.006 m) must be at least 3 x"},
+      // Mesh walls: no file there, no triangles with the vertices, a moving mesh.
+      {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"mesh\"\nfile = \"floor.stl\"\nsphero_radius = 1e-5"),
+       "walls[0].file: no mesh file \"" + (work_dir() / "floor.stl").string() + "\""},
+      {replaced(kSpheres, "name = \"base\"",
+                "name = \"base\"\ntype = \"mesh\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nsphero_radius = 1e-5"),
+       "walls[0]: a mesh wall needs exactly one of 'file' (an STL or OBJ mesh) and 'vertices' with 'triangles'"},
+      {replaced(kSpheres, "name = \"base\"",
+                "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
+                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5\nvelocity = [0, 0, 0.1]"),
+       "walls[0].velocity: a mesh wall cannot move yet"},
+      {replaced(replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"x\"]"),
+                "name = \"base\"",
+                "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
+                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5"),
+       "walls[0].type: a mesh wall in a periodic domain is not supported"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path scene = write_file("bad_" + std::to_string(k) + ".toml", cases[k].first);
@@ -1027,6 +1043,71 @@ TEST(Cli, APeriodicPolyhedralRunResumesBitForBit) {
                                      "periodic = [\"x\", \"y\"]\n[[materials]]");
   check_periodic_resume({"resume_periodic_poly", scene, 0.02, "contacts.feature_key"});
   EXPECT_GE(periods_crossed(work_dir() / "resume_periodic_poly_whole" / "checkpoint.bin"), 1.0);
+}
+
+// The pyramid on a mesh base of two triangles (its surface at z = 0, the
+// diagonal under the spheres): the mesh contacts' springs are in the
+// checkpoint, and the resumed run is the whole one bit for bit, its wall
+// loads included; the mesh carries the pyramid.
+TEST(Cli, ARunOnAMeshWallResumesBitForBit) {
+  const std::string scene =
+      replaced(kSpherePyramid, "[[walls]]\nname = \"base\"\nmaterial = \"glass\"\n",
+               "[[walls]]\nname = \"base\"\ntype = \"mesh\"\n"
+               "vertices = [[-0.01, -0.01, -1e-5], [0.01, -0.01, -1e-5], [0.01, 0.01, -1e-5], [-0.01, 0.01, -1e-5]]\n"
+               "triangles = [[0, 1, 2], [0, 2, 3]]\nsphero_radius = 1e-5\nmaterial = \"glass\"\n");
+  check_periodic_resume({"resume_mesh", replaced(scene, "[output]\n", "[output]\nwall_loads = true\n"), 0.1,
+                         "contacts.mesh_count"});
+  const talus::io::Checkpoint half = talus::io::read_checkpoint((work_dir() / "resume_mesh_half.bin").string());
+  const std::vector<std::int64_t> counts = half.integers("engine.contacts.mesh_count");
+  EXPECT_GE(std::count_if(counts.begin(), counts.end(), [](std::int64_t n) { return n > 0; }), 4)
+      << "the four lower spheres touch the mesh at the checkpoint";
+  const auto a = dataset(work_dir() / "resume_mesh_whole" / "run.h5", "series/wall_load"),
+             b = dataset(work_dir() / "resume_mesh_parted" / "run.h5", "series/wall_load");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  // At the last sample ([sample][wall][6], five walls) the pyramid is at
+  // rest: the walls' vertical loads sum to the five spheres' weight (1 %),
+  // and the mesh (wall 0) carries most of it (the side walls only by
+  // friction).
+  ASSERT_GE(a.size(), 30u);
+  const std::size_t last = a.size() - 30;
+  const double weight = 5 * 2500 * 4.0 / 3.0 * M_PI * 1e-9 * 9.81;
+  double vertical = 0;
+  for (int k = 0; k < 5; ++k) vertical += a[last + 6 * k + 2];
+  EXPECT_NEAR(vertical, -weight, 0.01 * weight);
+  EXPECT_LT(a[last + 2], -0.5 * weight);
+}
+
+// A mesh wall of 3200 triangles from an OBJ file: the resolved scene, which
+// states them, is far beyond an HDF5 attribute's 64 KiB compact limit; the
+// run records it in run.h5 all the same, and it reads back to itself.
+TEST(Cli, ARunWithALargeMeshWallRecordsItsScene) {
+  std::string obj;
+  const int n = 40;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      obj += "v " + std::to_string(-0.01 + 0.02 * i / n) + " " + std::to_string(-0.01 + 0.02 * j / n) + " -1e-5\n";
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = 1 + i + (n + 1) * j, b = a + 1, c = a + n + 2, d = a + n + 1;
+      obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + " " + std::to_string(d) + "\n";
+    }
+  write_file("large_floor.obj", obj);
+  const fs::path scene = write_file(
+      "large_mesh.toml",
+      replaced(replaced(kSpherePyramid, "[[walls]]\nname = \"base\"\nmaterial = \"glass\"\n",
+                        "[[walls]]\nname = \"base\"\ntype = \"mesh\"\nfile = \"large_floor.obj\"\n"
+                        "sphero_radius = 1e-5\nmaterial = \"glass\"\n"),
+               "duration = 0.2", "duration = 0.02"));
+  const fs::path out = work_dir() / "large_mesh_out";
+  const Result run = talus("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const std::string resolved = read_file(out / "scene.resolved.toml");
+  EXPECT_GT(resolved.size(), 65536u);
+  EXPECT_NE(resolved.find("triangles = [["), std::string::npos);
+  auto file = h5::open_file((out / "run.h5").string(), false);
+  EXPECT_EQ(h5::read_string_attribute(file.id(), "scene"), resolved);
+  EXPECT_EQ(talus::io::resolved_scene_toml(talus::io::parse_scene_text(resolved, scene.string())), resolved);
 }
 
 // --stop-after: a checkpoint after the wall time given, run.h5 closed and

@@ -183,7 +183,8 @@ TEST(Xdmf, ReferencesEveryFrameAndSurface) {
 
 // The walls' surfaces: a plane's patch lies in the plane and covers the
 // domain's footprint; a finite cylinder's points are at its radius from the
-// axis, between its ends; an infinite one spans the domain's diagonal. In
+// axis, between its ends; an infinite one spans the domain's diagonal; a
+// mesh is its triangles, placed. In
 // run.xdmf, one grid for static walls, a temporal collection for moving ones.
 TEST(WallSurface, PlanesAndCylindersLieOnTheWall) {
   const Vector3 lo{-1, -1, 0}, hi{1, 1, 2};
@@ -217,6 +218,18 @@ TEST(WallSurface, PlanesAndCylindersLieOnTheWall) {
   }
   EXPECT_NEAR(z_hi - z_lo, std::sqrt(12.0), 1e-12);
   EXPECT_NEAR(0.5 * (z_lo + z_hi), 1.0, 1e-12);  // about the domain's centre
+
+  // A mesh: its triangles where the wall places them.
+  Wall floor;
+  floor.type = WallType::Mesh;
+  floor.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  floor.triangles = {{0, 1, 2}};
+  floor.scale = 2;
+  floor.point = {0, 0, 1};
+  SurfaceMesh tiles;
+  append_wall_surface(floor, floor.point, {0, 0, 1}, lo, hi, 2, tiles);
+  EXPECT_EQ(tiles.points, (std::vector<double>{0, 0, 1, 2, 0, 1, 0, 2, 1}));
+  EXPECT_EQ(tiles.triangles, (std::vector<std::int64_t>{0, 1, 2}));
 
   XdmfInput in;
   in.grain_count = 1;
