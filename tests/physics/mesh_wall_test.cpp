@@ -311,16 +311,7 @@ TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
              Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized())));
     return scene;
   };
-  SimulationSettings settings;
-  auto straight = make_step_engine(scene_of(), settings);
-  straight.engine->advance(3000);
-  auto first = make_step_engine(scene_of(), settings);
-  first.engine->advance(1300);
-  const EngineState half = first.engine->export_state();
-  auto second = make_step_engine(scene_of(), settings);
-  second.engine->import_state(half);
-  second.engine->advance(1700);
-  const HostState a = host_state(*straight.engine), b = host_state(*second.engine);
+  const auto [a, b] = straight_and_resumed(scene_of, SimulationSettings{}, 1300, 1700);
   for (std::size_t i = 0; i < a.position.size(); ++i) {
     EXPECT_EQ(a.position[i], b.position[i]) << i;
     EXPECT_EQ(a.velocity[i], b.velocity[i]) << i;

@@ -76,6 +76,26 @@ inline HostState host_state(const StepEngine& engine) {
   return h;
 }
 
+// The state after first + rest steps in one go, and after `first` steps, an
+// export, an import into a step built afresh and `rest` more: a resume,
+// which must give the first bit for bit.
+struct StraightAndResumed {
+  HostState straight, resumed;
+};
+template <class SceneOf>
+StraightAndResumed straight_and_resumed(const SceneOf& scene_of, const SimulationSettings& settings, long first,
+                                        long rest) {
+  auto straight = make_step_engine(scene_of(), settings);
+  straight.engine->advance(first + rest);
+  auto before = make_step_engine(scene_of(), settings);
+  before.engine->advance(first);
+  const EngineState half = before.engine->export_state();
+  auto after = make_step_engine(scene_of(), settings);
+  after.engine->import_state(half);
+  after.engine->advance(rest);
+  return {host_state(*straight.engine), host_state(*after.engine)};
+}
+
 // World positions of a scene grain's core vertices (host, from the scene).
 inline std::vector<Eigen::Vector3d> world_vertices(const SceneDescription& scene, int grain) {
   const auto& g = scene.grains[grain];
