@@ -46,12 +46,19 @@ double add(const std::string& name, Clock::time_point start, bool region, double
   return seconds;
 }
 
+// Each callback fences first: Kokkos fences around kernels for a tool loaded
+// as a library, not for callbacks set in-process (Kokkos 3.4 leaves
+// requires_global_fencing false then), and without the fence a GPU kernel's
+// end would mark its launch, and the next blocking kernel would carry the
+// queue's time.
 void begin_kernel(const char* name, const std::uint32_t, std::uint64_t* id) {
+  Kokkos::fence();
   *id = state().next_id++;
   state().open[*id] = Open{name, Clock::now()};
 }
 
 void end_kernel(const std::uint64_t id) {
+  Kokkos::fence();
   const auto it = state().open.find(id);
   if (it == state().open.end()) return;
   const double seconds = add(it->second.name, it->second.start, false);
@@ -59,9 +66,13 @@ void end_kernel(const std::uint64_t id) {
   state().open.erase(it);
 }
 
-void push_region(const char* name) { state().regions.push_back(Open{std::string("region ") + name, Clock::now()}); }
+void push_region(const char* name) {
+  Kokkos::fence();
+  state().regions.push_back(Open{std::string("region ") + name, Clock::now()});
+}
 
 void pop_region() {
+  Kokkos::fence();
   if (state().regions.empty()) return;
   add(state().regions.back().name, state().regions.back().start, true);
   state().regions.pop_back();
@@ -69,6 +80,7 @@ void pop_region() {
 
 void begin_copy(Kokkos::Tools::SpaceHandle destination, const char*, const void*, Kokkos::Tools::SpaceHandle source,
                 const char*, const void*, std::uint64_t) {
+  Kokkos::fence();
   state().copy = Open{std::string("deep_copy ") + destination.name + " <- " + source.name, Clock::now()};
   state().copying = true;
   state().inside_copy = 0;
@@ -76,6 +88,7 @@ void begin_copy(Kokkos::Tools::SpaceHandle destination, const char*, const void*
 
 // A copy's own time: without the kernels it launched, which have rows of their own.
 void end_copy() {
+  Kokkos::fence();
   add(state().copy.name, state().copy.start, false, state().inside_copy);
   state().copying = false;
 }

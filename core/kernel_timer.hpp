@@ -1,9 +1,9 @@
 #pragma once
 // Time per kernel, by label, through Kokkos' tool callbacks: no tool library
-// to load. While a KernelTimer is timing, Kokkos fences before and after
-// every kernel (its default for tools), so on a GPU each kernel's time is its
-// own and not its launch's; the fences cost time, so measure throughput with
-// no timer running and per-kernel time in a separate window.
+// to load. While a KernelTimer is timing, every callback fences (Kokkos does
+// not for callbacks set in-process), so on a GPU each kernel's time is its
+// own run and not its launch; the fences cost time, so measure throughput
+// with no timer running and per-kernel time in a separate window.
 // Deep copies are timed too, as "deep_copy <destination> <- <source>" (their
 // own time: a kernel that a copy launches, as the fill of a View with a value,
 // has its own row), and profiling regions (Kokkos::Profiling::pushRegion) as

@@ -64,7 +64,7 @@ function(talus_add_host_test name)
                        PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false" PROCESSORS ${TALUS_TEST_THREADS} ${label})
 endfunction()
 
-talus_add_test(test_backend SOURCES backend_test.cpp)
+talus_add_test(test_backend SOURCES backend_test.cpp core/kernel_timer_test.cpp LIBS talus_core)
 talus_add_host_test(test_runout SOURCES analysis/runout_test.cpp LIBS talus_analysis)
 talus_add_host_test(test_core_shape SOURCES core/shape_test.cpp LIBS talus_geometry)
 talus_add_host_test(test_core_mass_properties SOURCES core/mass_properties_test.cpp LIBS talus_geometry)

@@ -2,6 +2,7 @@
 # Packs a build's test and bench binaries and talus (and the shared libraries
 # the GPU machine may lack) into .carry/NAME.tar.xz for bench/gpu/*.sh.
 #   bench/gpu/pack.sh [BUILD [NAME [talus]]]     (default build/cuda, gpu)
+#   PACK_EXCLUDE='talus_.*|test_physics_bed' bench/gpu/pack.sh build/cuda head   (leaving some out)
 # A third argument `talus` packs the talus command alone (a small carry, for
 # bench/gpu/bench_scenes.sh beside another build's tarball).
 # e.g. `bench/gpu/pack.sh build/gpu` (CUDA) and `bench/gpu/pack.sh build/poly
@@ -17,6 +18,13 @@ mkdir -p "$stage/bin" "$stage/lib" "$top/.carry"
 # cli -- prove nothing on a GPU and look for the source tree by its path here).
 binaries=("$build"/tests/test_{backend,narrow_*,physics_*,polyhedra_*,core_step_pipeline} "$build"/tests/stability/test_stability "$build"/bench/talus_* "$build"/app/talus)
 [ "$only_talus" = talus ] && binaries=("$build"/app/talus)
+# PACK_EXCLUDE: an extended regex of binary names to leave out (a carry is
+# at most 64 MiB: a CUDA build's suites and talus come to about 80 MB).
+if [ -n "${PACK_EXCLUDE:-}" ]; then
+  kept=()
+  for f in "${binaries[@]}"; do [[ "$(basename "$f")" =~ ^(${PACK_EXCLUDE})$ ]] || kept+=("$f"); done
+  binaries=("${kept[@]}")
+fi
 for f in "${binaries[@]}"; do
   [ -x "$f" ] && [ -f "$f" ] && cp "$f" "$stage/bin/"
 done

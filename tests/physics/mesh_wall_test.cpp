@@ -321,6 +321,15 @@ TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
   EXPECT_GT(std::fabs(a.position[0].x()), 0.001);
 }
 
+// One device thread visits the triangles near the box [lo, hi], counting
+// each visit (a free function: nvcc takes no device lambda in a TEST body).
+void CountNearTriangleVisits(const MeshWalls& mesh, const Vec3 lo, const Vec3 hi, const DeviceView<int*>& visits) {
+  Kokkos::parallel_for(
+      "test::mesh::visit", Kokkos::RangePolicy<ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
+        for_each_near_triangle(mesh, lo, hi, [&](const int t) { visits(t) += 1; });
+      });
+}
+
 // The grid of a mesh of 100352 triangles (a 10 cm square, 224 x 224 cells
 // of two): a grain's box (radius 2 mm, reach 2 mm + r_t) visits every
 // triangle near it exactly once, and few beyond them (the cells' rounding):
@@ -350,10 +359,7 @@ TEST(MeshWall, AGrainVisitsEachNearTriangleOnceAndFewOthers) {
     const Real half = reach + kMeshRadius;
     const Vec3 lo = centre - Vec3{half, half, half}, hi = centre + Vec3{half, half, half};
     Kokkos::deep_copy(visits, 0);
-    Kokkos::parallel_for(
-        "test::mesh::visit", Kokkos::RangePolicy<ExecSpace>(0, 1), KOKKOS_LAMBDA(const int) {
-          for_each_near_triangle(mesh, lo, hi, [&](const int t) { visits(t) += 1; });
-        });
+    CountNearTriangleVisits(mesh, lo, hi, visits);
     auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), visits);
     int near = 0, visited = 0, twice = 0, missed = 0;
     for (int t = 0; t < nt; ++t) {
