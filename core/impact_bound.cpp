@@ -50,7 +50,8 @@ double fastest_wall(const SceneDescription& scene) {
       }
       reach = std::max(reach, std::sqrt(d2));
     }
-    fastest = std::max(fastest, norm3(w.velocity) + norm3(w.angular_velocity) * reach);
+    for (const WallSegmentDescription& seg : w.motion_segments())
+      fastest = std::max(fastest, norm3(seg.velocity) + norm3(seg.angular_velocity) * reach);
   }
   return fastest;
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -35,7 +36,18 @@ double dot3(const Array3& a, const Array3& b) { return a[0] * b[0] + a[1] * b[1]
 void validate_periodic_wall(const WallDescription& wall, std::size_t w, const std::array<bool, 3>& periodic) {
   constexpr double kTol = 1e-12;
   const std::string what = "wall " + std::to_string(w) + ": ";
-  const Array3 n = unit(wall.normal), u = unit(wall.angular_velocity);
+  // One rotation axis over the whole schedule: then the checks on the
+  // initial normal hold at every time.
+  Array3 u{0, 0, 0};
+  for (const WallSegmentDescription& seg : wall.motion_segments()) {
+    const Array3 v = unit(seg.angular_velocity);
+    if (v == Array3{0, 0, 0}) continue;
+    if (u != Array3{0, 0, 0} && std::sqrt(dot3(cross3(u, v), cross3(u, v))) > kTol)
+      throw std::invalid_argument(what + "its schedule turns it about more than one axis, in a periodic domain: "
+                                  "give every rotating segment the same axis");
+    u = v;
+  }
+  const Array3 n = unit(wall.normal);
   const bool turns = u[0] != 0 || u[1] != 0 || u[2] != 0;
   for (int a = 0; a < 3; ++a) {
     if (!periodic[a]) continue;
@@ -179,6 +191,17 @@ void validate_scene(const SceneDescription& scene) {
         !(wall.motion_start >= 0) || !std::isfinite(wall.motion_start) || !std::isfinite(wall.motion_stop))
       throw std::invalid_argument("wall " + std::to_string(w) +
                                   ": its motion needs finite velocities, pivot and times, motion_start >= 0");
+    double previous = 0;
+    for (const WallSegmentDescription& seg : wall.schedule) {
+      if (!(seg.start >= previous) || !(seg.stop > seg.start) || !std::isfinite(seg.stop) ||
+          !finite3(seg.velocity) || !finite3(seg.angular_velocity))
+        throw std::invalid_argument("wall " + std::to_string(w) +
+                                    ": its schedule needs finite segments in time order from 0 s, each stop after "
+                                    "its start, with finite velocities");
+      previous = seg.stop;
+    }
+    if (!wall.schedule.empty() && (wall.velocity != Array3{0, 0, 0} || wall.angular_velocity != Array3{0, 0, 0}))
+      throw std::invalid_argument("wall " + std::to_string(w) + ": a schedule and a single motion at once");
   }
   if (!finite3(scene.gravity)) throw std::invalid_argument("gravity must be finite");
   for (int a = 0; a < 3; ++a)
@@ -234,9 +257,23 @@ double lightest_mass(const SceneDescription& scene) {
   return m;
 }
 
+std::vector<WallSegmentDescription> WallDescription::motion_segments() const {
+  if (!schedule.empty()) return schedule;
+  if (velocity == Array3{0, 0, 0} && angular_velocity == Array3{0, 0, 0}) return {};
+  WallSegmentDescription one;
+  one.start = motion_start;
+  one.stop = motion_stop > motion_start ? motion_stop : std::numeric_limits<double>::infinity();
+  one.velocity = velocity;
+  one.angular_velocity = angular_velocity;
+  return {one};
+}
+
 bool WallDescription::moves() const {
   for (int a = 0; a < 3; ++a)
     if (velocity[a] != 0 || angular_velocity[a] != 0) return true;
+  for (const WallSegmentDescription& seg : schedule)
+    for (int a = 0; a < 3; ++a)
+      if (seg.velocity[a] != 0 || seg.angular_velocity[a] != 0) return true;
   return false;
 }
 

@@ -29,9 +29,20 @@ struct GrainDescription {
 
 enum class WallKind { Plane, Cylinder, Mesh };
 
+// One segment of a wall's schedule: from start to stop (s) at velocity and
+// angular_velocity.
+struct WallSegmentDescription {
+  double start = 0;
+  double stop = 0;
+  Array3 velocity{0, 0, 0};
+  Array3 angular_velocity{0, 0, 0};
+};
+
 // A rigid wall (kernels/rigid_wall.hpp) and its prescribed motion
 // (kernels/wall_motion.hpp): still before motion_start and from motion_stop
-// on, between them at velocity and angular_velocity about pivot.
+// on, between them at velocity and angular_velocity about pivot; or, where
+// schedule is not empty, its segments in turn, pivot being the axis point at
+// the first one's start (it travels with the wall).
 struct WallDescription {
   WallKind kind = WallKind::Plane;
   Array3 point{0, 0, 0};
@@ -50,6 +61,11 @@ struct WallDescription {
   Array3 pivot{0, 0, 0};
   double motion_start = 0;
   double motion_stop = 0;  // <= motion_start: moves to the end of the run
+  std::vector<WallSegmentDescription> schedule;  // in time order, not overlapping
+
+  // The motion as segments: the schedule, or the one motion (its stop
+  // infinite where it moves to the end), or none.
+  std::vector<WallSegmentDescription> motion_segments() const;
   Material material;
 
   bool moves() const;

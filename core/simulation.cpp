@@ -192,15 +192,19 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
     in.walls.push_back(rigid);
     wall_materials.push_back(w.material);
     if (!walls_move) continue;
+    // The pivot is a point of the wall: each segment's is the last one's,
+    // carried by its translation (a rotation about it leaves it in place).
     WallMotion motion;
-    if (w.moves()) {
+    Vec3 pivot = to_vec(w.pivot);
+    for (const WallSegmentDescription& s : w.motion_segments()) {
       WallMotionSegment seg;
-      seg.start = w.motion_start;
-      seg.stop = w.motion_stop > w.motion_start ? w.motion_stop : std::numeric_limits<Real>::infinity();
-      seg.velocity = to_vec(w.velocity);
-      seg.angular_velocity = to_vec(w.angular_velocity);
-      seg.pivot = to_vec(w.pivot);
+      seg.start = s.start;
+      seg.stop = s.stop;
+      seg.velocity = to_vec(s.velocity);
+      seg.angular_velocity = to_vec(s.angular_velocity);
+      seg.pivot = pivot;
       motion.push_back(seg);
+      if (std::isfinite(seg.stop)) pivot = pivot + (seg.stop - seg.start) * seg.velocity;
     }
     in.step.wall_motions.push_back(motion);
   }

@@ -94,6 +94,15 @@ std::pair<double, std::string> time_step_mass(const Scene& scene, const ::talus:
       e.pivot = w.pivot;
       e.motion_start = w.motion_start;
       e.motion_stop = w.motion_stop.value_or(0.0);
+      if (w.schedule)
+        for (std::size_t k = 0; k < w.schedule->size(); ++k) {
+          WallSegmentDescription seg;
+          seg.start = (*w.schedule)[k][0];
+          seg.stop = (*w.schedule)[k][1];
+          if (w.schedule_velocity) seg.velocity = (*w.schedule_velocity)[k];
+          if (w.schedule_angular_velocity) seg.angular_velocity = (*w.schedule_angular_velocity)[k];
+          e.schedule.push_back(seg);
+        }
     }
     e.material = engine_material(scene.materials[scene.material_index(w.material)]);
     d.walls.push_back(e);

@@ -168,6 +168,10 @@ bool any_wall_moves(const std::vector<Wall>& walls) {
 bool Wall::moves() const {
   for (int a = 0; a < 3; ++a)
     if (velocity[a] != 0.0 || angular_velocity[a] != 0.0) return true;
+  for (const auto* list : {&schedule_velocity, &schedule_angular_velocity})
+    if (*list)
+      for (const Vector3& v : **list)
+        if (v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0) return true;
   return false;
 }
 

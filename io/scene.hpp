@@ -68,7 +68,8 @@ enum class WallType { Plane, Cylinder, Mesh };
 // a cylinder (grains inside it, or outside), or a triangle mesh (touched
 // from either side, still; docs/mesh_walls.md), optionally moving: still
 // until motion_start, then at velocity and angular_velocity about a pivot
-// that travels with it, still again from motion_stop on (if given).
+// that travels with it, still again from motion_stop on (if given); or, with
+// a schedule, through its segments in turn (still between and after them).
 struct Wall {
   std::string name;
   WallType type = WallType::Plane;
@@ -93,6 +94,13 @@ struct Wall {
   Vector3 pivot{0.0, 0.0, 0.0};             // where the rotation axis passes at motion_start; resolved to point
   double motion_start = 0.0;                // s
   std::optional<double> motion_stop;        // s; none: moves to the end
+  // A schedule instead of the one motion above: segment k runs over
+  // [schedule[k][0], schedule[k][1]) at schedule_velocity[k] and
+  // schedule_angular_velocity[k] (each list absent: zero); pivot is the
+  // axis point at the first segment's start.
+  std::optional<std::vector<Vector2>> schedule;                   // s, in time order, not overlapping
+  std::optional<std::vector<Vector3>> schedule_velocity;          // m/s, one per segment
+  std::optional<std::vector<Vector3>> schedule_angular_velocity;  // rad/s, one per segment
   std::string material;
 
   bool moves() const;

@@ -524,7 +524,57 @@ void resolve_mesh_wall(TableContext& c) {
     normalise(q, n);
   if (w.moves())
     c.diagnostics.error(c.place, c.path + ".velocity",
-                        "a mesh wall cannot move yet: remove velocity and angular_velocity, or use plane walls");
+                        "a mesh wall cannot move yet: remove its motion (velocity, angular_velocity, schedule), or use "
+                        "plane walls");
+}
+
+// A wall's schedule (segments in time order, one velocity of each kind
+// given per segment) replaces its one motion: both at once is refused.
+void resolve_schedule(TableContext& c, const Wall& w) {
+  if (!w.schedule) {
+    if (w.schedule_velocity || w.schedule_angular_velocity)
+      c.diagnostics.error(c.place, c.path + (w.schedule_velocity ? ".schedule_velocity" : ".schedule_angular_velocity"),
+                          "a segment velocity needs its segment: give schedule = [[start, stop], ...] (s), one "
+                          "[start, stop] per velocity");
+    return;
+  }
+  const std::vector<Vector2>& segments = *w.schedule;
+  const bool single = w.velocity != Vector3{0.0, 0.0, 0.0} || w.angular_velocity != Vector3{0.0, 0.0, 0.0} ||
+                      w.motion_start != 0.0 || w.motion_stop.has_value();
+  if (single)
+    c.diagnostics.error(c.place, c.path + ".schedule",
+                        "give either a schedule or one motion (velocity, angular_velocity, motion_start, "
+                        "motion_stop), not both: a one-segment schedule is [[motion_start, motion_stop]]");
+  double previous = 0.0;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const double start = segments[k][0], stop = segments[k][1];
+    if (!(start >= previous)) {
+      c.diagnostics.error(c.place, c.path + ".schedule",
+                          "segment " + std::to_string(k) + " starts at " + format_number(start) + " s, before " +
+                              (k == 0 ? std::string("0 s") : "the end of segment " + std::to_string(k - 1) + " (" +
+                                                                 format_number(previous) + " s)") +
+                              ": segments are [start, stop] in time order and do not overlap");
+      return;
+    }
+    if (!(stop > start)) {
+      c.diagnostics.error(c.place, c.path + ".schedule",
+                          "segment " + std::to_string(k) + " is [" + format_number(start) + ", " +
+                              format_number(stop) + "] s: its stop must be after its start");
+      return;
+    }
+    previous = stop;
+  }
+  if (!w.schedule_velocity && !w.schedule_angular_velocity)
+    c.diagnostics.error(c.place, c.path + ".schedule",
+                        "a schedule needs schedule_velocity or schedule_angular_velocity (or both), one entry per "
+                        "segment");
+  const std::pair<const char*, const std::optional<std::vector<Vector3>>*> lists[] = {
+      {"schedule_velocity", &w.schedule_velocity}, {"schedule_angular_velocity", &w.schedule_angular_velocity}};
+  for (const auto& [key, list] : lists)
+    if (*list && (*list)->size() != segments.size())
+      c.diagnostics.error(c.place, c.path + "." + key,
+                          std::string(key) + " has " + std::to_string((*list)->size()) + " entries for " +
+                              std::to_string(segments.size()) + " segments of schedule: give one per segment");
 }
 
 void resolve_wall(TableContext& c) {
@@ -544,6 +594,7 @@ void resolve_wall(TableContext& c) {
     return;
   }
   normalise(direction, n);
+  resolve_schedule(c, w);
   if (w.motion_stop && !(*w.motion_stop > w.motion_start))
     c.diagnostics.error(c.place, c.path + ".motion_stop",
                         "motion_stop " + format_number(*w.motion_stop) + " s must be after motion_start " +
@@ -924,7 +975,7 @@ std::vector<TableSpec> build_tables() {
                               "still triangle mesh touched from either side (docs/mesh_walls.md), "
                               "still or moving as prescribed: still until motion_start, then at velocity and "
                               "angular_velocity about pivot (which travels with the wall), still again from "
-                              "motion_stop on.");
+                              "motion_stop on; or through the segments of a schedule in turn.");
     t.resolve = resolve_wall;
     t.keys.push_back(field(wall_at, &Wall::name, ValueKind::String, "name", "Name of the wall.").derived("\"wall<index>\""));
     t.keys.push_back(enum_field(wall_at, &Wall::type,
@@ -1011,7 +1062,8 @@ std::vector<TableSpec> build_tables() {
                          .unit("rad/s")
                          .by_default(vec({0.0, 0.0, 0.0})));
     t.keys.push_back(field(wall_at, &Wall::pivot, ValueKind::Vector3, "pivot",
-                           "A point of the rotation axis at motion_start; it travels with the wall.")
+                           "A point of the rotation axis at motion_start (with a schedule: at its first segment's "
+                           "start); it travels with the wall.")
                          .unit("m")
                          .derived("the wall's point"));
     t.keys.push_back(field(wall_at, &Wall::motion_start, ValueKind::Real, "motion_start",
@@ -1024,6 +1076,23 @@ std::vector<TableSpec> build_tables() {
                          .unit("s")
                          .positive()
                          .optional("none: it moves to the end of the run"));
+    t.keys.push_back(field(wall_at, &Wall::schedule, ValueKind::Vector2List, "schedule",
+                           "Segments [start, stop] of a prescribed motion in turn, in time order: during segment k "
+                           "the wall moves at schedule_velocity[k] and schedule_angular_velocity[k] about pivot "
+                           "(which travels with it), still between segments and after the last. Replaces velocity, "
+                           "angular_velocity, motion_start and motion_stop.")
+                         .unit("s")
+                         .optional("none: the one motion of velocity and angular_velocity")
+                         .at_least(1));
+    t.keys.push_back(field(wall_at, &Wall::schedule_velocity, ValueKind::Vector3List, "schedule_velocity",
+                           "Velocity of the wall during each segment of schedule.")
+                         .unit("m/s")
+                         .optional("none: zero in every segment"));
+    t.keys.push_back(field(wall_at, &Wall::schedule_angular_velocity, ValueKind::Vector3List,
+                           "schedule_angular_velocity",
+                           "Angular velocity of the wall during each segment of schedule, about pivot.")
+                         .unit("rad/s")
+                         .optional("none: zero in every segment"));
     t.keys.push_back(field(wall_at, &Wall::material, ValueKind::String, "material", "Name of the wall's material."));
     tables.push_back(std::move(t));
   }

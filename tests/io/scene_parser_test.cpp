@@ -334,6 +334,48 @@ TEST(ResolvedScene, PeriodicAxesReadBack) {
   EXPECT_TRUE(parse_scene_text(plain_text, "resolved.toml").domain.periodic.empty());
 }
 
+// A wall's schedule: segments in turn, read and written back as given; a
+// schedule beside a single motion, segments out of order or overlapping,
+// and a velocity list of the wrong length are refused, each naming its key.
+TEST(SceneParser, AWallScheduleReadsBackAndItsMistakesAreNamed) {
+  const auto with = [](const std::string& keys) {
+    std::string text = kSphereScene;
+    text.replace(text.find("name = \"base\""), 13, "name = \"base\"\n" + keys);
+    return text;
+  };
+  const std::string two = "schedule = [[0.0, 0.1], [0.2, 0.25]]\nschedule_velocity = [[0, 0, 0.01], [0, 0, -0.02]]";
+  const auto scene = parse_scene_text(with(two), "scene.toml");
+  ASSERT_TRUE(scene.walls[0].schedule.has_value());
+  ASSERT_EQ(scene.walls[0].schedule->size(), 2u);
+  EXPECT_EQ((*scene.walls[0].schedule)[1][0], 0.2);
+  EXPECT_EQ((*scene.walls[0].schedule_velocity)[1][2], -0.02);
+  EXPECT_FALSE(scene.walls[0].schedule_angular_velocity.has_value());
+  EXPECT_TRUE(scene.walls[0].moves());
+  const std::string resolved = talus::io::resolved_scene_toml(scene);
+  EXPECT_NE(resolved.find("schedule = [[0.0, 0.1], [0.2, 0.25]]"), std::string::npos) << resolved;
+  const auto again = parse_scene_text(resolved, "resolved.toml");
+  EXPECT_EQ(talus::io::scene_difference(resolved, talus::io::resolved_scene_toml(again), "resolved", "read back"), "");
+  // Without one the resolved scene has no schedule line (older checkpoints resume).
+  EXPECT_EQ(talus::io::resolved_scene_toml(parse_scene_text(kSphereScene, "scene.toml")).find("schedule"),
+            std::string::npos);
+
+  EXPECT_NE(error_of(with(two + "\nvelocity = [0.1, 0, 0]")).find("walls[0].schedule: give either a schedule or one motion"),
+            std::string::npos);
+  EXPECT_NE(error_of(with("schedule = [[0.0, 0.2], [0.1, 0.3]]\nschedule_velocity = [[0, 0, 1], [0, 0, 1]]"))
+                .find("segment 1 starts at 0.1 s, before the end of segment 0 (0.2 s)"),
+            std::string::npos);
+  EXPECT_NE(error_of(with("schedule = [[0.3, 0.2]]\nschedule_velocity = [[0, 0, 1]]"))
+                .find("segment 0 is [0.3, 0.2] s: its stop must be after its start"),
+            std::string::npos);
+  EXPECT_NE(error_of(with("schedule = [[0.0, 0.1], [0.1, 0.2]]\nschedule_velocity = [[0, 0, 1]]"))
+                .find("walls[0].schedule_velocity: schedule_velocity has 1 entries for 2 segments"),
+            std::string::npos);
+  EXPECT_NE(error_of(with("schedule = [[0.0, 0.1]]")).find("a schedule needs schedule_velocity"), std::string::npos);
+  EXPECT_NE(error_of(with("schedule_angular_velocity = [[0, 0, 1]]"))
+                .find("walls[0].schedule_angular_velocity: a segment velocity needs its segment"),
+            std::string::npos);
+}
+
 // Every scene shipped under configs/ (sweep files aside) parses and reads
 // back to itself.
 TEST(ResolvedScene, ShippedConfigsParse) {

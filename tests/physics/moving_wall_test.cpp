@@ -1,7 +1,8 @@
 // Cylinder walls and prescribed wall motion against theory: a sphere dragged
 // by a moving plane (a belt), a flat box carried up a rotating drum to its
-// friction angle, spheres resting in and on cylinders, the schedule's pose,
-// and a resumed run with a moving wall bitwise the uninterrupted one.
+// friction angle, spheres resting in and on cylinders, the schedule's pose
+// (one segment and several), a sphere lifted segment by segment, and a
+// resumed run with a moving wall bitwise the uninterrupted one.
 #include "tests/polyhedra/polyhedra_helpers.hpp"
 
 #include <kernels/wall_motion.hpp>
@@ -172,6 +173,74 @@ TEST(WallMotion, ThePoseAtATimeFollowsTheSchedule) {
   EXPECT_FALSE(after.moving);
   EXPECT_NEAR(after.normal.x, 1, 1e-15);  // turned by pi/2 in all: the normal points along x
   EXPECT_NEAR(after.point.z, 0, 1e-15);   // (1, 0, 0) turned to (0, 0, -1), then lifted by 1
+}
+
+// A schedule from a scene description: the second segment's pivot is the
+// first's carried by its translation (the pivot is a point of the wall), so
+// a plane lifted by 0.5 m and then turned by pi/4 about y turns about the
+// lifted pivot; between and after segments the wall is still.
+TEST(WallMotion, AScheduleCarriesThePivotFromSegmentToSegment) {
+  SceneDescription scene = open_scene({0, 0, 0}, 5.0);
+  const Material m = make_material(1e4, 5e3, 0.3, 0.3);
+  scene.materials = {m};
+  WallDescription plane = base_wall(m, -4.0);
+  plane.point = {1, 0, -4};
+  plane.pivot = {0, 0, -4};
+  WallSegmentDescription lift, turn;
+  lift.start = 0;
+  lift.stop = 1;
+  lift.velocity = {0, 0, 0.5};
+  turn.start = 2;
+  turn.stop = 4;
+  turn.angular_velocity = {0, M_PI / 8, 0};
+  plane.schedule = {lift, turn};
+  scene.walls = {plane};
+  add_sphere(scene, {0, 0, 0}, 0.01, kDensity);
+  auto built = make_step_engine(scene, SimulationSettings{});
+  const RigidWall between = built.engine->walls_at_time(1.5)[0];
+  EXPECT_FALSE(between.moving);
+  EXPECT_NEAR(between.point.z, -3.5, 1e-15);
+  const RigidWall turning = built.engine->walls_at_time(3.0)[0];  // pi/8 turned about (0, 0, -3.5)
+  EXPECT_TRUE(turning.moving);
+  EXPECT_NEAR(turning.pivot.z, -3.5, 1e-15);
+  EXPECT_NEAR(turning.point.x, std::cos(M_PI / 8), 1e-14);
+  EXPECT_NEAR(turning.point.z, -3.5 - std::sin(M_PI / 8), 1e-14);
+  EXPECT_NEAR(turning.angular_velocity.y, M_PI / 8, 1e-15);
+  const RigidWall after = built.engine->walls_at_time(10.0)[0];  // pi/4 in all
+  EXPECT_FALSE(after.moving);
+  EXPECT_NEAR(after.normal.x, std::sin(M_PI / 4), 1e-14);
+  EXPECT_NEAR(after.normal.z, std::cos(M_PI / 4), 1e-14);
+}
+
+// A sphere resting on a base lifted by a two-segment schedule (2 cm/s for
+// 50 ms, still for 20 ms, 1 cm/s for 30 ms) rides it: at rest between the
+// segments it sits 1 mm higher, at the end 1.3 mm higher, each within 2 um
+// (the bounces after each stop are damped out by then; the lift is 650 times
+// that).
+TEST(MovingWall, AScheduleLiftsARestingSphereSegmentBySegment) {
+  const double radius = 0.005;
+  SceneDescription scene = open_scene({0, 0, -kG}, 0.05);
+  const Material m = make_material(1e4, 5e3, 0.3, 0.3);
+  scene.materials = {m};
+  WallDescription base = base_wall(m, -0.02);
+  WallSegmentDescription first, second;
+  first.start = 0.0;
+  first.stop = 0.05;
+  first.velocity = {0, 0, 0.02};
+  second.start = 0.07;
+  second.stop = 0.10;
+  second.velocity = {0, 0, 0.01};
+  base.schedule = {first, second};
+  scene.walls = {base};
+  const double mass = 4.0 / 3.0 * M_PI * radius * radius * radius * kDensity;
+  const double z0 = -0.02 + radius - mass * kG / 1e4;
+  add_sphere(scene, {0, 0, z0}, radius, kDensity);
+  auto built = make_step_engine(scene, SimulationSettings{});
+  const auto steps_to = [&](double t) { return static_cast<long>(std::llround(t / built.time_step)); };
+  built.engine->advance(steps_to(0.069));
+  EXPECT_NEAR(host_state(*built.engine).position[0].z(), z0 + 0.001, 2e-6);
+  built.engine->advance(steps_to(0.15) - steps_to(0.069));
+  EXPECT_NEAR(host_state(*built.engine).position[0].z(), z0 + 0.0013, 2e-6);
 }
 
 // A run with a moving wall stopped and resumed from its exported state (the
