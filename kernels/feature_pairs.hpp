@@ -338,98 +338,150 @@ struct FeaturePairCounter {
   KOKKOS_INLINE_FUNCTION void operator()(FeaturePairId, const FeaturePairGeometry&) { ++listed; }
 };
 
-// Lists the feature pairs of grains i and j within r_i + r_j + margin, calling
-// visit(id, geometry) in the fixed listing order and visit.exact_test() once
-// per exact feature distance computed.
-template <class Visitor>
-KOKKOS_INLINE_FUNCTION void for_each_feature_pair(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
-                                                  Real margin, Visitor& visit) {
-  using namespace narrow;
-  const Real cutoff = t.sphero_radius(gi.shape) + t.sphero_radius(gj.shape) + margin;
-  const Real Ri = t.core_radius(gi.shape), Rj = t.core_radius(gj.shape);
-  const Vec3 ci = gi.position, cj = gj.position;
-  if (!spheres_within(ci, Ri, cj, Rj, cutoff)) return;
-  const int vi0 = t.vertex_begin(gi.shape), vi1 = t.vertex_begin(gi.shape + 1);
-  const int vj0 = t.vertex_begin(gj.shape), vj1 = t.vertex_begin(gj.shape + 1);
-  const int ei0 = t.edge_begin(gi.shape), ei1 = t.edge_begin(gi.shape + 1);
-  const int ej0 = t.edge_begin(gj.shape), ej1 = t.edge_begin(gj.shape + 1);
-  const int fi0 = t.face_begin(gi.shape), fi1 = t.face_begin(gi.shape + 1);
-  const int fj0 = t.face_begin(gj.shape), fj1 = t.face_begin(gj.shape + 1);
+// The listing walk in units: one unit is one feature of grain i (or, for
+// F–V, one face of i) with every feature of j it may pair with, and the units
+// run in listing order: V–F over i's vertices, F–V over its faces, E–E over
+// its edges, V–E over its vertices, E–V over its edges, V–V over its
+// vertices. A walk over every unit in order is the whole listing; a team
+// gives each lane its own units and keeps the order by a scan.
+struct FeaturePairWalk {
+  Real cutoff = 0;  // r_i + r_j + margin
+  Real Ri = 0, Rj = 0;
+  Vec3 ci{0, 0, 0}, cj{0, 0, 0};
+  int vi0 = 0, nvi = 0, vj0 = 0, vj1 = 0;
+  int ei0 = 0, nei = 0, ej0 = 0, ej1 = 0;
+  int fi0 = 0, nfi = 0, fj0 = 0, fj1 = 0;
+  bool near = false;  // the cores' bounding spheres within the cutoff: else no unit lists anything
 
+  KOKKOS_INLINE_FUNCTION int units() const { return near ? 3 * nvi + nfi + 2 * nei : 0; }
+};
+
+KOKKOS_INLINE_FUNCTION FeaturePairWalk feature_pair_walk(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                                         Real margin) {
+  FeaturePairWalk w;
+  w.cutoff = t.sphero_radius(gi.shape) + t.sphero_radius(gj.shape) + margin;
+  w.Ri = t.core_radius(gi.shape);
+  w.Rj = t.core_radius(gj.shape);
+  w.ci = gi.position;
+  w.cj = gj.position;
+  w.near = narrow::spheres_within(w.ci, w.Ri, w.cj, w.Rj, w.cutoff);
+  w.vi0 = t.vertex_begin(gi.shape);
+  w.nvi = t.vertex_begin(gi.shape + 1) - w.vi0;
+  w.vj0 = t.vertex_begin(gj.shape);
+  w.vj1 = t.vertex_begin(gj.shape + 1);
+  w.ei0 = t.edge_begin(gi.shape);
+  w.nei = t.edge_begin(gi.shape + 1) - w.ei0;
+  w.ej0 = t.edge_begin(gj.shape);
+  w.ej1 = t.edge_begin(gj.shape + 1);
+  w.fi0 = t.face_begin(gi.shape);
+  w.nfi = t.face_begin(gi.shape + 1) - w.fi0;
+  w.fj0 = t.face_begin(gj.shape);
+  w.fj1 = t.face_begin(gj.shape + 1);
+  return w;
+}
+
+// Unit u (0 <= u < w.units()) of the walk: calls visit(id, geometry) for
+// each of its feature pairs within the cutoff, in listing order, and
+// visit.exact_test() once per exact feature distance computed.
+template <class Visitor>
+KOKKOS_INLINE_FUNCTION void walk_feature_pair_unit(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                                   const FeaturePairWalk& w, int u, Visitor& visit) {
+  using namespace narrow;
+  const Real cutoff = w.cutoff;
   auto emit = [&](FeatureKind kind, int a, int b, const FeaturePairGeometry& g) {
     visit.exact_test();
     if (g.separation <= cutoff) visit(make_feature_pair_id(kind, a, b), g);
   };
-
-  // V–F: vertices of i near j's core, faces of j near i's core.
-  for (int v = vi0; v < vi1; ++v) {
+  if (u < w.nvi) {  // V–F: a vertex of i near j's core, faces of j near i's core.
+    const int v = w.vi0 + u;
     const Vec3 p = world_vertex(t, gi, v);
-    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
-    for (int f = fj0; f < fj1; ++f) {
+    if (!spheres_within(p, 0, w.cj, w.Rj, cutoff)) return;
+    for (int f = w.fj0; f < w.fj1; ++f) {
       const Vec3 c = world_face_centre(t, gj, f);
-      if (!spheres_within(c, t.face_radius(f), ci, Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff))
+      if (!spheres_within(c, t.face_radius(f), w.ci, w.Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff))
         continue;
-      emit(FeatureKind::VertexFace, v - vi0, f - fj0, vertex_face(t, gi, gj, v, f, true));
+      emit(FeatureKind::VertexFace, v - w.vi0, f - w.fj0, vertex_face(t, gi, gj, v, f, true));
     }
+    return;
   }
-  // F–V.
-  for (int f = fi0; f < fi1; ++f) {
+  u -= w.nvi;
+  if (u < w.nfi) {  // F–V.
+    const int f = w.fi0 + u;
     const Vec3 c = world_face_centre(t, gi, f);
-    if (!spheres_within(c, t.face_radius(f), cj, Rj, cutoff)) continue;
-    for (int v = vj0; v < vj1; ++v) {
+    if (!spheres_within(c, t.face_radius(f), w.cj, w.Rj, cutoff)) return;
+    for (int v = w.vj0; v < w.vj1; ++v) {
       const Vec3 p = world_vertex(t, gj, v);
-      if (!spheres_within(p, 0, ci, Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff)) continue;
-      emit(FeatureKind::FaceVertex, f - fi0, v - vj0, mirrored(vertex_face(t, gj, gi, v, f, false)));
+      if (!spheres_within(p, 0, w.ci, w.Ri, cutoff) || !spheres_within(p, 0, c, t.face_radius(f), cutoff)) continue;
+      emit(FeatureKind::FaceVertex, f - w.fi0, v - w.vj0, mirrored(vertex_face(t, gj, gi, v, f, false)));
     }
+    return;
   }
-  // E–E.
-  for (int e = ei0; e < ei1; ++e) {
+  u -= w.nfi;
+  if (u < w.nei) {  // E–E.
+    const int e = w.ei0 + u;
     Vec3 c;
     Real r;
     edge_sphere(t, gi, e, c, r);
-    if (!spheres_within(c, r, cj, Rj, cutoff)) continue;
-    for (int k = ej0; k < ej1; ++k) {
+    if (!spheres_within(c, r, w.cj, w.Rj, cutoff)) return;
+    for (int k = w.ej0; k < w.ej1; ++k) {
       Vec3 c2;
       Real r2;
       edge_sphere(t, gj, k, c2, r2);
-      if (!spheres_within(c2, r2, ci, Ri, cutoff) || !spheres_within(c, r, c2, r2, cutoff)) continue;
-      emit(FeatureKind::EdgeEdge, e - ei0, k - ej0, edge_edge(t, gi, gj, e, k));
+      if (!spheres_within(c2, r2, w.ci, w.Ri, cutoff) || !spheres_within(c, r, c2, r2, cutoff)) continue;
+      emit(FeatureKind::EdgeEdge, e - w.ei0, k - w.ej0, edge_edge(t, gi, gj, e, k));
     }
+    return;
   }
-  // V–E.
-  for (int v = vi0; v < vi1; ++v) {
+  u -= w.nei;
+  if (u < w.nvi) {  // V–E.
+    const int v = w.vi0 + u;
     const Vec3 p = world_vertex(t, gi, v);
-    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
-    for (int k = ej0; k < ej1; ++k) {
+    if (!spheres_within(p, 0, w.cj, w.Rj, cutoff)) return;
+    for (int k = w.ej0; k < w.ej1; ++k) {
       Vec3 c2;
       Real r2;
       edge_sphere(t, gj, k, c2, r2);
       if (!spheres_within(p, 0, c2, r2, cutoff)) continue;
-      emit(FeatureKind::VertexEdge, v - vi0, k - ej0, vertex_edge(t, gi, gj, v, k));
+      emit(FeatureKind::VertexEdge, v - w.vi0, k - w.ej0, vertex_edge(t, gi, gj, v, k));
     }
+    return;
   }
-  // E–V.
-  for (int e = ei0; e < ei1; ++e) {
+  u -= w.nvi;
+  if (u < w.nei) {  // E–V.
+    const int e = w.ei0 + u;
     Vec3 c;
     Real r;
     edge_sphere(t, gi, e, c, r);
-    if (!spheres_within(c, r, cj, Rj, cutoff)) continue;
-    for (int v = vj0; v < vj1; ++v) {
+    if (!spheres_within(c, r, w.cj, w.Rj, cutoff)) return;
+    for (int v = w.vj0; v < w.vj1; ++v) {
       const Vec3 p = world_vertex(t, gj, v);
       if (!spheres_within(p, 0, c, r, cutoff)) continue;
-      emit(FeatureKind::EdgeVertex, e - ei0, v - vj0, mirrored(vertex_edge(t, gj, gi, v, e)));
+      emit(FeatureKind::EdgeVertex, e - w.ei0, v - w.vj0, mirrored(vertex_edge(t, gj, gi, v, e)));
     }
+    return;
   }
-  // V–V.
-  for (int v = vi0; v < vi1; ++v) {
+  u -= w.nei;
+  {  // V–V.
+    const int v = w.vi0 + u;
     const Vec3 p = world_vertex(t, gi, v);
-    if (!spheres_within(p, 0, cj, Rj, cutoff)) continue;
-    for (int w = vj0; w < vj1; ++w) {
-      const Vec3 q = world_vertex(t, gj, w);
+    if (!spheres_within(p, 0, w.cj, w.Rj, cutoff)) return;
+    for (int x = w.vj0; x < w.vj1; ++x) {
+      const Vec3 q = world_vertex(t, gj, x);
       if (!spheres_within(p, 0, q, 0, cutoff)) continue;
-      emit(FeatureKind::VertexVertex, v - vi0, w - vj0, vertex_vertex(t, gi, gj, v, w));
+      emit(FeatureKind::VertexVertex, v - w.vi0, x - w.vj0, vertex_vertex(t, gi, gj, v, x));
     }
   }
+}
+
+// Lists the feature pairs of grains i and j within r_i + r_j + margin, calling
+// visit(id, geometry) in the fixed listing order and visit.exact_test() once
+// per exact feature distance computed: every unit of the walk, in order.
+template <class Visitor>
+KOKKOS_INLINE_FUNCTION void for_each_feature_pair(const ShapeTable& t, const GrainPose& gi, const GrainPose& gj,
+                                                  Real margin, Visitor& visit) {
+  const FeaturePairWalk w = feature_pair_walk(t, gi, gj, margin);
+  const int n = w.units();
+  for (int u = 0; u < n; ++u) walk_feature_pair_unit(t, gi, gj, w, u, visit);
 }
 
 KOKKOS_INLINE_FUNCTION FeaturePairCounter count_feature_pairs(const ShapeTable& t, const GrainPose& gi,

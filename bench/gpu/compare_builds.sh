@@ -44,11 +44,23 @@ for scene in default:configs/default.toml col1600:configs/default.toml pyramid:c
             "$root/runs/$new/$name/checkpoint.bin" 2>&1) || status=1
   say "$name: run rc $rc_base/$rc_new, $(awk "BEGIN {printf \"%.1f s / %.1f s\", $t1 - $t0, $t2 - $t1}"); $verdict"
 done
-for b in "$base" "$new"; do
-  # shellcheck disable=SC2086
-  LD_LIBRARY_PATH=$root/$b/lib timeout 200 "$root/$b/bin/talus_polyhedra_column" ${COLUMN_ARGS:-settle=200 steps=1000} \
-    > "$out/${b}_column_bench.log" 2>&1
-  say "$b column bench: $(grep -h 'particle-steps/s' "$out/${b}_column_bench.log")"
+# The 25k column's step: talus_polyhedra_column where the tarball has it,
+# else `talus bench` on configs/bench/column_H10cm.toml (packing); each build
+# twice, alternating, so that a drift of the card shows as a spread.
+for round in 1 2; do
+  for b in "$base" "$new"; do
+    log=$out/${b}_column_bench_$round.log
+    if [ -x "$root/$b/bin/talus_polyhedra_column" ]; then
+      # shellcheck disable=SC2086
+      LD_LIBRARY_PATH=$root/$b/lib timeout 200 "$root/$b/bin/talus_polyhedra_column" ${COLUMN_ARGS:-settle=200 steps=1000} \
+        > "$log" 2>&1
+    else
+      LD_LIBRARY_PATH=$root/$b/lib timeout 200 "$root/$b/bin/talus" bench configs/bench/column_H10cm.toml \
+        --warmup 100 --steps 1000 --profile-steps "$([ "$round" = 1 ] && echo 200 || echo 0)" \
+        --json "$out/${b}_column_bench_$round.json" > "$log" 2>&1
+    fi
+    say "$b column bench ($round): $(grep -h 'particle-steps/s' "$log" | head -1)"
+  done
 done
 for t in "$root/$new"/bin/${TESTS:-test_*}; do
   [ -x "$t" ] || continue

@@ -2,29 +2,59 @@
 // Listing the feature pairs of every candidate grain pair, in three passes
 // (count, scan, fill) in the fixed listing order of feature_pairs.hpp, and
 // carrying the history of the previous list by key (grain pair, feature pair
-// id) (docs/polyhedral_step.md, "Listing").
+// id) (docs/polyhedral_step.md, "Listing"). The count and fill walk a grain
+// pair with one thread (CPUs) or with a team whose lanes take the walk's
+// units (GPUs: a grain pair's walk is ~150 units of very unequal cost); the
+// team's fill places each unit's entries by a scan over the units, so both
+// forms write the same list in the same order.
 #include <kernels/feature_pairs.hpp>
 #include <kernels/pair_list.hpp>
 #include <kernels/polyhedral/clearance.hpp>
+#include <kernels/polyhedral/setup.hpp>
 #include <kernels/polyhedral/feature_pair_list.hpp>
 #include <kernels/polyhedral/world_frame.hpp>
 
 namespace talus::polyhedral {
 
+using ListingTeam = Kokkos::TeamPolicy<ExecSpace>::member_type;
+
 // Count pass: feature pairs of every candidate grain pair.
 inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
-                                         const PairList& list, Real margin, const DeviceView<int*>& counts) {
+                                         const PairList& list, Real margin, const DeviceView<int*>& counts,
+                                         const GrainPairParallelism parallelism) {
   auto first = list.first;
   auto second = list.second;
   const PairShift shift = list.shift;
   const GrainState st = s;
   const ShapeTable table = t;
   const WorldFrameCache cache = c;
+  if (parallelism == GrainPairParallelism::ThreadPerPair) {
+    Kokkos::parallel_for(
+        "talus::polyhedral::listing::count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count),
+        KOKKOS_LAMBDA(const int k) {
+          counts(k) = count_feature_pairs(table, cached_pose(st, table, cache, first(k)),
+                                          cached_pose(st, table, cache, second(k), shift(k)), margin)
+                          .listed;
+        });
+    return;
+  }
   Kokkos::parallel_for(
-      "talus::polyhedral::listing::count", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
-        counts(k) = count_feature_pairs(table, cached_pose(st, table, cache, first(k)),
-                                        cached_pose(st, table, cache, second(k), shift(k)), margin)
-                        .listed;
+      "talus::polyhedral::listing::count_team", Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()),
+      KOKKOS_LAMBDA(const ListingTeam& team) {
+        const int k = team.league_rank();
+        const GrainPose gi = cached_pose(st, table, cache, first(k));
+        const GrainPose gj = cached_pose(st, table, cache, second(k), shift(k));
+        const FeaturePairWalk walk = feature_pair_walk(table, gi, gj, margin);
+        int listed = 0;
+        Kokkos::parallel_reduce(
+            Kokkos::TeamThreadRange(team, walk.units()),
+            [&](const int u, int& n) {
+              FeaturePairCounter counter;
+              walk_feature_pair_unit(table, gi, gj, walk, u, counter);
+              n += counter.listed;
+            },
+            listed);
+        Kokkos::single(Kokkos::PerTeam(team), [&]() { counts(k) = listed; });
       });
 }
 
@@ -48,7 +78,8 @@ struct FeaturePairListWriter {
 
 // Fill pass, in the listing order of feature_pairs.hpp (ids ascending).
 inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
-                                        const PairList& list, Real margin, const FeaturePairList& out) {
+                                        const PairList& list, Real margin, const FeaturePairList& out,
+                                        const GrainPairParallelism parallelism) {
   auto first = list.first;
   auto second = list.second;
   const PairShift shift = list.shift;
@@ -59,12 +90,39 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
   const GrainState st = s;
   const ShapeTable table = t;
   const WorldFrameCache cache = c;
+  if (parallelism == GrainPairParallelism::ThreadPerPair) {
+    Kokkos::parallel_for(
+        "talus::polyhedral::listing::fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count),
+        KOKKOS_LAMBDA(const int k) {
+          const Real reach = skip_reach(table, st.shape_id(first(k)), st.shape_id(second(k)));
+          FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, offset(k)};
+          for_each_feature_pair(table, cached_pose(st, table, cache, first(k)),
+                                cached_pose(st, table, cache, second(k), shift(k)), margin, writer);
+        });
+    return;
+  }
+  // A scan over the units: each unit's entries start after those of the
+  // units before it (counted in the scan's first call, written in its final one).
   Kokkos::parallel_for(
-      "talus::polyhedral::listing::fill", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count), KOKKOS_LAMBDA(const int k) {
-        const Real reach = skip_reach(table, st.shape_id(first(k)), st.shape_id(second(k)));
-        FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, offset(k)};
-        for_each_feature_pair(table, cached_pose(st, table, cache, first(k)),
-                              cached_pose(st, table, cache, second(k), shift(k)), margin, writer);
+      "talus::polyhedral::listing::fill_team", Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()),
+      KOKKOS_LAMBDA(const ListingTeam& team) {
+        const int k = team.league_rank();
+        const GrainPose gi = cached_pose(st, table, cache, first(k));
+        const GrainPose gj = cached_pose(st, table, cache, second(k), shift(k));
+        const FeaturePairWalk walk = feature_pair_walk(table, gi, gj, margin);
+        const Real reach = skip_reach(table, gi.shape, gj.shape);
+        const int begin = offset(k);
+        Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, walk.units()), [&](const int u, int& slot, const bool final) {
+          if (!final) {
+            FeaturePairCounter counter;
+            walk_feature_pair_unit(table, gi, gj, walk, u, counter);
+            slot += counter.listed;
+            return;
+          }
+          FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, begin + slot};
+          walk_feature_pair_unit(table, gi, gj, walk, u, writer);
+          slot += writer.next - (begin + slot);
+        });
       });
 }
 

@@ -206,10 +206,10 @@ class PolyhedralContacts {
   void relist(const PairList& old_pairs, const PairList& new_pairs) {
     FeaturePairList& fresh = lists_[1 - current_];
     const int np = new_pairs.pair_count;
-    polyhedral::count_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, counts_);
+    polyhedral::count_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, counts_, parallelism_);
     const int total = detail::exclusive_scan(counts_, fresh.offset, np);
     if (total > fresh.capacity) grow_entries(fresh, total);
-    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh);
+    polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh, parallelism_);
     fresh.count = total;
     if constexpr (Physics::friction)
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);

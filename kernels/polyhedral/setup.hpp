@@ -13,7 +13,7 @@ namespace talus {
 // How the evaluation passes spread the entries of a grain pair over threads.
 enum class GrainPairParallelism {
   ThreadPerPair,  // one thread walks a grain pair's entries in list order (CPUs)
-  TeamPerPair,    // a team per grain pair lists the exact evaluations, one per thread (GPUs)
+  TeamPerPair,    // a team per grain pair lists its feature pairs and its exact evaluations (GPUs)
 };
 
 // The backend's choice: teams where the memory is not the host's (a GPU).
@@ -22,8 +22,8 @@ inline GrainPairParallelism default_grain_pair_parallelism() {
                                                                             : GrainPairParallelism::TeamPerPair;
 }
 
-// Lanes of an ExactEvaluationScan team: a warp on a GPU, one thread on a CPU
-// (where the team path runs only to be tested).
+// Lanes of a team per grain pair (the listing, ExactEvaluationScan): a warp
+// on a GPU, one thread on a CPU (where the team path runs only to be tested).
 inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? 1 : 32; }
 
 // The family's setup, passed to the step's constructor: the grains' shapes

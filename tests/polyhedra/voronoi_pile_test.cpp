@@ -133,9 +133,10 @@ TEST(VoronoiPile, SkippingFarFeaturePairsChangesNoBit) {
   expect_bitwise_equal(a, b);
 }
 
-// The GPU's parallelism, a team per grain pair: the exact evaluations
-// compacted onto a list, and the evaluation walking only a grain pair's
-// entries on it, in list order (docs/polyhedral_step.md). Its sums run in the
+// The GPU's parallelism, a team per grain pair: the listing's units spread
+// over the lanes and placed by a scan, the exact evaluations compacted onto
+// a list, and the evaluation walking only a grain pair's entries on it, in
+// list order (docs/polyhedral_step.md). Its lists and sums are in the
 // thread-per-pair order, so 1500 steps of the collapsing pile, with
 // relistings, starting and ending contacts, must be bitwise the
 // thread-per-pair run, on every backend.
