@@ -453,6 +453,55 @@ void resolve_material(TableContext& c) {
                         "normal damping");
 }
 
+// A wall's schedule (segments in time order, one velocity of each kind
+// given per segment) replaces its one motion: both at once is refused.
+void resolve_schedule(TableContext& c, const Wall& w) {
+  if (!w.schedule) {
+    if (w.schedule_velocity || w.schedule_angular_velocity)
+      c.diagnostics.error(c.place, c.path + (w.schedule_velocity ? ".schedule_velocity" : ".schedule_angular_velocity"),
+                          "a segment velocity needs its segment: give schedule = [[start, stop], ...] (s), one "
+                          "[start, stop] per velocity");
+    return;
+  }
+  const std::vector<Vector2>& segments = *w.schedule;
+  const bool single = w.velocity != Vector3{0.0, 0.0, 0.0} || w.angular_velocity != Vector3{0.0, 0.0, 0.0} ||
+                      w.motion_start != 0.0 || w.motion_stop.has_value();
+  if (single)
+    c.diagnostics.error(c.place, c.path + ".schedule",
+                        "give either a schedule or one motion (velocity, angular_velocity, motion_start, "
+                        "motion_stop), not both: a one-segment schedule is [[motion_start, motion_stop]]");
+  double previous = 0.0;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const double start = segments[k][0], stop = segments[k][1];
+    if (!(start >= previous)) {
+      c.diagnostics.error(c.place, c.path + ".schedule",
+                          "segment " + std::to_string(k) + " starts at " + format_number(start) + " s, before " +
+                              (k == 0 ? std::string("0 s") : "the end of segment " + std::to_string(k - 1) + " (" +
+                                                                 format_number(previous) + " s)") +
+                              ": segments are [start, stop] in time order and do not overlap");
+      return;
+    }
+    if (!(stop > start)) {
+      c.diagnostics.error(c.place, c.path + ".schedule",
+                          "segment " + std::to_string(k) + " is [" + format_number(start) + ", " +
+                              format_number(stop) + "] s: its stop must be after its start");
+      return;
+    }
+    previous = stop;
+  }
+  if (!w.schedule_velocity && !w.schedule_angular_velocity)
+    c.diagnostics.error(c.place, c.path + ".schedule",
+                        "a schedule needs schedule_velocity or schedule_angular_velocity (or both), one entry per "
+                        "segment");
+  const std::pair<const char*, const std::optional<std::vector<Vector3>>*> lists[] = {
+      {"schedule_velocity", &w.schedule_velocity}, {"schedule_angular_velocity", &w.schedule_angular_velocity}};
+  for (const auto& [key, list] : lists)
+    if (*list && (*list)->size() != segments.size())
+      c.diagnostics.error(c.place, c.path + "." + key,
+                          std::string(key) + " has " + std::to_string((*list)->size()) + " entries for " +
+                              std::to_string(segments.size()) + " segments of schedule: give one per segment");
+}
+
 // A mesh wall: its triangles from `file` or from `vertices` and
 // `triangles` (exactly one of the two forms), checked; the orientation
 // normalised as a grain's; no motion.
@@ -522,59 +571,16 @@ void resolve_mesh_wall(TableContext& c) {
                             "; a norm within 1e-3 of 1 is normalised)");
   else
     normalise(q, n);
-  if (w.moves())
-    c.diagnostics.error(c.place, c.path + ".velocity",
-                        "a mesh wall cannot move yet: remove its motion (velocity, angular_velocity, schedule), or use "
-                        "plane walls");
-}
-
-// A wall's schedule (segments in time order, one velocity of each kind
-// given per segment) replaces its one motion: both at once is refused.
-void resolve_schedule(TableContext& c, const Wall& w) {
-  if (!w.schedule) {
-    if (w.schedule_velocity || w.schedule_angular_velocity)
-      c.diagnostics.error(c.place, c.path + (w.schedule_velocity ? ".schedule_velocity" : ".schedule_angular_velocity"),
-                          "a segment velocity needs its segment: give schedule = [[start, stop], ...] (s), one "
-                          "[start, stop] per velocity");
-    return;
-  }
-  const std::vector<Vector2>& segments = *w.schedule;
-  const bool single = w.velocity != Vector3{0.0, 0.0, 0.0} || w.angular_velocity != Vector3{0.0, 0.0, 0.0} ||
-                      w.motion_start != 0.0 || w.motion_stop.has_value();
-  if (single)
-    c.diagnostics.error(c.place, c.path + ".schedule",
-                        "give either a schedule or one motion (velocity, angular_velocity, motion_start, "
-                        "motion_stop), not both: a one-segment schedule is [[motion_start, motion_stop]]");
-  double previous = 0.0;
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    const double start = segments[k][0], stop = segments[k][1];
-    if (!(start >= previous)) {
-      c.diagnostics.error(c.place, c.path + ".schedule",
-                          "segment " + std::to_string(k) + " starts at " + format_number(start) + " s, before " +
-                              (k == 0 ? std::string("0 s") : "the end of segment " + std::to_string(k - 1) + " (" +
-                                                                 format_number(previous) + " s)") +
-                              ": segments are [start, stop] in time order and do not overlap");
-      return;
-    }
-    if (!(stop > start)) {
-      c.diagnostics.error(c.place, c.path + ".schedule",
-                          "segment " + std::to_string(k) + " is [" + format_number(start) + ", " +
-                              format_number(stop) + "] s: its stop must be after its start");
-      return;
-    }
-    previous = stop;
-  }
-  if (!w.schedule_velocity && !w.schedule_angular_velocity)
-    c.diagnostics.error(c.place, c.path + ".schedule",
-                        "a schedule needs schedule_velocity or schedule_angular_velocity (or both), one entry per "
-                        "segment");
-  const std::pair<const char*, const std::optional<std::vector<Vector3>>*> lists[] = {
-      {"schedule_velocity", &w.schedule_velocity}, {"schedule_angular_velocity", &w.schedule_angular_velocity}};
-  for (const auto& [key, list] : lists)
-    if (*list && (*list)->size() != segments.size())
-      c.diagnostics.error(c.place, c.path + "." + key,
-                          std::string(key) + " has " + std::to_string((*list)->size()) + " entries for " +
-                              std::to_string(segments.size()) + " segments of schedule: give one per segment");
+  // A mesh translates (velocity, schedule_velocity); it does not turn yet.
+  const bool turns = w.angular_velocity != Vector3{0.0, 0.0, 0.0};
+  bool schedule_turns = false;
+  if (w.schedule_angular_velocity)
+    for (const Vector3& a : *w.schedule_angular_velocity) schedule_turns = schedule_turns || a != Vector3{0.0, 0.0, 0.0};
+  if (turns || schedule_turns)
+    c.diagnostics.error(c.place, c.path + (turns ? ".angular_velocity" : ".schedule_angular_velocity"),
+                        "a mesh wall translates only (velocity, schedule_velocity): it cannot turn yet; remove "
+                        "its angular velocity, or use a cylinder or plane wall for a turning one");
+  resolve_schedule(c, w);
 }
 
 void resolve_wall(TableContext& c) {

@@ -42,9 +42,13 @@ void add_triangle(SurfaceMesh& mesh, std::int64_t a, std::int64_t b, std::int64_
 void append_wall_surface(const Wall& wall, const Vector3& point, const Vector3& direction, const Vector3& lo,
                          const Vector3& hi, std::int64_t index, SurfaceMesh& mesh) {
   if (wall.type == WallType::Mesh) {
-    // Its own triangles, placed (a mesh wall does not move).
+    // Its own triangles, placed, moved as its point moved (a mesh translates).
     const std::int64_t first = static_cast<std::int64_t>(mesh.points.size() / 3);
-    for (const Vector3& v : wall.vertices) add_point(mesh, wall.placed_vertex(v));
+    const Vector3 moved{point[0] - wall.point[0], point[1] - wall.point[1], point[2] - wall.point[2]};
+    for (const Vector3& v : wall.vertices) {
+      const Vector3 p = wall.placed_vertex(v);
+      add_point(mesh, {p[0] + moved[0], p[1] + moved[1], p[2] + moved[2]});
+    }
     for (const Vector3& t : wall.triangles)
       add_triangle(mesh, first + static_cast<std::int64_t>(t[0]), first + static_cast<std::int64_t>(t[1]),
                    first + static_cast<std::int64_t>(t[2]), index);

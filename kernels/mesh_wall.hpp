@@ -60,6 +60,13 @@ struct MeshWalls {
   DeviceView<Real*> mesh_radius;  // per mesh
   DeviceView<int*> mesh_wall;     // per mesh: the wall's index
   DeviceView<Vec3*> mesh_point;   // per mesh: the wall's reference point
+  // Per mesh, where it is now: its triangles above (its pose at t = 0)
+  // translated by mesh_shift, moving at mesh_velocity (a mesh wall
+  // translates, it does not turn); zero for a still mesh. `moving`: some
+  // mesh has a prescribed motion (the step sets these).
+  DeviceView<Vec3*> mesh_shift, mesh_velocity;
+  DeviceView<std::uint8_t*> mesh_moves;
+  bool moving = false;
   Real max_radius = 0;
   // The grid: cells of size `cell` from grid_lo, dims[3] of them.
   Vec3 grid_lo{0, 0, 0};
@@ -231,6 +238,25 @@ KOKKOS_INLINE_FUNCTION bool in_vertex_region(const MeshWalls& m, const int v, co
     if (dot(d, a) > kTieTolerance * norm(a) * norm(d) || dot(d, b) > kTieTolerance * norm(b) * norm(d)) return false;
   }
   return true;
+}
+
+// The frames the mesh walls are touched in: f(frame, shift, velocity) for
+// the still meshes (frame -1, no shift), then for each moving mesh (frame =
+// its index). A grain meets a moving mesh in the mesh's own frame, where its
+// triangles and grid are those built: the grain moved by -shift, its
+// velocity less the mesh's.
+template <class F>
+KOKKOS_INLINE_FUNCTION void for_each_mesh_frame(const MeshWalls& m, const F& f) {
+  f(-1, Vec3{0, 0, 0}, Vec3{0, 0, 0});
+  if (!m.moving) return;
+  for (int k = 0; k < m.mesh_count; ++k)
+    if (m.mesh_moves(k)) f(k, m.mesh_shift(k), m.mesh_velocity(k));
+}
+
+// Whether triangle t is touched in frame `frame` (for_each_mesh_frame).
+KOKKOS_INLINE_FUNCTION bool in_mesh_frame(const MeshWalls& m, const int t, const int frame) {
+  if (frame >= 0) return m.tri_mesh(t) == frame;
+  return !m.moving || !m.mesh_moves(m.tri_mesh(t));
 }
 
 // Calls f(t) once for every triangle whose cell range meets the cells of the
@@ -462,6 +488,9 @@ inline MeshWalls build_mesh_walls(const std::vector<MeshWallInput>& meshes, cons
   out.mesh_radius = detail::upload_vector("mesh_radius", mesh_radius);
   out.mesh_wall = detail::upload_vector("mesh_wall", mesh_wall);
   out.mesh_point = detail::upload_vector("mesh_point", mesh_point);
+  out.mesh_shift = DeviceView<Vec3*>("mesh_shift", meshes.size());
+  out.mesh_velocity = DeviceView<Vec3*>("mesh_velocity", meshes.size());
+  out.mesh_moves = DeviceView<std::uint8_t*>("mesh_moves", meshes.size());
   detail::csr(cell_tris, begin, items);
   out.cell_begin = detail::upload_vector("mesh_cell_begin", begin);
   out.cell_tris = detail::upload_vector("mesh_cell_tris", items);

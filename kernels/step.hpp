@@ -256,11 +256,21 @@ class Step final : public StepEngine {
       for (const MeshWallInput& m : settings.meshes)
         if (m.wall < 0 || m.wall >= static_cast<int>(walls.size()) || walls[m.wall].shape != WallShape::Mesh)
           throw std::invalid_argument("Step: a mesh names a wall row that is not a mesh wall");
-      if (walls_move_)
-        for (const MeshWallInput& m : settings.meshes)
-          if (!settings.wall_motions[m.wall].empty())
-            throw std::invalid_argument("Step: mesh walls do not move (a prescribed motion on a mesh wall)");
       mesh_ = build_mesh_walls(settings.meshes, max_bounding_radius(s_));
+      if (walls_move_) {
+        auto moves = Kokkos::create_mirror_view(mesh_.mesh_moves);
+        for (std::size_t k = 0; k < settings.meshes.size(); ++k) {
+          const WallMotion& motion = settings.wall_motions[settings.meshes[k].wall];
+          for (const WallMotionSegment& seg : motion)
+            if (seg.angular_velocity.x != 0 || seg.angular_velocity.y != 0 || seg.angular_velocity.z != 0)
+              throw std::invalid_argument("Step: a mesh wall translates only (an angular velocity on a mesh wall)");
+          moves(k) = motion.empty() ? 0 : 1;
+          if (!motion.empty()) moving_meshes_.push_back(static_cast<int>(k));
+        }
+        Kokkos::deep_copy(mesh_.mesh_moves, moves);
+        mesh_.moving = !moving_meshes_.empty();
+        place_meshes(walls_at(walls_, settings_.wall_motions, 0));
+      }
       mesh_history_ = MeshContactHistory(s_.count, Physics::friction);
       contacts_.set_meshes(mesh_, mesh_history_);
     }
@@ -278,8 +288,11 @@ class Step final : public StepEngine {
       const Real moved2 = kick_drift(s_, lists_[current_].reference_position, settings_.gravity, dt, box_, image_);
       if (moved2 > half_skin2) rebuild();
       ++steps_done_;
-      if (walls_move_)  // the forces are those at t + dt: so are the walls
-        contacts_.set_walls(walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * dt));
+      if (walls_move_) {  // the forces are those at t + dt: so are the walls
+        const std::vector<RigidWall> posed = walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * dt);
+        contacts_.set_walls(posed);
+        place_meshes(posed);
+      }
       contacts_.evaluate(s_, lists_[current_], table_, dt, Real(0.5) * dt);
       gather<true>(dt, n == steps - 1);
     }
@@ -372,7 +385,10 @@ class Step final : public StepEngine {
       const std::vector<std::int64_t>& steps = in.integer_block("clock.steps");
       if (steps.size() != 1 || steps[0] < 0) throw std::runtime_error("engine state: clock.steps must be one count");
       steps_done_ = steps[0];
-      contacts_.set_walls(walls_at(walls_, settings_.wall_motions, static_cast<Real>(steps_done_) * settings_.dt));
+      const std::vector<RigidWall> posed = walls_at(walls_, settings_.wall_motions,
+                                                    static_cast<Real>(steps_done_) * settings_.dt);
+      contacts_.set_walls(posed);
+      place_meshes(posed);
     }
     rebuild();
     contacts_.import_history(lists_[current_], in);
@@ -468,6 +484,21 @@ class Step final : public StepEngine {
     (void)recorder;
   }
 
+  // The moving meshes' shifts and velocities from their walls' poses (a
+  // mesh translates: its shift is its reference point's displacement).
+  void place_meshes(const std::vector<RigidWall>& posed) {
+    if (moving_meshes_.empty()) return;
+    auto shift = Kokkos::create_mirror_view(mesh_.mesh_shift);
+    auto velocity = Kokkos::create_mirror_view(mesh_.mesh_velocity);
+    for (const int k : moving_meshes_) {
+      const int wall = settings_.meshes[static_cast<std::size_t>(k)].wall;
+      shift(k) = posed[wall].point - walls_[wall].point;
+      velocity(k) = posed[wall].moving ? posed[wall].velocity : Vec3{0, 0, 0};
+    }
+    Kokkos::deep_copy(mesh_.mesh_shift, shift);
+    Kokkos::deep_copy(mesh_.mesh_velocity, velocity);
+  }
+
   static PeriodicBox periodic_box(const StepSettings& st) {
     PeriodicBox b;
     for (int a = 0; a < 3; ++a) b.periodic[a] = st.periodic[a] ? 1 : 0;
@@ -515,6 +546,7 @@ class Step final : public StepEngine {
   std::int64_t steps_done_ = 0;   // since t = 0, resumes included
   DeviceView<WallLoad**> wall_loads_;  // [grain][wall], where recorded
   MeshWalls mesh_;                      // the mesh walls' triangles, where the scene has them
+  std::vector<int> moving_meshes_;      // meshes (mesh_'s order) with a prescribed motion
   MeshContactHistory mesh_history_;     // their contacts' springs (friction)
 };
 

@@ -42,95 +42,122 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
   const int v0 = shapes.vertex_begin(g.shape), v1 = shapes.vertex_begin(g.shape + 1);
   const int e0 = shapes.edge_begin(g.shape), e1 = shapes.edge_begin(g.shape + 1);
   const int f0 = shapes.face_begin(g.shape), f1 = shapes.face_begin(g.shape + 1);
-  const Vec3 centre = g.position;
-  MeshContactStep<Physics> step(mesh, history, laws, load, i, s.material_id(i), m, history_dt, centre);
-  // One contact: p_grain on the core, n from the mesh to the grain.
-  const auto touch = [&](const std::uint64_t key, const int mi, const Vec3& p_grain, const Vec3& n,
-                         const Real overlap) {
-    const Vec3 arm = (p_grain - centre) - (r - Real(0.5) * overlap) * n;
-    Real vn_predicted = 0;
-    if constexpr (Physics::damping)
-      vn_predicted = dot(predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
-                                                  s.torque(i), gravity, arm, prediction_dt),
-                         n);
-    (void)prediction_dt;
-    step.contact(key, mi, n, overlap, arm, point_velocity(vel, w, arm), vn_predicted, force, torque, lost);
-  };
+  MeshContactStep<Physics> step(mesh, history, laws, load, i, s.material_id(i), m, history_dt, g.position);
   const Real reach = core + r + mesh.max_radius;
   const Vec3 box{reach, reach, reach};
-  for_each_near_triangle(mesh, centre - box, centre + box, [&](const int t) {
-    const int mi = mesh.tri_mesh(t);
-    const Real rt = mesh.mesh_radius(mi), touching = r + rt;
-    if (norm(centre - closest_triangle_feature(mesh, t, centre).closest) > core + touching) return;
-    const Vec3 nt = mesh.tri_normal(t);
-    // Grain vertices against the triangle's closest feature.
-    for (int v = v0; v < v1; ++v) {
-      const Vec3 p = narrow::world_vertex(shapes, g, v);
-      const MeshPointContact c = mesh_point_contact(mesh, t, p);
-      if (!c.owned) continue;
-      const Vec3 d = p - c.closest;
-      const Real overlap = touching - norm(d);
-      if (!(overlap > 0)) continue;
-      bool deferred = false;
-      if (c.kind == MeshFeature::Edge) {
-        const int slot = edge_slot(mesh, t, c.id);
+  for_each_mesh_frame(mesh, [&](const int frame, const Vec3& sh, const Vec3& vm) {
+    // The grain in the frame: its pose moved by -sh (cached vertices too).
+    GrainPose gf = g;
+    if (frame >= 0) {
+      gf.position = shifted(g.position, -sh);
+      gf.image = shifted(g.image, -sh);
+    }
+    const GrainPose& gm = gf;
+    const Vec3 centre = gm.position;
+    // One contact: p_grain on the core, n from the mesh to the grain.
+    const auto touch = [&](const std::uint64_t key, const int mi, const Vec3& p_grain, const Vec3& n,
+                           const Real overlap) {
+      const Vec3 arm = (p_grain - centre) - (r - Real(0.5) * overlap) * n;
+      Real vn_predicted = 0;
+      if constexpr (Physics::damping) {
+        const Vec3 vp = predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
+                                                 s.torque(i), gravity, arm, prediction_dt);
+        vn_predicted = frame < 0 ? dot(vp, n) : dot(vp - vm, n);
+      }
+      (void)prediction_dt;
+      const Vec3 v_rel = frame < 0 ? point_velocity(vel, w, arm) : point_velocity(vel, w, arm) - vm;
+      step.contact(key, mi, n, overlap, arm, v_rel, vn_predicted, sh, force, torque, lost);
+    };
+    // Whether x lies inside the grain's core (behind every face plane).
+    const auto core_holds = [&](const Vec3& x) {
+      for (int f = f0; f < f1; ++f)
+        if (dot(x - narrow::WorldLoopVertex{shapes, gm, shapes.face_loop_begin(f)}(0),
+                narrow::world_face_normal(shapes, gm, f)) >= 0)
+          return false;
+      return true;
+    };
+    for_each_near_triangle(mesh, centre - box, centre + box, [&](const int t) {
+      if (!in_mesh_frame(mesh, t, frame)) return;
+      const int mi = mesh.tri_mesh(t);
+      const Real rt = mesh.mesh_radius(mi), touching = r + rt;
+      if (norm(centre - closest_triangle_feature(mesh, t, centre).closest) > core + touching) return;
+      const Vec3 nt = mesh.tri_normal(t);
+      // Grain vertices against the triangle's closest feature.
+      for (int v = v0; v < v1; ++v) {
+        const Vec3 p = narrow::world_vertex(shapes, gm, v);
+        const MeshPointContact c = mesh_point_contact(mesh, t, p);
+        if (!c.owned) continue;
+        const Vec3 d = p - c.closest;
+        const Real overlap = touching - norm(d);
+        if (!(overlap > 0)) continue;
+        bool deferred = false;
+        if (c.kind == MeshFeature::Edge) {
+          const int slot = edge_slot(mesh, t, c.id);
+          const Vec3 a = mesh.corner(t, slot), b = mesh.corner(t, slot + 1 < 3 ? slot + 1 : 0);
+          for (int k = shapes.vertex_edge_begin(v); k < shapes.vertex_edge_begin(v + 1) && !deferred; ++k) {
+            const Vec3 other = narrow::world_vertex(shapes, gm, narrow::other_vertex(shapes, shapes.vertex_edges(k), v));
+            deferred = narrow::crossing_owns(p, other, a, b);
+          }
+        } else if (c.kind == MeshFeature::Vertex && mesh.vertex_active(c.id)) {
+          for (int k = shapes.vertex_face_begin(v); k < shapes.vertex_face_begin(v + 1) && !deferred; ++k) {
+            const int f = shapes.vertex_faces(k), begin = shapes.face_loop_begin(f);
+            const Vec3 nf = narrow::world_face_normal(shapes, gm, f);
+            const PointPolygonDistance pp = point_polygon_distance(
+                c.closest, nf, shapes.face_loop_begin(f + 1) - begin, narrow::WorldLoopVertex{shapes, gm, begin});
+            deferred = pp.inside && pp.height > Real(-0.5) * shapes.face_depth(f) && in_vertex_region(mesh, c.id, -nf);
+          }
+        }
+        if (deferred) continue;
+        bool ok = true;
+        const Vec3 side = dot(centre - c.closest, nt) < 0 ? -nt : nt;
+        const Vec3 n = unit_or_fallback(d, max_abs_coordinate(p) + max_abs_coordinate(c.closest), side, ok);
+        const auto kind = c.kind == MeshFeature::Face   ? MeshContactKind::PointFace
+                          : c.kind == MeshFeature::Edge ? MeshContactKind::PointEdge
+                                                        : MeshContactKind::PointVertex;
+        touch(mesh_contact_key(kind, v - v0, c.id), mi, p, n, overlap);
+      }
+      // Grain edges against the mesh edges this triangle takes.
+      for (int slot = 0; slot < 3; ++slot) {
+        const int e = mesh.tri_edge(t, slot);
+        if (mesh.edge_owner(e) != t || !mesh.edge_active(e)) continue;
         const Vec3 a = mesh.corner(t, slot), b = mesh.corner(t, slot + 1 < 3 ? slot + 1 : 0);
-        for (int k = shapes.vertex_edge_begin(v); k < shapes.vertex_edge_begin(v + 1) && !deferred; ++k) {
-          const Vec3 other = narrow::world_vertex(shapes, g, narrow::other_vertex(shapes, shapes.vertex_edges(k), v));
-          deferred = narrow::crossing_owns(p, other, a, b);
+        for (int ge = e0; ge < e1; ++ge) {
+          const Vec3 q0 = narrow::world_vertex(shapes, gm, shapes.edge_vertex(ge, 0));
+          const Vec3 q1 = narrow::world_vertex(shapes, gm, shapes.edge_vertex(ge, 1));
+          if (!narrow::crossing_owns(a, b, q0, q1)) continue;
+          const SegmentSegmentDistance sd = segment_segment_distance(a, b, q0, q1, centre - a);
+          Vec3 n = cross(b - a, q1 - q0);
+          n = n / norm(n);  // not parallel: crossing_owns
+          // A mesh is a sheet: the grain's edge may pass its edge on the
+          // side away from the grain's centre (a grain below a tube's rim,
+          // its edge above the rim inside the tube) without touching it. So
+          // n points to the grain's edge, and towards the centre only where
+          // the mesh edge's point lies inside the core (the sheet cuts the
+          // grain: a deep contact, pushed out on the centre's side).
+          const bool cuts = core_holds(sd.p_i);
+          if (cuts ? dot(n, centre - sd.p_i) < 0 : dot(n, sd.p_j - sd.p_i) < 0) n = -n;
+          const Real overlap = touching - dot(sd.p_j - sd.p_i, n);
+          if (!(overlap > 0) || !in_edge_region(mesh, e, n)) continue;
+          touch(mesh_contact_key(MeshContactKind::EdgeEdge, ge - e0, e), mi, sd.p_j, n, overlap);
         }
-      } else if (c.kind == MeshFeature::Vertex && mesh.vertex_active(c.id)) {
-        for (int k = shapes.vertex_face_begin(v); k < shapes.vertex_face_begin(v + 1) && !deferred; ++k) {
-          const int f = shapes.vertex_faces(k), begin = shapes.face_loop_begin(f);
-          const Vec3 nf = narrow::world_face_normal(shapes, g, f);
-          const PointPolygonDistance pp = point_polygon_distance(
-              c.closest, nf, shapes.face_loop_begin(f + 1) - begin, narrow::WorldLoopVertex{shapes, g, begin});
-          deferred = pp.inside && pp.height > Real(-0.5) * shapes.face_depth(f) && in_vertex_region(mesh, c.id, -nf);
+      }
+      // Mesh vertices this triangle takes against the grain's faces.
+      for (int slot = 0; slot < 3; ++slot) {
+        const int q = mesh.tri_vertex(t, slot);
+        if (mesh.vertex_owner(q) != t || !mesh.vertex_active(q)) continue;
+        const Vec3 Q = mesh.vertex(q);
+        for (int f = f0; f < f1; ++f) {
+          const Vec3 nf = narrow::world_face_normal(shapes, gm, f);
+          const int begin = shapes.face_loop_begin(f);
+          const PointPolygonDistance pp = point_polygon_distance(Q, nf, shapes.face_loop_begin(f + 1) - begin,
+                                                                 narrow::WorldLoopVertex{shapes, gm, begin});
+          if (!pp.inside || !(pp.height > Real(-0.5) * shapes.face_depth(f))) continue;
+          const Real overlap = touching - pp.height;
+          if (!(overlap > 0) || !in_vertex_region(mesh, q, -nf)) continue;
+          touch(mesh_contact_key(MeshContactKind::FaceVertex, f - f0, q), mi, Q - pp.height * nf, -nf, overlap);
         }
       }
-      if (deferred) continue;
-      bool ok = true;
-      const Vec3 side = dot(centre - c.closest, nt) < 0 ? -nt : nt;
-      const Vec3 n = unit_or_fallback(d, max_abs_coordinate(p) + max_abs_coordinate(c.closest), side, ok);
-      const auto kind = c.kind == MeshFeature::Face   ? MeshContactKind::PointFace
-                        : c.kind == MeshFeature::Edge ? MeshContactKind::PointEdge
-                                                      : MeshContactKind::PointVertex;
-      touch(mesh_contact_key(kind, v - v0, c.id), mi, p, n, overlap);
-    }
-    // Grain edges against the mesh edges this triangle takes.
-    for (int slot = 0; slot < 3; ++slot) {
-      const int e = mesh.tri_edge(t, slot);
-      if (mesh.edge_owner(e) != t || !mesh.edge_active(e)) continue;
-      const Vec3 a = mesh.corner(t, slot), b = mesh.corner(t, slot + 1 < 3 ? slot + 1 : 0);
-      for (int ge = e0; ge < e1; ++ge) {
-        const Vec3 q0 = narrow::world_vertex(shapes, g, shapes.edge_vertex(ge, 0));
-        const Vec3 q1 = narrow::world_vertex(shapes, g, shapes.edge_vertex(ge, 1));
-        if (!narrow::crossing_owns(a, b, q0, q1)) continue;
-        const SegmentSegmentDistance sd = segment_segment_distance(a, b, q0, q1, centre - a);
-        Vec3 n = cross(b - a, q1 - q0);
-        n = n / norm(n);  // not parallel: crossing_owns
-        if (dot(n, centre - sd.p_i) < 0) n = -n;
-        const Real overlap = touching - dot(sd.p_j - sd.p_i, n);
-        if (!(overlap > 0) || !in_edge_region(mesh, e, n)) continue;
-        touch(mesh_contact_key(MeshContactKind::EdgeEdge, ge - e0, e), mi, sd.p_j, n, overlap);
-      }
-    }
-    // Mesh vertices this triangle takes against the grain's faces.
-    for (int slot = 0; slot < 3; ++slot) {
-      const int q = mesh.tri_vertex(t, slot);
-      if (mesh.vertex_owner(q) != t || !mesh.vertex_active(q)) continue;
-      const Vec3 Q = mesh.vertex(q);
-      for (int f = f0; f < f1; ++f) {
-        const Vec3 nf = narrow::world_face_normal(shapes, g, f);
-        const int begin = shapes.face_loop_begin(f);
-        const PointPolygonDistance pp = point_polygon_distance(Q, nf, shapes.face_loop_begin(f + 1) - begin,
-                                                               narrow::WorldLoopVertex{shapes, g, begin});
-        if (!pp.inside || !(pp.height > Real(-0.5) * shapes.face_depth(f))) continue;
-        const Real overlap = touching - pp.height;
-        if (!(overlap > 0) || !in_vertex_region(mesh, q, -nf)) continue;
-        touch(mesh_contact_key(MeshContactKind::FaceVertex, f - f0, q), mi, Q - pp.height * nf, -nf, overlap);
-      }
-    }
+    });
   });
   step.finish(force, torque, lost);
 }

@@ -237,7 +237,7 @@ material = "glass"
       {replaced(kSpheres, "lo = [-0.1, -0.1, -0.001]\nhi = [0.1, 0.1, 0.05]",
                 "lo = [-0.003, -0.1, -0.001]\nhi = [0.003, 0.1, 0.05]\nperiodic = [\"x\"]"),
        "domain.periodic: the period along x (0.006 m) must be at least 3 x"},
-      // Mesh walls: no file there, no triangles with the vertices, a moving mesh.
+      // Mesh walls: no file there, no triangles with the vertices, a turning mesh.
       {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"mesh\"\nfile = \"floor.stl\"\nsphero_radius = 1e-5"),
        "walls[0].file: no mesh file \"" + (work_dir() / "floor.stl").string() + "\""},
       {replaced(kSpheres, "name = \"base\"",
@@ -245,8 +245,8 @@ material = "glass"
        "walls[0]: a mesh wall needs exactly one of 'file' (an STL or OBJ mesh) and 'vertices' with 'triangles'"},
       {replaced(kSpheres, "name = \"base\"",
                 "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
-                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5\nvelocity = [0, 0, 0.1]"),
-       "walls[0].velocity: a mesh wall cannot move yet"},
+                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5\nangular_velocity = [0, 0, 0.1]"),
+       "walls[0].angular_velocity: a mesh wall translates only"},
       {replaced(replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"x\"]"),
                 "name = \"base\"",
                 "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
@@ -982,6 +982,33 @@ TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
   const auto load = dataset(work_dir() / "resume_moving_whole" / "run.h5", "series/wall_load");
   ASSERT_GE(load.size(), 30u);
   EXPECT_LT(load[load.size() - 30 + 2], 0.0);
+}
+
+// The lifted square tube (configs/examples/lifted_square_tube.toml): a mesh
+// tube still around the column, then lifted at 0.5 m/s. Run until the rim
+// has risen 2.5 cm through the lowest layers, the release is stable (exit 0,
+// no instability), the tube's pose is in the frames and its rim is where
+// its schedule puts it. And the same tube still but 4.2 mm off the base (its
+// rim beside the lowest grains, whose edges pass above the rim inside the
+// tube without touching it) starts with no contact: a grain edge on the far
+// side of a mesh edge from its centre once read as 4.5 mm deep.
+TEST(Cli, ASquareTubeLiftedOffAColumnReleasesItStably) {
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/configs/examples/lifted_square_tube.toml";
+  const fs::path lifted = work_dir() / "lifted_tube", raised = work_dir() / "raised_tube";
+  const auto run = talus("run '" + scene + "' --set simulation.max_duration=0.07 --set output.frame_interval=0.01 --out '" +
+                         lifted.string() + "' --force");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const auto pose = dataset(lifted / "run.h5", "frames/wall_pose");  // [frame][wall][x y z nx ny nz]
+  const auto time = dataset(lifted / "run.h5", "frames/time");
+  ASSERT_EQ(pose.size(), time.size() * 2 * 6);
+  const std::size_t last = time.size() - 1;
+  EXPECT_NEAR(pose[(last * 2 + 1) * 6 + 2], 0.5 * (time[last] - 0.02), 1e-12);  // the tube, wall 1
+  const auto still = talus("run '" + scene + "' --set 'walls.tube.velocity=[0,0,0]' --set 'walls.tube.point=[0,0,0.0042]' "
+                           "--set simulation.max_duration=0.005 --out '" + raised.string() + "' --force");
+  EXPECT_EQ(still.code, 0) << still.output;
+  const auto overlap = dataset(raised / "run.h5", "series/max_overlap");
+  ASSERT_FALSE(overlap.empty());
+  EXPECT_LT(*std::max_element(overlap.begin(), overlap.end()), 0.5 * 0.0008333);
 }
 
 // A checkpoint written before a scene key existed (its recorded scene lacks

@@ -321,6 +321,104 @@ TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
   EXPECT_GT(std::fabs(a.position[0].x()), 0.001);
 }
 
+// A vertical square of two triangles in the plane x = x0, spanning y and z
+// in [-L, L] (its surface, for a grain at x > x0, is x = x0 + kMeshRadius).
+WallDescription vertical_square(const Material& m, double x0, double L) {
+  WallDescription w;
+  w.kind = WallKind::Mesh;
+  w.mesh_vertices = {{x0, -L, -L}, {x0, L, -L}, {x0, L, L}, {x0, -L, L}};
+  w.mesh_triangles = {{0, 1, 2}, {0, 2, 3}};
+  w.sphero_radius = kMeshRadius;
+  w.point = {x0, 0, 0};
+  w.pivot = w.point;
+  w.material = m;
+  return w;
+}
+
+// A translating mesh is touched where it is now, at its velocity: a sphere,
+// and a rounded cube, resting on a still floor of two triangles and pushed
+// along it by a mesh square moving at 5 cm/s (gap 0.5 mm at the start, 25 ms
+// of pushing, with friction on the floor and on the pusher), step for step
+// the run of the same scene made of planes (a still base plane and a moving
+// plane); so is a floor lifted by a two-segment schedule. The meshes' and
+// the planes' arithmetic differ in rounding only: 1e-11 m.
+TEST(MeshWall, ATranslatingMeshActsAsTheMovingPlane) {
+  const double radius = 0.005, edge = 0.006, r = 0.0005, L = 0.03, V = 0.05;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  for (const bool cube : {false, true}) {
+    const double half = cube ? 0.5 * edge : radius;
+    SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+    mesh.materials = plane.materials = {m};
+    const double x0 = -half - 5e-4 - kMeshRadius;
+    WallDescription pusher = vertical_square(m, x0, L);
+    pusher.velocity = {V, 0, 0};
+    WallDescription pusher_plane = base_wall(m);
+    pusher_plane.point = {x0 + kMeshRadius, 0, 0};
+    pusher_plane.normal = {1, 0, 0};
+    pusher_plane.pivot = pusher_plane.point;
+    pusher_plane.velocity = {V, 0, 0};
+    mesh.walls = {two_triangles(m, L), pusher};
+    plane.walls = {base_wall(m, kMeshRadius), pusher_plane};
+    const Array3 centre{0, 0, kMeshRadius + half + 1e-4};
+    for (SceneDescription* sc : {&mesh, &plane}) {
+      if (cube)
+        add_cube(*sc, edge, r, {centre[0], centre[1], centre[2]});
+      else
+        add_sphere(*sc, centre, radius, kDensity);
+    }
+    const long steps = 2800;
+    const Trace a = run(mesh, steps), b = run(plane, steps);
+    EXPECT_LT(largest_gap(a.position, b.position), 1e-11) << (cube ? "cube" : "sphere");
+    EXPECT_LT(largest_gap(a.force, b.force), 1e-6 * mesh.grains[0].mass * kG) << (cube ? "cube" : "sphere");
+    // And it was pushed: more than 1 mm along x by the end.
+    EXPECT_GT(a.position.back().x(), 1e-3) << (cube ? "cube" : "sphere");
+  }
+  // The floor lifted: 2 cm/s for 20 ms, still 10 ms, 1 cm/s for 10 ms.
+  SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+  mesh.materials = plane.materials = {m};
+  WallSegmentDescription first, second;
+  first.stop = 0.02;
+  first.velocity = {0, 0, 0.02};
+  second.start = 0.03;
+  second.stop = 0.04;
+  second.velocity = {0, 0, 0.01};
+  WallDescription floor = two_triangles(m, L), base = base_wall(m, kMeshRadius);
+  floor.schedule = base.schedule = {first, second};
+  mesh.walls = {floor};
+  plane.walls = {base};
+  add_sphere(mesh, {0.004, -0.002, kMeshRadius + radius}, radius, kDensity);
+  add_sphere(plane, {0.004, -0.002, kMeshRadius + radius}, radius, kDensity);
+  const Trace a = run(mesh, 4000), b = run(plane, 4000);
+  EXPECT_LT(largest_gap(a.position, b.position), 1e-11);
+  EXPECT_GT(a.position.back().z(), kMeshRadius + radius + 4e-4);  // lifted by 0.5 mm in all
+}
+
+// A run with a translating mesh stopped and resumed from its exported state
+// (the mesh's place comes from the step count it carries) is bitwise the
+// uninterrupted run.
+TEST(MeshWall, AResumedRunWithATranslatingMeshIsBitwiseTheUninterruptedOne) {
+  auto scene_of = [] {
+    SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+    const Material m = make_material(kStiffness, 5e3, 0.3, 0.5);
+    scene.materials = {m};
+    WallDescription floor = grid_of_triangles(m, 0.03, 6);
+    floor.velocity = {0.04, 0.01, 0};  // a belt of triangles
+    floor.motion_start = 0.005;
+    scene.walls = {floor};
+    add_sphere(scene, {0.0, 0.0, 0.0052}, 0.005, kDensity);
+    add_cube(scene, 0.006, 0.0005, {0.012, 0.01, 0.0032});
+    return scene;
+  };
+  const auto [a, b] = straight_and_resumed(scene_of, SimulationSettings{}, 1300, 1700);
+  for (std::size_t i = 0; i < a.position.size(); ++i) {
+    EXPECT_EQ(a.position[i], b.position[i]) << i;
+    EXPECT_EQ(a.velocity[i], b.velocity[i]) << i;
+  }
+  // And the belt did drag them along x.
+  EXPECT_GT(a.position[0].x(), 1e-4);
+  EXPECT_GT(a.position[1].x(), 0.012 + 1e-4);
+}
+
 // One device thread visits the triangles near the box [lo, hi], counting
 // each visit (a free function: nvcc takes no device lambda in a TEST body).
 void CountNearTriangleVisits(const MeshWalls& mesh, const Vec3 lo, const Vec3 hi, const DeviceView<int*>& visits) {
