@@ -18,6 +18,27 @@ namespace talus::polyhedral {
 
 using ListingTeam = Kokkos::TeamPolicy<ExecSpace>::member_type;
 
+// Grain pair k's poses and its listing walk: where a team's count or fill starts.
+struct GrainPairWalk {
+  GrainPose gi, gj;
+  FeaturePairWalk walk;
+};
+
+KOKKOS_INLINE_FUNCTION GrainPairWalk grain_pair_walk(const GrainState& s, const ShapeTable& t,
+                                                     const WorldFrameCache& c, const int i, const int j,
+                                                     const Vec3& shift_j, const Real margin) {
+  GrainPairWalk p{cached_pose(s, t, c, i), cached_pose(s, t, c, j, shift_j), {}};
+  p.walk = feature_pair_walk(t, p.gi, p.gj, margin);
+  return p;
+}
+
+// Feature pairs listed by unit u of a grain pair's walk.
+KOKKOS_INLINE_FUNCTION int unit_listed(const ShapeTable& t, const GrainPairWalk& p, const int u) {
+  FeaturePairCounter counter;
+  walk_feature_pair_unit(t, p.gi, p.gj, p.walk, u, counter);
+  return counter.listed;
+}
+
 // Count pass: feature pairs of every candidate grain pair.
 inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t, const WorldFrameCache& c,
                                          const PairList& list, Real margin, const DeviceView<int*>& counts,
@@ -42,18 +63,11 @@ inline void count_feature_pairs_per_pair(const GrainState& s, const ShapeTable& 
       "talus::polyhedral::listing::count_team", Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()),
       KOKKOS_LAMBDA(const ListingTeam& team) {
         const int k = team.league_rank();
-        const GrainPose gi = cached_pose(st, table, cache, first(k));
-        const GrainPose gj = cached_pose(st, table, cache, second(k), shift(k));
-        const FeaturePairWalk walk = feature_pair_walk(table, gi, gj, margin);
+        const GrainPairWalk pair = grain_pair_walk(st, table, cache, first(k), second(k), shift(k), margin);
         int listed = 0;
         Kokkos::parallel_reduce(
-            Kokkos::TeamThreadRange(team, walk.units()),
-            [&](const int u, int& n) {
-              FeaturePairCounter counter;
-              walk_feature_pair_unit(table, gi, gj, walk, u, counter);
-              n += counter.listed;
-            },
-            listed);
+            Kokkos::TeamThreadRange(team, pair.walk.units()),
+            [&](const int u, int& n) { n += unit_listed(table, pair, u); }, listed);
         Kokkos::single(Kokkos::PerTeam(team), [&]() { counts(k) = listed; });
       });
 }
@@ -107,22 +121,19 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
       "talus::polyhedral::listing::fill_team", Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()),
       KOKKOS_LAMBDA(const ListingTeam& team) {
         const int k = team.league_rank();
-        const GrainPose gi = cached_pose(st, table, cache, first(k));
-        const GrainPose gj = cached_pose(st, table, cache, second(k), shift(k));
-        const FeaturePairWalk walk = feature_pair_walk(table, gi, gj, margin);
-        const Real reach = skip_reach(table, gi.shape, gj.shape);
+        const GrainPairWalk pair = grain_pair_walk(st, table, cache, first(k), second(k), shift(k), margin);
+        const Real reach = skip_reach(table, pair.gi.shape, pair.gj.shape);
         const int begin = offset(k);
-        Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, walk.units()), [&](const int u, int& slot, const bool final) {
-          if (!final) {
-            FeaturePairCounter counter;
-            walk_feature_pair_unit(table, gi, gj, walk, u, counter);
-            slot += counter.listed;
-            return;
-          }
-          FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, begin + slot};
-          walk_feature_pair_unit(table, gi, gj, walk, u, writer);
-          slot += writer.next - (begin + slot);
-        });
+        Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, pair.walk.units()),
+                              [&](const int u, int& slot, const bool final) {
+                                if (!final) {
+                                  slot += unit_listed(table, pair, u);
+                                  return;
+                                }
+                                FeaturePairListWriter writer{ids, pair_of, clearance, k, reach, begin + slot};
+                                walk_feature_pair_unit(table, pair.gi, pair.gj, pair.walk, u, writer);
+                                slot = writer.next - begin;
+                              });
       });
 }
 

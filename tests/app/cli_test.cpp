@@ -991,7 +991,7 @@ TEST(Cli, ARunWithMovingWallsResumesBitForBit) {
 // its schedule puts it. And the same tube still but 4.2 mm off the base (its
 // rim beside the lowest grains, whose edges pass above the rim inside the
 // tube without touching it) starts with no contact: a grain edge on the far
-// side of a mesh edge from its centre once read as 4.5 mm deep.
+// side of a mesh edge's line from its centre, off the sheet, is no contact.
 TEST(Cli, ASquareTubeLiftedOffAColumnReleasesItStably) {
   const std::string scene = std::string(TALUS_SOURCE_DIR) + "/configs/examples/lifted_square_tube.toml";
   const fs::path lifted = work_dir() / "lifted_tube", raised = work_dir() / "raised_tube";
