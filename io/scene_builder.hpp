@@ -80,7 +80,7 @@ double estimated_device_bytes(const Scene& scene, const BuiltScene& built);
 // The same for one grain (state, pair and feature pair buffers; no shape).
 double estimated_bytes_per_grain(const Scene& scene, bool polyhedra);
 // Bytes of one feature pair slot in that estimate (the two lists and their history).
-constexpr double kFeaturePairSlotBytes = 196.0;
+constexpr double kFeaturePairSlotBytes = 200.0;
 
 // Memory this machine can give a run now: MemAvailable (Linux), else its
 // physical memory; 0 where neither is known.

@@ -43,12 +43,23 @@ KOKKOS_INLINE_FUNCTION Real grain_pair_clearance(const FeaturePairList& f, const
   return c;
 }
 
-// grain_pair_clearance of every grain pair of `list`.
+// After a listing (or an import of history): each entry that touched at the
+// last step gets the clearance kNeverSkip, so that its end or continuation is
+// evaluated at the next step (its listing distance may exceed r_i + r_j);
+// then grain_pair_clearance of every grain pair of `list`. So an entry that
+// touched at the last step is never proven apart: one that touched at an
+// evaluation since the listing has a clearance below the P_i + P_j of then,
+// and P_i + P_j only grows until the next listing.
 inline void set_pair_clearance(const PairList& list, const FeaturePairList& fp, bool with_history) {
   const FeaturePairList f = fp;
   Kokkos::parallel_for(
       "talus::polyhedral::clearance::pair", Kokkos::RangePolicy<ExecSpace>(0, list.pair_count),
-      KOKKOS_LAMBDA(const int k) { f.pair_clearance(k) = grain_pair_clearance(f, AllEntries{f}, k, with_history); });
+      KOKKOS_LAMBDA(const int k) {
+        if (with_history)
+          for (int m = f.offset(k); m < f.offset(k + 1); ++m)
+            if (f.touching(m)) f.clearance(m) = kNeverSkip;
+        f.pair_clearance(k) = grain_pair_clearance(f, AllEntries{f}, k, with_history);
+      });
 }
 
 // Is entry m proven apart (no overlap) by its clearance, while its grains

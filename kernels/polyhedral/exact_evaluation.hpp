@@ -35,11 +35,20 @@ KOKKOS_INLINE_FUNCTION void evaluate_entry(const ShapeTable& t, const GrainPose&
   fp.clearance(m) = separation - reach + moved;
 }
 
+// Is entry m on the step's list of exact evaluations: not proven apart?
+// Every entry that touches now, or touched at the last step (its end is
+// evaluated; set_pair_clearance), is on it, so PairEvaluation walks only the
+// list (ExactEntries) and needs of the entries off it only their smallest
+// clearance.
+KOKKOS_INLINE_FUNCTION bool on_exact_list(const FeaturePairList& fp, const int m, const Real moved, const bool skip) {
+  return !proven_apart(fp, m, moved, skip);
+}
+
 // The geometry pass, thread per grain pair (CPUs): a thread walks the
-// entries of its grain pair in order. A grain pair whose pair clearance
-// proves every entry apart is skipped whole (no entry is read; PairEvaluation
-// skips it too); an entry proven apart is not touching; every other entry is
-// evaluated exactly.
+// entries of its grain pair in order, evaluates those on the exact list and
+// writes the list in place, in the pair's own range of slots: [offset(k),
+// offset(k) + size(k)). A grain pair whose pair clearance proves every entry
+// apart is skipped whole (no entry is read; PairEvaluation skips it too).
 struct FeaturePairGeometryPerPair {
   ShapeTable t;
   GrainState s;
@@ -48,25 +57,39 @@ struct FeaturePairGeometryPerPair {
   PairShift shift;  // of the second grain's image (periodic axes)
   FeaturePairList fp;
   DeviceView<Real*> path;                           // P_i
-  DeviceView<std::uint8_t*> touches;               // every entry of a pair not skipped whole: overlap > 0
+  DeviceView<std::uint8_t*> touches;               // entries on the exact list: overlap > 0
   DeviceView<PolyhedralContactGeometry*> geometry;  // entries with overlap > 0 only
+  ExactEvaluations exact;
   bool skip;
 
-  // Counts the exact evaluations into `exact`.
-  KOKKOS_INLINE_FUNCTION void operator()(const int k, int& exact) const {
+  // Counts the exact evaluations into `evaluated`.
+  KOKKOS_INLINE_FUNCTION void operator()(const int k, int& evaluated) const {
     const int i = first(k), j = second(k);
     const Real moved = path(i) + path(j);
     if (skip && moved < fp.pair_clearance(k)) return;
     const GrainPose gi = cached_pose(s, t, cache, i), gj = cached_pose(s, t, cache, j, shift(k));
     const Real reach = skip_reach(t, gi.shape, gj.shape);
-    for (int m = fp.offset(k); m < fp.offset(k + 1); ++m) {
-      if (proven_apart(fp, m, moved, skip)) {
-        touches(m) = 0;
+    const int begin = fp.offset(k), end = fp.offset(k + 1);
+    // First the list, then the evaluations of the entries on it. The list's
+    // loop of loads and compares is most of the pass's time; its running
+    // minimum is stored before the first evaluation (a call), so that it
+    // lives in a register, not on the stack.
+    int size = 0;
+    Real rest = Real(1e300);
+    for (int m = begin; m < end; ++m) {
+      if (on_exact_list(fp, m, moved, skip)) {
+        exact.entry(begin + size++) = m;
       } else {
-        evaluate_entry(t, gi, gj, reach, moved, m, fp, touches, geometry);
-        ++exact;
+        const Real c = fp.clearance(m);
+        rest = c < rest ? c : rest;
       }
     }
+    exact.begin(k) = begin;
+    exact.size(k) = size;
+    exact.rest_clearance(k) = rest;
+    for (int n = begin; n < begin + size; ++n)
+      evaluate_entry(t, gi, gj, reach, moved, exact.entry(n), fp, touches, geometry);
+    evaluated += size;
   }
 };
 
@@ -76,16 +99,11 @@ struct FeaturePairGeometryPerPair {
 //
 // ExactEvaluationScan: one team per grain pair, its lanes over the pair's
 // entries (consecutive lanes, consecutive entries: coalesced loads). Skips as
-// FeaturePairGeometryPerPair, and puts every entry not proven apart onto the
-// list of exact evaluations: the pair's entries take consecutive slots, in
-// list order, from exact.begin(k) (where the pair's block lies depends on the
-// order in which teams run, which changes no result), and so does every
-// entry that touched at the last step (its end is evaluated; such an entry
-// is proven apart only right after a listing, whose distance may already
-// exceed r_i + r_j: else a touching entry's clearance is below its P_i +
-// P_j). So every entry that touches now or touched at the last step is on
-// the list: PairEvaluation walks only the pair's block, and needs of the
-// entries off it only their smallest clearance, rest_clearance(k).
+// FeaturePairGeometryPerPair and puts the pair's entries on the exact list
+// (on_exact_list) into consecutive slots, in list order, from exact.begin(k)
+// (where the pair's block lies depends on the order in which teams run,
+// which changes no result), with rest_clearance(k) the smallest clearance of
+// those off it.
 struct ExactEvaluationScan {
   DeviceView<int*> first, second;
   FeaturePairList fp;
@@ -93,10 +111,9 @@ struct ExactEvaluationScan {
   DeviceView<std::uint8_t*> touches;  // entries of a pair not skipped whole: 0 here, set by the exact pass
   ExactEvaluations exact;
   bool skip;
-  bool with_history;  // friction: fp.touching exists
 
   KOKKOS_INLINE_FUNCTION bool listed(const int m, const Real moved) const {
-    return !proven_apart(fp, m, moved, skip) || (with_history && fp.touching(m));
+    return on_exact_list(fp, m, moved, skip);
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const {

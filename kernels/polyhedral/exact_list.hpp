@@ -1,15 +1,16 @@
 #pragma once
-// The list of a step's exact evaluations (team per grain pair), and the two
-// walks over a grain pair's entries: every listed entry, or the pair's block
-// of the exact list (docs/polyhedral_step.md, "Evaluation").
+// The list of a step's exact evaluations, and the two walks over a grain
+// pair's entries: every listed entry, or the pair's block of the exact list
+// (docs/polyhedral_step.md, "Evaluation").
 #include <kernels/config.hpp>
 #include <kernels/polyhedral/feature_pair_list.hpp>
 
 namespace talus::polyhedral {
 
-// The list of exact evaluations of a step (team per grain pair): entries in
-// entry(0 .. count), grain pair k's in the block [begin(k), begin(k) +
-// size(k)), and the smallest clearance of k's entries off the list.
+// The list of exact evaluations of a step: grain pair k's entries in the
+// block [begin(k), begin(k) + size(k)) of entry (thread per grain pair: the
+// pair's own range of slots; team per grain pair: blocks taken in turn, count
+// the entries taken), and the smallest clearance of k's entries off the list.
 struct ExactEvaluations {
   DeviceView<int*> entry;           // feature pair capacity
   DeviceView<int> count;
@@ -18,7 +19,7 @@ struct ExactEvaluations {
 };
 
 // The entries PairEvaluation walks for grain pair k, in list order:
-// AllEntries every listed one (thread per grain pair); ExactEntries the
+// AllEntries every listed one (the pair clearance after a listing); ExactEntries the
 // pair's block of the exact list, which holds every entry that touches now
 // or touched at the last step (the others add no force and end nothing, so
 // both walks give the same sums in the same order: bitwise the same run).

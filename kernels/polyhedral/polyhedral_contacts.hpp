@@ -63,13 +63,11 @@ class PolyhedralContacts {
     lists_[1] = FeaturePairList(pair_capacity, capacity, Physics::friction);
     touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", capacity);
-    if (parallelism_ == GrainPairParallelism::TeamPerPair) {
-      exact_.entry = DeviceView<int*>("feature_pair_exact", capacity);
-      exact_.count = DeviceView<int>("feature_pair_exact_count");
-      exact_.begin = DeviceView<int*>("feature_pair_exact_begin", pair_capacity);
-      exact_.size = DeviceView<int*>("feature_pair_exact_size", pair_capacity);
-      exact_.rest_clearance = DeviceView<Real*>("feature_pair_rest_clearance", pair_capacity);
-    }
+    exact_.entry = DeviceView<int*>("feature_pair_exact", capacity);
+    exact_.count = DeviceView<int>("feature_pair_exact_count");
+    exact_.begin = DeviceView<int*>("feature_pair_exact_begin", pair_capacity);
+    exact_.size = DeviceView<int*>("feature_pair_exact_size", pair_capacity);
+    exact_.rest_clearance = DeviceView<Real*>("feature_pair_rest_clearance", pair_capacity);
     cache_ = polyhedral::make_world_frame_cache(s, shapes_);
     motion_.path = DeviceView<Real*>("feature_vertex_path", s.count);
     motion_.listing_position = DeviceView<Vec3*>("feature_listing_position", s.count);
@@ -100,26 +98,27 @@ class PolyhedralContacts {
     polyhedral::refresh_world_frame(s, shapes_, cache_);
     if (polyhedral::track_vertex_motion(s, shapes_, motion_, image_, box_) > Real(0.5) * margin_) relist(list, list);
     const FeaturePairList& fp = lists_[current_];
-    using Range = Kokkos::RangePolicy<ExecSpace>;
+    using Range = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
     if (parallelism_ == GrainPairParallelism::ThreadPerPair) {
-      // Geometry, then pairs: a thread per grain pair, entries in list order.
-      polyhedral::FeaturePairGeometryPerPair pass{shapes_,  s,        cache_,    list.first, list.second, list.shift,
-                                                  fp,       motion_.path, touches_, geometry_,  skip_};
+      // Geometry, then pairs: a thread per grain pair, entries in list order;
+      // the pairs walk only the entries the geometry pass put on the list.
+      polyhedral::FeaturePairGeometryPerPair pass{shapes_,   s,         cache_, list.first, list.second,
+                                                  list.shift, fp,       motion_.path, touches_, geometry_,
+                                                  exact_,    skip_};
       int exact = 0;
       Kokkos::parallel_reduce("talus::polyhedral::geometry::per_pair", Range(0, list.pair_count), pass, exact);
       exact_evaluations_ += exact;
-      polyhedral::PairEvaluation<Physics, polyhedral::AllEntries> eval{
+      polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
           shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
           touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
-          motion_.path, skip_,    {fp}};
+          motion_.path, skip_,    {fp, exact_}};
       Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
       return;
     }
     // Geometry as scan (a team per grain pair lists the exact evaluations),
     // then one thread per listed entry; pairs walk only their block.
     Kokkos::deep_copy(exact_.count, 0);
-    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, skip_,
-                                         Physics::friction};
+    polyhedral::ExactEvaluationScan scan{list.first, list.second, fp, motion_.path, touches_, exact_, skip_};
     Kokkos::parallel_for("talus::polyhedral::geometry::scan",
                          Kokkos::TeamPolicy<ExecSpace>(list.pair_count, grain_pair_lanes()), scan);
     int exact = 0;
@@ -234,7 +233,7 @@ class PolyhedralContacts {
       if (static_cast<long>(touches_.extent(0)) < capacity) {
         Kokkos::realloc(touches_, capacity);
         Kokkos::realloc(geometry_, capacity);
-        if (parallelism_ == GrainPairParallelism::TeamPerPair) Kokkos::realloc(exact_.entry, capacity);
+        Kokkos::realloc(exact_.entry, capacity);
       }
     } catch (const std::exception& e) {
       throw std::runtime_error("feature pair buffer: the listing needs " + std::to_string(needed) +
@@ -264,7 +263,7 @@ class PolyhedralContacts {
   // per-pair loops then read one byte per entry, not the whole geometry).
   DeviceView<std::uint8_t*> touches_;
   DeviceView<PolyhedralContactGeometry*> geometry_;
-  polyhedral::ExactEvaluations exact_;  // TeamPerPair: this step's exact evaluations (ExactEvaluationScan)
+  polyhedral::ExactEvaluations exact_;  // this step's exact evaluations (the geometry pass's list)
   WorldFrameCache cache_;               // this step's world-frame vertices and normals
   polyhedral::MotionReference motion_;  // u_i and P_i since the listing
   DeviceView<Vec3*> image_;             // periodic images (no rows: none)
