@@ -183,10 +183,6 @@ void validate_scene(const SceneDescription& scene) {
           if (v < 0 || v >= static_cast<int>(wall.mesh_vertices.size()))
             throw std::invalid_argument("wall " + std::to_string(w) + ": a triangle names vertex " +
                                         std::to_string(v) + " of " + std::to_string(wall.mesh_vertices.size()));
-      for (const WallSegmentDescription& seg : wall.motion_segments())
-        if (seg.angular_velocity != Array3{0, 0, 0})
-          throw std::invalid_argument("wall " + std::to_string(w) +
-                                      ": a mesh wall translates only (no angular velocity for meshes yet)");
     }
     if (!finite3(wall.velocity) || !finite3(wall.angular_velocity) || !finite3(wall.pivot) ||
         !(wall.motion_start >= 0) || !std::isfinite(wall.motion_start) || !std::isfinite(wall.motion_stop))

@@ -52,7 +52,8 @@ struct WallDescription {
   bool inside = true;      // cylinder: grains inside it
   // Mesh (kernels/mesh_wall.hpp): world-frame vertices at t = 0, triangles
   // by vertex index, the triangles' sphero-radius; `point` is the reference
-  // point of its load's torque. A mesh wall does not move.
+  // point of its load's torque and of its turn (kernels/mesh_wall.hpp,
+  // MeshFrame).
   std::vector<Array3> mesh_vertices;
   std::vector<std::array<int, 3>> mesh_triangles;
   double sphero_radius = 0;

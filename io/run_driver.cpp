@@ -148,7 +148,8 @@ std::vector<SurfaceMesh> wall_surfaces(const RunEngine& sim, const std::vector<W
     for (std::size_t k = 0; k < walls.size() && k < posed.size(); ++k)
       append_wall_surface(walls[k], {posed[k].point.x, posed[k].point.y, posed[k].point.z},
                           {posed[k].normal.x, posed[k].normal.y, posed[k].normal.z}, lo, hi,
-                          static_cast<std::int64_t>(k), mesh);
+                          static_cast<std::int64_t>(k), mesh,
+                          {posed[k].turn.w, posed[k].turn.x, posed[k].turn.y, posed[k].turn.z});
     out.push_back(std::move(mesh));
   }
   return out;

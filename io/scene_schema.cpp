@@ -571,15 +571,6 @@ void resolve_mesh_wall(TableContext& c) {
                             "; a norm within 1e-3 of 1 is normalised)");
   else
     normalise(q, n);
-  // A mesh translates (velocity, schedule_velocity); it does not turn yet.
-  const bool turns = w.angular_velocity != Vector3{0.0, 0.0, 0.0};
-  bool schedule_turns = false;
-  if (w.schedule_angular_velocity)
-    for (const Vector3& a : *w.schedule_angular_velocity) schedule_turns = schedule_turns || a != Vector3{0.0, 0.0, 0.0};
-  if (turns || schedule_turns)
-    c.diagnostics.error(c.place, c.path + (turns ? ".angular_velocity" : ".schedule_angular_velocity"),
-                        "a mesh wall translates only (velocity, schedule_velocity): it cannot turn yet; remove "
-                        "its angular velocity, or use a cylinder or plane wall for a turning one");
   resolve_schedule(c, w);
 }
 
@@ -978,7 +969,7 @@ std::vector<TableSpec> build_tables() {
     TableSpec t = array_table("walls", &Scene::walls,
                               "Rigid walls (docs/contact_model.md, Walls): an infinite plane (grains on the side "
                               "the normal points to), a cylinder (grains inside it or, spheres only, outside) or a "
-                              "still triangle mesh touched from either side (docs/mesh_walls.md), "
+                              "triangle mesh touched from either side (docs/mesh_walls.md), "
                               "still or moving as prescribed: still until motion_start, then at velocity and "
                               "angular_velocity about pivot (which travels with the wall), still again from "
                               "motion_stop on; or through the segments of a schedule in turn.");

@@ -40,14 +40,18 @@ void add_triangle(SurfaceMesh& mesh, std::int64_t a, std::int64_t b, std::int64_
 }  // namespace
 
 void append_wall_surface(const Wall& wall, const Vector3& point, const Vector3& direction, const Vector3& lo,
-                         const Vector3& hi, std::int64_t index, SurfaceMesh& mesh) {
+                         const Vector3& hi, std::int64_t index, SurfaceMesh& mesh, const Quaternion& turn) {
   if (wall.type == WallType::Mesh) {
-    // Its own triangles, placed, moved as its point moved (a mesh translates).
+    // Its own triangles, placed, turned about its point and carried with it.
     const std::int64_t first = static_cast<std::int64_t>(mesh.points.size() / 3);
-    const Vector3 moved{point[0] - wall.point[0], point[1] - wall.point[1], point[2] - wall.point[2]};
+    const Vector3 q{turn[1], turn[2], turn[3]};
     for (const Vector3& v : wall.vertices) {
       const Vector3 p = wall.placed_vertex(v);
-      add_point(mesh, {p[0] + moved[0], p[1] + moved[1], p[2] + moved[2]});
+      const Vector3 d{p[0] - wall.point[0], p[1] - wall.point[1], p[2] - wall.point[2]};
+      // d turned by the unit quaternion: d + 2 w (q x d) + 2 q x (q x d).
+      const Vector3 c = cross(q, d);
+      const Vector3 turned = add(add(d, c, 2.0 * turn[0]), cross(q, c), 2.0);
+      add_point(mesh, add(point, turned));
     }
     for (const Vector3& t : wall.triangles)
       add_triangle(mesh, first + static_cast<std::int64_t>(t[0]), first + static_cast<std::int64_t>(t[1]),

@@ -13,8 +13,11 @@
 namespace talus::io {
 
 // Appends `wall` placed with its point and direction (a plane's normal, a
-// cylinder's axis) at `point` and `direction`; the triangles carry `index`.
+// cylinder's axis) at `point` and `direction`, a mesh's triangles turned by
+// `turn` about its point (its rotation since t = 0); the triangles carry
+// `index`.
 void append_wall_surface(const Wall& wall, const Vector3& point, const Vector3& direction, const Vector3& domain_lo,
-                         const Vector3& domain_hi, std::int64_t index, SurfaceMesh& mesh);
+                         const Vector3& domain_hi, std::int64_t index, SurfaceMesh& mesh,
+                         const Quaternion& turn = {1.0, 0.0, 0.0, 0.0});
 
 }  // namespace talus::io

@@ -43,6 +43,35 @@ struct MeshWallInput {
 
 enum class MeshFeature : int { Face = 0, Edge = 1, Vertex = 2 };
 
+// Where a mesh stands at time t. Its triangles are kept as built (its pose
+// at t = 0, reference point `point`); at t a point X of them stands at
+// point + shift + rotate(turn, X - point): turned about its reference
+// point, which has moved by `shift`. Its material moves at velocity +
+// angular_velocity x (x - pivot). The still frame is the default.
+struct MeshFrame {
+  Vec3 point{0, 0, 0};
+  Vec3 shift{0, 0, 0};
+  Quat turn{1, 0, 0, 0};
+  bool turns = false;  // the mesh's motion has an angular velocity
+  Vec3 velocity{0, 0, 0};
+  Vec3 angular_velocity{0, 0, 0};
+  Vec3 pivot{0, 0, 0};
+
+  // A world point in the mesh's frame (as built).
+  KOKKOS_INLINE_FUNCTION Vec3 to_mesh(const Vec3& x) const {
+    return turns ? point + rotate_inverse(turn, x - (point + shift)) : x - shift;
+  }
+  // A direction of the mesh's frame in the world.
+  KOKKOS_INLINE_FUNCTION Vec3 to_world(const Vec3& d) const { return turns ? rotate(turn, d) : d; }
+  KOKKOS_INLINE_FUNCTION Quat orientation_in_mesh(const Quat& q) const { return conjugate(turn) * q; }
+  // The velocity of the mesh's material at world point x.
+  KOKKOS_INLINE_FUNCTION Vec3 velocity_at(const Vec3& x) const {
+    return turns ? velocity + cross(angular_velocity, x - pivot) : velocity;
+  }
+  // Where the reference point is now.
+  KOKKOS_INLINE_FUNCTION Vec3 point_now() const { return point + shift; }
+};
+
 struct MeshWalls {
   int mesh_count = 0;
   int triangle_count = 0;
@@ -60,11 +89,9 @@ struct MeshWalls {
   DeviceView<Real*> mesh_radius;  // per mesh
   DeviceView<int*> mesh_wall;     // per mesh: the wall's index
   DeviceView<Vec3*> mesh_point;   // per mesh: the wall's reference point
-  // Per mesh, where it is now: its triangles above (its pose at t = 0)
-  // translated by mesh_shift, moving at mesh_velocity (a mesh wall
-  // translates, it does not turn); zero for a still mesh. `moving`: some
-  // mesh has a prescribed motion (the step sets these).
-  DeviceView<Vec3*> mesh_shift, mesh_velocity;
+  // Per mesh, where it is now (MeshFrame; the step sets it for the meshes
+  // that move). `moving`: some mesh has a prescribed motion.
+  DeviceView<MeshFrame*> mesh_frame;
   DeviceView<std::uint8_t*> mesh_moves;
   bool moving = false;
   Real max_radius = 0;
@@ -240,17 +267,23 @@ KOKKOS_INLINE_FUNCTION bool in_vertex_region(const MeshWalls& m, const int v, co
   return true;
 }
 
-// The frames the mesh walls are touched in: f(frame, shift, velocity) for
-// the still meshes (frame -1, no shift), then for each moving mesh (frame =
-// its index). A grain meets a moving mesh in the mesh's own frame, where its
-// triangles and grid are those built: the grain moved by -shift, its
-// velocity less the mesh's.
+// The frames the mesh walls are touched in: f(frame, MeshFrame) for the
+// still meshes (frame -1, the still frame), then for each moving mesh
+// (frame = its index). A grain meets a moving mesh in the mesh's own frame,
+// where its triangles and grid are those built: the grain placed there by
+// MeshFrame::to_mesh; its contacts are turned back into the world, with the
+// grain's velocity taken relative to the mesh's material.
 template <class F>
 KOKKOS_INLINE_FUNCTION void for_each_mesh_frame(const MeshWalls& m, const F& f) {
-  f(-1, Vec3{0, 0, 0}, Vec3{0, 0, 0});
+  f(-1, MeshFrame{});
   if (!m.moving) return;
   for (int k = 0; k < m.mesh_count; ++k)
-    if (m.mesh_moves(k)) f(k, m.mesh_shift(k), m.mesh_velocity(k));
+    if (m.mesh_moves(k)) f(k, m.mesh_frame(k));
+}
+
+// The frame of mesh k (the still frame for a mesh that does not move).
+KOKKOS_INLINE_FUNCTION MeshFrame frame_of_mesh(const MeshWalls& m, const int k) {
+  return m.moving && m.mesh_moves(k) ? m.mesh_frame(k) : MeshFrame{};
 }
 
 // Whether triangle t is touched in frame `frame` (for_each_mesh_frame).
@@ -488,8 +521,7 @@ inline MeshWalls build_mesh_walls(const std::vector<MeshWallInput>& meshes, cons
   out.mesh_radius = detail::upload_vector("mesh_radius", mesh_radius);
   out.mesh_wall = detail::upload_vector("mesh_wall", mesh_wall);
   out.mesh_point = detail::upload_vector("mesh_point", mesh_point);
-  out.mesh_shift = DeviceView<Vec3*>("mesh_shift", meshes.size());
-  out.mesh_velocity = DeviceView<Vec3*>("mesh_velocity", meshes.size());
+  out.mesh_frame = DeviceView<MeshFrame*>("mesh_frame", meshes.size());
   out.mesh_moves = DeviceView<std::uint8_t*>("mesh_moves", meshes.size());
   detail::csr(cell_tris, begin, items);
   out.cell_begin = detail::upload_vector("mesh_cell_begin", begin);

@@ -146,7 +146,7 @@ struct MeshContactStep {
   // This step's contacts, collected.
   std::uint64_t key[C];
   int mesh_index[C];
-  Vec3 normal[C], arm[C], v_contact[C], shift[C];
+  Vec3 normal[C], arm[C], v_contact[C];
   Real overlap[C], vn_predicted[C];
   Vec3 centre{0, 0, 0};
   Real elastic = 0, deepest = 0;  // of the contacts applied, for the energy report
@@ -166,15 +166,14 @@ struct MeshContactStep {
     }
   }
 
-  // One contact: normal n from the mesh towards the grain, overlap > 0, `a`
-  // from the grain's centre to the contact point, v the grain's material
-  // velocity there, vn its predicted normal part (contact_law.hpp). Beyond
-  // the capacity the contact still pushes (without a spring) and the run
-  // stops at the end of the advance (MeshContactHistory::check).
-  // One contact with mesh mi, whose frame is `sh` from the world's (its
-  // mesh_shift): the arm and the relative velocity v are the same in both.
+  // One contact with mesh mi, in the world frame: normal n from the mesh
+  // towards the grain, overlap > 0, `a` from the grain's centre to the
+  // contact point, v the grain's velocity there relative to the mesh's
+  // material, vn its predicted normal part (contact_law.hpp). Beyond the
+  // capacity the contact still pushes (without a spring) and the run stops
+  // at the end of the advance (MeshContactHistory::check).
   KOKKOS_INLINE_FUNCTION void contact(const std::uint64_t k, const int mi, const Vec3& n, const Real o, const Vec3& a,
-                                      const Vec3& v, const Real vn, const Vec3& sh, Vec3& force, Vec3& torque,
+                                      const Vec3& v, const Real vn, Vec3& force, Vec3& torque,
                                       ContactDissipation& lost) {
     if (count < C) {
       key[count] = k;
@@ -184,16 +183,15 @@ struct MeshContactStep {
       arm[count] = a;
       v_contact[count] = v;
       vn_predicted[count] = vn;
-      shift[count] = sh;
     } else {
       Vec3 xi{0, 0, 0};
-      apply(k, mi, n, o, a, v, vn, sh, xi, force, torque, lost);
+      apply(k, mi, n, o, a, v, vn, xi, force, torque, lost);
     }
     ++count;
   }
 
   KOKKOS_INLINE_FUNCTION void apply(const std::uint64_t k, const int mi, const Vec3& n, const Real o, const Vec3& a,
-                                    const Vec3& v, const Real vn, const Vec3& sh, Vec3& xi, Vec3& force, Vec3& torque,
+                                    const Vec3& v, const Real vn, Vec3& xi, Vec3& force, Vec3& torque,
                                     ContactDissipation& lost) {
     const int wall = mesh.mesh_wall(mi);
     const PairLaw law = laws(wall, material);
@@ -206,7 +204,7 @@ struct MeshContactStep {
     if (load.record) {
       WallLoad on_wall = load.loads(grain, wall);
       on_wall.force -= f;
-      const Vec3 about = mesh.moving ? mesh.mesh_point(mi) + sh : mesh.mesh_point(mi);  // where the mesh's point is now
+      const Vec3 about = mesh.moving && mesh.mesh_moves(mi) ? mesh.mesh_frame(mi).point_now() : mesh.mesh_point(mi);
       on_wall.torque -= cross(centre + a - about, f);
       load.loads(grain, wall) = on_wall;
     }
@@ -215,7 +213,7 @@ struct MeshContactStep {
 
   // Contact c's point in its mesh's frame (where the stored points are).
   KOKKOS_INLINE_FUNCTION Vec3 in_frame(const int c) const {
-    return mesh.moving ? centre + arm[c] - shift[c] : centre + arm[c];
+    return mesh.moving ? frame_of_mesh(mesh, mesh_index[c]).to_mesh(centre + arm[c]) : centre + arm[c];
   }
 
   KOKKOS_INLINE_FUNCTION void finish(Vec3& force, Vec3& torque, ContactDissipation& lost) {
@@ -254,8 +252,8 @@ struct MeshContactStep {
       }
     }
     for (int c = 0; c < n; ++c) {
-      apply(key[c], mesh_index[c], normal[c], overlap[c], arm[c], v_contact[c], vn_predicted[c], shift[c], xi[c],
-            force, torque, lost);
+      apply(key[c], mesh_index[c], normal[c], overlap[c], arm[c], v_contact[c], vn_predicted[c], xi[c], force, torque,
+            lost);
       if constexpr (Physics::friction) {
         history.key(grain, c) = key[c];
         history.xi(grain, c) = xi[c];
@@ -297,8 +295,8 @@ KOKKOS_INLINE_FUNCTION void add_sphere_mesh_contacts(const MeshWalls& mesh, cons
   MeshContactStep<Physics> step(mesh, history, laws, load, i, material, m, history_dt, x);
   const Real reach = r + mesh.max_radius;
   const Vec3 box{reach, reach, reach};
-  for_each_mesh_frame(mesh, [&](const int frame, const Vec3& sh, const Vec3& vm) {
-    const Vec3 xm = frame < 0 ? x : x - sh;  // the centre in the frame
+  for_each_mesh_frame(mesh, [&](const int frame, const MeshFrame& fr) {
+    const Vec3 xm = frame < 0 ? x : fr.to_mesh(x);  // the centre in the frame
     for_each_near_triangle(mesh, xm - box, xm + box, [&](const int t) {
       if (!in_mesh_frame(mesh, t, frame)) return;
       const MeshPointContact c = mesh_point_contact(mesh, t, xm);
@@ -311,14 +309,19 @@ KOKKOS_INLINE_FUNCTION void add_sphere_mesh_contacts(const MeshWalls& mesh, cons
       if (!(overlap > 0)) return;
       bool ok = true;
       const Vec3 normal_t = mesh.tri_normal(t);
-      const Vec3 n = unit_or_fallback(d, max_abs_coordinate(xm) + max_abs_coordinate(c.closest), normal_t, ok);
+      const Vec3 n = fr.to_world(unit_or_fallback(d, max_abs_coordinate(xm) + max_abs_coordinate(c.closest), normal_t, ok));
       const Vec3 arm = -(r - Real(0.5) * overlap) * n;
       const auto kind = c.kind == MeshFeature::Face   ? MeshContactKind::PointFace
                         : c.kind == MeshFeature::Edge ? MeshContactKind::PointEdge
                                                       : MeshContactKind::PointVertex;
-      const Vec3 v_rel = frame < 0 ? point_velocity(v, w, arm) : point_velocity(v, w, arm) - vm;
-      const Real vn = frame < 0 ? dot(v_predicted, n) : dot(v_predicted - vm, n);
-      step.contact(mesh_contact_key(kind, 0, c.id), mi, n, overlap, arm, v_rel, vn, sh, force, torque, lost);
+      Vec3 v_rel = point_velocity(v, w, arm);
+      Real vn = dot(v_predicted, n);
+      if (frame >= 0) {
+        const Vec3 vm = fr.velocity_at(x + arm);
+        v_rel = v_rel - vm;
+        vn = dot(v_predicted - vm, n);
+      }
+      step.contact(mesh_contact_key(kind, 0, c.id), mi, n, overlap, arm, v_rel, vn, force, torque, lost);
     });
   });
   step.finish(force, torque, lost);

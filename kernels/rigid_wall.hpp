@@ -29,6 +29,9 @@ struct RigidWall {
   Vec3 velocity{0, 0, 0};
   Vec3 angular_velocity{0, 0, 0};
   Vec3 pivot{0, 0, 0};
+  // Its rotation since t = 0 about `point`'s path: a mesh wall's triangles
+  // stand at point + rotate(turn, X - point(0)) (kernels/mesh_wall.hpp).
+  Quat turn{1, 0, 0, 0};
 };
 
 // Where a point stands from a wall's surface: its signed distance (positive

@@ -261,9 +261,6 @@ class Step final : public StepEngine {
         auto moves = Kokkos::create_mirror_view(mesh_.mesh_moves);
         for (std::size_t k = 0; k < settings.meshes.size(); ++k) {
           const WallMotion& motion = settings.wall_motions[settings.meshes[k].wall];
-          for (const WallMotionSegment& seg : motion)
-            if (seg.angular_velocity.x != 0 || seg.angular_velocity.y != 0 || seg.angular_velocity.z != 0)
-              throw std::invalid_argument("Step: a mesh wall translates only (an angular velocity on a mesh wall)");
           moves(k) = motion.empty() ? 0 : 1;
           if (!motion.empty()) moving_meshes_.push_back(static_cast<int>(k));
         }
@@ -484,19 +481,28 @@ class Step final : public StepEngine {
     (void)recorder;
   }
 
-  // The moving meshes' shifts and velocities from their walls' poses (a
-  // mesh translates: its shift is its reference point's displacement).
+  // The moving meshes' frames from their walls' poses: the shift is the
+  // reference point's displacement, the turn the wall's rotation since t = 0.
   void place_meshes(const std::vector<RigidWall>& posed) {
     if (moving_meshes_.empty()) return;
-    auto shift = Kokkos::create_mirror_view(mesh_.mesh_shift);
-    auto velocity = Kokkos::create_mirror_view(mesh_.mesh_velocity);
+    auto frames = Kokkos::create_mirror_view(mesh_.mesh_frame);
     for (const int k : moving_meshes_) {
-      const int wall = settings_.meshes[static_cast<std::size_t>(k)].wall;
-      shift(k) = posed[wall].point - walls_[wall].point;
-      velocity(k) = posed[wall].moving ? posed[wall].velocity : Vec3{0, 0, 0};
+      const MeshWallInput& in = settings_.meshes[static_cast<std::size_t>(k)];
+      const RigidWall& w = posed[in.wall];
+      MeshFrame f;
+      f.point = walls_[in.wall].point;
+      f.shift = w.point - walls_[in.wall].point;
+      f.turn = w.turn;
+      for (const WallMotionSegment& seg : settings_.wall_motions[in.wall])
+        f.turns = f.turns || seg.angular_velocity.x != 0 || seg.angular_velocity.y != 0 || seg.angular_velocity.z != 0;
+      if (w.moving) {
+        f.velocity = w.velocity;
+        f.angular_velocity = w.angular_velocity;
+        f.pivot = w.pivot;
+      }
+      frames(k) = f;
     }
-    Kokkos::deep_copy(mesh_.mesh_shift, shift);
-    Kokkos::deep_copy(mesh_.mesh_velocity, velocity);
+    Kokkos::deep_copy(mesh_.mesh_frame, frames);
   }
 
   static PeriodicBox periodic_box(const StepSettings& st) {

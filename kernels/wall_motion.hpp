@@ -36,6 +36,7 @@ inline RigidWall wall_at(const RigidWall& initial, const WallMotion& motion, con
     const Vec3 shift = tau * seg.velocity;
     w.point = seg.pivot + rotate(q, w.point - seg.pivot) + shift;
     w.normal = rotate(q, w.normal);
+    w.turn = q * w.turn;
     if (t < seg.stop) {
       w.moving = true;
       w.velocity = seg.velocity;

@@ -45,19 +45,30 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
   MeshContactStep<Physics> step(mesh, history, laws, load, i, s.material_id(i), m, history_dt, g.position);
   const Real reach = core + r + mesh.max_radius;
   const Vec3 box{reach, reach, reach};
-  for_each_mesh_frame(mesh, [&](const int frame, const Vec3& sh, const Vec3& vm) {
-    // The grain in the frame: its pose moved by -sh (cached vertices too).
+  for_each_mesh_frame(mesh, [&](const int frame, const MeshFrame& fr) {
+    // The grain in the frame (MeshFrame::to_mesh): a translated frame moves
+    // its cached vertices too; a turned one turns the grain, whose vertices
+    // are then computed from its shape.
     GrainPose gf = g;
     if (frame >= 0) {
-      gf.position = shifted(g.position, -sh);
-      gf.image = shifted(g.image, -sh);
+      gf.position = fr.to_mesh(g.position);
+      if (fr.turns) {
+        gf.orientation = fr.orientation_in_mesh(g.orientation);
+        gf.world_vertices = nullptr;
+        gf.world_normals = nullptr;
+      } else {
+        gf.image = shifted(g.image, -fr.shift);
+      }
     }
     const GrainPose& gm = gf;
     const Vec3 centre = gm.position;
-    // One contact: p_grain on the core, n from the mesh to the grain.
-    const auto touch = [&](const std::uint64_t key, const int mi, const Vec3& p_grain, const Vec3& n,
+    // One contact: p_grain on the core, n from the mesh to the grain (in
+    // the frame); the contact law takes them in the world.
+    const auto touch = [&](const std::uint64_t key, const int mi, const Vec3& p_grain, const Vec3& n_in_frame,
                            const Real overlap) {
-      const Vec3 arm = (p_grain - centre) - (r - Real(0.5) * overlap) * n;
+      const Vec3 n = fr.to_world(n_in_frame);
+      const Vec3 arm = fr.to_world((p_grain - centre) - (r - Real(0.5) * overlap) * n_in_frame);
+      const Vec3 vm = frame < 0 ? Vec3{0, 0, 0} : fr.velocity_at(g.position + arm);
       Real vn_predicted = 0;
       if constexpr (Physics::damping) {
         const Vec3 vp = predicted_point_velocity(vel, wb, g.orientation, s.principal_inertia(i), m, s.force(i),
@@ -66,7 +77,7 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
       }
       (void)prediction_dt;
       const Vec3 v_rel = frame < 0 ? point_velocity(vel, w, arm) : point_velocity(vel, w, arm) - vm;
-      step.contact(key, mi, n, overlap, arm, v_rel, vn_predicted, sh, force, torque, lost);
+      step.contact(key, mi, n, overlap, arm, v_rel, vn_predicted, force, torque, lost);
     };
     // Whether x lies inside the grain's core (behind every face plane).
     const auto core_holds = [&](const Vec3& x) {

@@ -237,16 +237,12 @@ material = "glass"
       {replaced(kSpheres, "lo = [-0.1, -0.1, -0.001]\nhi = [0.1, 0.1, 0.05]",
                 "lo = [-0.003, -0.1, -0.001]\nhi = [0.003, 0.1, 0.05]\nperiodic = [\"x\"]"),
        "domain.periodic: the period along x (0.006 m) must be at least 3 x"},
-      // Mesh walls: no file there, no triangles with the vertices, a turning mesh.
+      // Mesh walls: no file there, no triangles with the vertices.
       {replaced(kSpheres, "name = \"base\"", "name = \"base\"\ntype = \"mesh\"\nfile = \"floor.stl\"\nsphero_radius = 1e-5"),
        "walls[0].file: no mesh file \"" + (work_dir() / "floor.stl").string() + "\""},
       {replaced(kSpheres, "name = \"base\"",
                 "name = \"base\"\ntype = \"mesh\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nsphero_radius = 1e-5"),
        "walls[0]: a mesh wall needs exactly one of 'file' (an STL or OBJ mesh) and 'vertices' with 'triangles'"},
-      {replaced(kSpheres, "name = \"base\"",
-                "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"
-                "triangles = [[0, 1, 2]]\nsphero_radius = 1e-5\nangular_velocity = [0, 0, 0.1]"),
-       "walls[0].angular_velocity: a mesh wall translates only"},
       {replaced(replaced(kSpheres, "hi = [0.1, 0.1, 0.05]", "hi = [0.1, 0.1, 0.05]\nperiodic = [\"x\"]"),
                 "name = \"base\"",
                 "name = \"base\"\ntype = \"mesh\"\nvertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0]]\n"

@@ -230,6 +230,13 @@ TEST(WallSurface, PlanesAndCylindersLieOnTheWall) {
   append_wall_surface(floor, floor.point, {0, 0, 1}, lo, hi, 2, tiles);
   EXPECT_EQ(tiles.points, (std::vector<double>{0, 0, 1, 2, 0, 1, 0, 2, 1}));
   EXPECT_EQ(tiles.triangles, (std::vector<std::int64_t>{0, 1, 2}));
+  // Turned a quarter turn about z (about its point) and carried 1 along x.
+  SurfaceMesh turned;
+  const double h = std::sqrt(0.5);
+  append_wall_surface(floor, {1, 0, 1}, {0, 0, 1}, lo, hi, 2, turned, {h, 0, 0, h});
+  const std::vector<double> expected{1, 0, 1, 1, 2, 1, -1, 0, 1};
+  ASSERT_EQ(turned.points.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(turned.points[k], expected[k], 1e-12) << k;
 
   XdmfInput in;
   in.grain_count = 1;

@@ -147,11 +147,6 @@ TEST(MeshWallScene, BadMeshWallsAreRefusedByKey) {
       {mesh_wall("file = \"square_ok.obj\"\n"), "walls[0].sphero_radius"},
       {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\norientation = [2, 0, 0, 0]\n"),
        "walls[0].orientation: the orientation must be a unit quaternion"},
-      {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nangular_velocity = [0, 0, 1]\n"),
-       "walls[0].angular_velocity: a mesh wall translates only"},
-      {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nschedule = [[0, 1]]\n"
-                 "schedule_angular_velocity = [[0, 1, 0]]\n"),
-       "walls[0].schedule_angular_velocity: a mesh wall translates only"},
       {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nnormal = [0, 0, 1]\n"), "walls[0].normal"},
       // The sphere (r 5 mm at z = 2 cm) over a floor 1.8 cm up (surface 1.9 cm): it starts 4 mm into the mesh.
       {mesh_wall("file = \"square_ok.obj\"\nsphero_radius = 0.001\nscale = 0.1\npoint = [-0.05, -0.05, 0.018]\n"),

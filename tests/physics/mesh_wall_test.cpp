@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 namespace talus::test {
 namespace {
@@ -393,30 +394,81 @@ TEST(MeshWall, ATranslatingMeshActsAsTheMovingPlane) {
   EXPECT_GT(a.position.back().z(), kMeshRadius + radius + 4e-4);  // lifted by 0.5 mm in all
 }
 
-// A run with a translating mesh stopped and resumed from its exported state
-// (the mesh's place comes from the step count it carries) is bitwise the
-// uninterrupted run.
-TEST(MeshWall, AResumedRunWithATranslatingMeshIsBitwiseTheUninterruptedOne) {
-  auto scene_of = [] {
-    SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
-    const Material m = make_material(kStiffness, 5e3, 0.3, 0.5);
-    scene.materials = {m};
-    WallDescription floor = grid_of_triangles(m, 0.03, 6);
-    floor.velocity = {0.04, 0.01, 0};  // a belt of triangles
-    floor.motion_start = 0.005;
-    scene.walls = {floor};
-    add_sphere(scene, {0.0, 0.0, 0.0052}, 0.005, kDensity);
-    add_cube(scene, 0.006, 0.0005, {0.012, 0.01, 0.0032});
-    return scene;
-  };
-  const auto [a, b] = straight_and_resumed(scene_of, SimulationSettings{}, 1300, 1700);
-  for (std::size_t i = 0; i < a.position.size(); ++i) {
-    EXPECT_EQ(a.position[i], b.position[i]) << i;
-    EXPECT_EQ(a.velocity[i], b.velocity[i]) << i;
+// A turning mesh is touched where it stands now, at its material's velocity
+// there: a sphere and a rounded cube on a floor of two triangles turning
+// about the vertical axis (a turntable, 2 rad/s, the grains 8 mm off the
+// axis), and on one tilting about the x axis (0.5 rad/s, the grains 1 cm off
+// it), step for step the run of the same scene with the plane turning alike.
+// The mesh's frame and the plane's arithmetic differ in rounding only.
+TEST(MeshWall, ATurningMeshActsAsTheTurningPlane) {
+  const double radius = 0.005, edge = 0.006, r = 0.0005, L = 0.03;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  for (const bool tilt : {false, true}) {
+    for (const bool cube : {false, true}) {
+      const std::string name = std::string(tilt ? "tilting " : "turntable ") + (cube ? "cube" : "sphere");
+      const double half = cube ? 0.5 * edge : radius;
+      SceneDescription mesh = open_scene({0, 0, -kG}, 0.1), plane = mesh;
+      mesh.materials = plane.materials = {m};
+      WallDescription floor = two_triangles(m, L), base = base_wall(m, kMeshRadius);
+      floor.angular_velocity = base.angular_velocity = tilt ? Array3{0.5, 0, 0} : Array3{0, 0, 2};
+      floor.pivot = base.pivot = {0, 0, 0};
+      mesh.walls = {floor};
+      plane.walls = {base};
+      const Array3 centre{tilt ? 0.0 : 0.008, tilt ? 0.01 : 0.0, kMeshRadius + half + 1e-4};
+      for (SceneDescription* sc : {&mesh, &plane}) {
+        if (cube)
+          add_cube(*sc, edge, r, {centre[0], centre[1], centre[2]});
+        else
+          add_sphere(*sc, centre, radius, kDensity);
+      }
+      const long steps = 2800;
+      const Trace a = run(mesh, steps), b = run(plane, steps);
+      EXPECT_LT(largest_gap(a.position, b.position), 1e-11) << name;
+      EXPECT_LT(largest_gap(a.force, b.force), 1e-6 * mesh.grains[0].mass * kG) << name;
+      // And it moved with the floor: carried round (the turntable), lifted
+      // as the floor under it rose (the tilt).
+      if (tilt)
+        EXPECT_GT(a.position.back().z(), centre[2] + 5e-5) << name;
+      else
+        EXPECT_GT(a.position.back().y(), 1e-4) << name;
+    }
   }
-  // And the belt did drag them along x.
-  EXPECT_GT(a.position[0].x(), 1e-4);
-  EXPECT_GT(a.position[1].x(), 0.012 + 1e-4);
+}
+
+// A run with a moving mesh (a translating one, a turning one) stopped and
+// resumed from its exported state (the mesh's place comes from the step
+// count it carries) is bitwise the uninterrupted run.
+TEST(MeshWall, AResumedRunWithAMovingMeshIsBitwiseTheUninterruptedOne) {
+  for (const bool turning : {false, true}) {
+    auto scene_of = [turning] {
+      SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+      const Material m = make_material(kStiffness, 5e3, 0.3, 0.5);
+      scene.materials = {m};
+      WallDescription floor = grid_of_triangles(m, 0.03, 6);
+      if (turning)
+        floor.angular_velocity = {0, 0, 3};  // a turntable of triangles
+      else
+        floor.velocity = {0.04, 0.01, 0};  // a belt of triangles
+      floor.motion_start = 0.005;
+      scene.walls = {floor};
+      add_sphere(scene, {0.0, 0.0, 0.0052}, 0.005, kDensity);
+      add_cube(scene, 0.006, 0.0005, {0.012, 0.01, 0.0032});
+      return scene;
+    };
+    const auto [a, b] = straight_and_resumed(scene_of, SimulationSettings{}, 1300, 1700);
+    for (std::size_t i = 0; i < a.position.size(); ++i) {
+      EXPECT_EQ(a.position[i], b.position[i]) << i << (turning ? " turning" : " translating");
+      EXPECT_EQ(a.velocity[i], b.velocity[i]) << i << (turning ? " turning" : " translating");
+    }
+    // And the floor did drag them: along x (the belt); the cube round the
+    // axis (the turntable), its y growing.
+    if (turning) {
+      EXPECT_GT(a.position[1].y(), 0.01 + 1e-4);
+    } else {
+      EXPECT_GT(a.position[0].x(), 1e-4);
+      EXPECT_GT(a.position[1].x(), 0.012 + 1e-4);
+    }
+  }
 }
 
 // One device thread visits the triangles near the box [lo, hi], counting
