@@ -29,6 +29,7 @@ enum class MeshContactKind : std::uint64_t {
   PointVertex = 2,  // grain point, mesh vertex
   EdgeEdge = 3,     // grain edge, mesh edge
   FaceVertex = 4,   // grain face, mesh vertex
+  EdgeVertex = 5,   // grain edge, mesh vertex
 };
 
 // A contact's key: kind, the grain's feature (local to its shape, 24 bits)

@@ -12,12 +12,16 @@
 //  * grain edge – mesh edge: the crossing rule, with the normal in the
 //    mesh edge's region; taken by the edge's lowest triangle;
 //  * grain face – mesh vertex: the vertex in the face's prism, the normal
-//    in the vertex's region; taken by the vertex's lowest triangle.
+//    in the vertex's region; taken by the vertex's lowest triangle;
+//  * grain edge – mesh vertex: the vertex in the edge's region (the narrow
+//    phase's V–E rule with the mesh vertex as the vertex: it projects
+//    inside the edge, outside both of the edge's faces, and no mesh edge at
+//    it crosses the grain's edge), the normal in the vertex's region; taken
+//    by the vertex's lowest triangle. A grain vertex near a mesh vertex
+//    defers to an edge of its own that takes it (V–V defers to E–V).
 // Flat features (a coplanar diagonal, a vertex inside a flat patch) take no
-// edge-edge or face-vertex contact: the faces around them carry it.
-// Not covered: a mesh vertex against a grain edge outside both of its
-// faces' prisms (the E–V pair of the narrow phase); a spike of the mesh
-// there is touched by the grain's faces or vertices only.
+// edge-edge, face-vertex or edge-vertex contact: the faces around them
+// carry it.
 #include <kernels/contact_kinematics.hpp>
 #include <kernels/feature_distance.hpp>
 #include <kernels/feature_pairs.hpp>
@@ -79,6 +83,30 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
       const Vec3 v_rel = frame < 0 ? point_velocity(vel, w, arm) : point_velocity(vel, w, arm) - vm;
       step.contact(key, mi, n, overlap, arm, v_rel, vn_predicted, force, torque, lost);
     };
+    // Whether grain edge ge owns a contact with mesh vertex q (at Q): the
+    // V–E rule (narrow::vertex_edge) with the mesh vertex as the vertex and
+    // the mesh's edges at q as its edges, and the normal (into n, from Q to
+    // the edge's closest point, into p) in the vertex's region.
+    const auto edge_owns_vertex = [&](const int ge, const int q, const Vec3& Q, Vec3& p, Vec3& n) {
+      const Vec3 q0 = narrow::world_vertex(shapes, gm, shapes.edge_vertex(ge, 0));
+      const Vec3 q1 = narrow::world_vertex(shapes, gm, shapes.edge_vertex(ge, 1));
+      if (narrow::projects_past(Q, q0, q1) || narrow::projects_past(Q, q1, q0)) return false;
+      for (int k = 0; k < 2; ++k) {
+        const int f = shapes.edge_face(ge, k);
+        if (f >= 0 && !(narrow::face_side(shapes, gm, f, shapes.edge_face_slot(ge, k), Q) < 0)) return false;
+      }
+      for (int k = mesh.vertex_tri_begin(q); k < mesh.vertex_tri_begin(q + 1); ++k) {
+        const int u = mesh.vertex_tris(k), s = vertex_slot(mesh, u, q);
+        if (narrow::crossing_owns(Q, mesh.corner(u, s + 1 < 3 ? s + 1 : 0), q0, q1) ||
+            narrow::crossing_owns(mesh.corner(u, s > 0 ? s - 1 : 2), Q, q0, q1))
+          return false;
+      }
+      Real s;
+      bool ok = true;
+      p = point_segment_distance(Q, q0, q1, centre - Q, s).p_j;
+      n = unit_or_fallback(p - Q, max_abs_coordinate(Q) + max_abs_coordinate(p), centre - Q, ok);
+      return ok && in_vertex_region(mesh, q, n);
+    };
     // Whether x lies inside the grain's core (behind every face plane).
     const auto core_holds = [&](const Vec3& x) {
       for (int f = f0; f < f1; ++f)
@@ -117,6 +145,10 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
                 c.closest, nf, shapes.face_loop_begin(f + 1) - begin, narrow::WorldLoopVertex{shapes, gm, begin});
             deferred = pp.inside && pp.height > Real(-0.5) * shapes.face_depth(f) && in_vertex_region(mesh, c.id, -nf);
           }
+          for (int k = shapes.vertex_edge_begin(v); k < shapes.vertex_edge_begin(v + 1) && !deferred; ++k) {
+            Vec3 pe, ne;
+            deferred = edge_owns_vertex(shapes.vertex_edges(k), c.id, c.closest, pe, ne);
+          }
         }
         if (deferred) continue;
         bool ok = true;
@@ -152,11 +184,12 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
           touch(mesh_contact_key(MeshContactKind::EdgeEdge, ge - e0, e), mi, sd.p_j, n, overlap);
         }
       }
-      // Mesh vertices this triangle takes against the grain's faces.
+      // Mesh vertices this triangle takes against the grain's faces ...
       for (int slot = 0; slot < 3; ++slot) {
         const int q = mesh.tri_vertex(t, slot);
         if (mesh.vertex_owner(q) != t || !mesh.vertex_active(q)) continue;
         const Vec3 Q = mesh.vertex(q);
+        if (norm(Q - centre) > core + touching) continue;  // beyond the core's reach
         for (int f = f0; f < f1; ++f) {
           const Vec3 nf = narrow::world_face_normal(shapes, gm, f);
           const int begin = shapes.face_loop_begin(f);
@@ -166,6 +199,14 @@ KOKKOS_INLINE_FUNCTION void add_polyhedral_mesh_contacts(const MeshWalls& mesh, 
           const Real overlap = touching - pp.height;
           if (!(overlap > 0) || !in_vertex_region(mesh, q, -nf)) continue;
           touch(mesh_contact_key(MeshContactKind::FaceVertex, f - f0, q), mi, Q - pp.height * nf, -nf, overlap);
+        }
+        // ... and against the grain's edges.
+        for (int ge = e0; ge < e1; ++ge) {
+          Vec3 p, n;
+          if (!edge_owns_vertex(ge, q, Q, p, n)) continue;
+          const Real overlap = touching - norm(p - Q);
+          if (!(overlap > 0)) continue;
+          touch(mesh_contact_key(MeshContactKind::EdgeVertex, ge - e0, q), mi, p, n, overlap);
         }
       }
     });

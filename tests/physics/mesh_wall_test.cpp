@@ -324,6 +324,37 @@ TEST(MeshWall, AResumedRunIsBitwiseTheUninterruptedOne) {
 
 // A vertical square of two triangles in the plane x = x0, spanning y and z
 // in [-L, L] (its surface, for a grain at x > x0, is x = x0 + kMeshRadius).
+// A rounded cube turned 45 degrees about y, its lower edge (along y) across
+// the apex of a low mesh pyramid (base 6 x 6 cm, 5 mm high): the apex is a
+// mesh vertex in the region of the cube's edge, outside both of its faces,
+// and only the edge-vertex contact holds the cube (without it the apex would
+// sink into the core until a face took it, some 0.3 mm deeper). Dropped from
+// 0.1 mm, the cube comes to rest balanced on the one contact: its centre at
+// the touching height less m g / k, the load on the mesh its weight.
+TEST(MeshWall, ACubeRestsWithAnEdgeOnAMeshSpike) {
+  const double edge = 0.006, r = 0.0005, L = 0.03, h = 0.005;
+  const Material m = make_material(kStiffness, 5e3, 0.3, 0.4);
+  SceneDescription scene = open_scene({0, 0, -kG}, 0.1);
+  scene.materials = {m};
+  WallDescription spike;
+  spike.kind = WallKind::Mesh;
+  spike.mesh_vertices = {{0, 0, 0}, {-L, -L, -h}, {L, -L, -h}, {L, L, -h}, {-L, L, -h}};
+  spike.mesh_triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+  spike.sphero_radius = kMeshRadius;
+  spike.material = m;
+  scene.walls = {spike};
+  const double depth = std::sqrt(2.0) * (0.5 * edge - r);  // the lower core edge below the centre
+  const double touching = kMeshRadius + r + depth;
+  add_cube(scene, edge, r, {0, 0, touching + 1e-4}, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY())));
+  const Trace t = run(scene, 12000);
+  const double weight = scene.grains[0].mass * kG, overlap = weight / kContact;
+  EXPECT_NEAR(t.position.back().z(), touching - overlap, 0.02 * overlap);
+  EXPECT_NEAR(t.wall_force.z(), -weight, 0.02 * weight);
+  EXPECT_LT(std::abs(t.position.back().x()) + std::abs(t.position.back().y()), 1e-9);
+  EXPECT_EQ(t.energy.wall_contacts, 1);
+  EXPECT_NEAR(t.energy.max_overlap, overlap, 0.05 * overlap);
+}
+
 WallDescription vertical_square(const Material& m, double x0, double L) {
   WallDescription w;
   w.kind = WallKind::Mesh;
