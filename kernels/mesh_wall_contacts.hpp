@@ -214,7 +214,7 @@ struct MeshContactStep {
 
   // Contact c's point in its mesh's frame (where the stored points are).
   KOKKOS_INLINE_FUNCTION Vec3 in_frame(const int c) const {
-    return mesh.moving ? frame_of_mesh(mesh, mesh_index[c]).to_mesh(centre + arm[c]) : centre + arm[c];
+    return frame_of_mesh(mesh, mesh_index[c]).to_mesh(centre + arm[c]);
   }
 
   KOKKOS_INLINE_FUNCTION void finish(Vec3& force, Vec3& torque, ContactDissipation& lost) {

@@ -112,10 +112,6 @@ struct ExactEvaluationScan {
   ExactEvaluations exact;
   bool skip;
 
-  KOKKOS_INLINE_FUNCTION bool listed(const int m, const Real moved) const {
-    return on_exact_list(fp, m, moved, skip);
-  }
-
   KOKKOS_INLINE_FUNCTION void operator()(const TeamMember& team) const {
     const int k = team.league_rank();
     const Real moved = path(first(k)) + path(second(k));
@@ -126,14 +122,14 @@ struct ExactEvaluationScan {
         Kokkos::TeamThreadRange(team, begin, end),
         [&](const int m, int& n) {
           touches(m) = 0;
-          if (listed(m, moved)) ++n;
+          if (on_exact_list(fp, m, moved, skip)) ++n;
         },
         needed);
     Real rest = 0;
     Kokkos::parallel_reduce(
         Kokkos::TeamThreadRange(team, begin, end),
         [&](const int m, Real& lowest) {
-          if (!listed(m, moved) && fp.clearance(m) < lowest) lowest = fp.clearance(m);
+          if (!on_exact_list(fp, m, moved, skip) && fp.clearance(m) < lowest) lowest = fp.clearance(m);
         },
         Kokkos::Min<Real>(rest));
     int base = 0;
@@ -148,7 +144,7 @@ struct ExactEvaluationScan {
         base);
     if (needed == 0) return;
     Kokkos::parallel_scan(Kokkos::TeamThreadRange(team, begin, end), [&](const int m, int& slot, const bool final) {
-      if (!listed(m, moved)) return;
+      if (!on_exact_list(fp, m, moved, skip)) return;
       if (final) exact.entry(base + slot) = m;
       ++slot;
     });

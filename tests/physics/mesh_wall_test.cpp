@@ -355,6 +355,25 @@ TEST(MeshWall, ACubeRestsWithAnEdgeOnAMeshSpike) {
   EXPECT_NEAR(t.energy.max_overlap, overlap, 0.05 * overlap);
 }
 
+// The same grain, a sphere of `radius` or a rounded cube of `edge` and
+// sphero-radius r, at `centre` in the mesh scene and in the plane scene,
+// each run for `steps`: the mesh run must follow the plane run step for step
+// (1e-11 m, forces to 1e-6 of the weight). Returns the mesh run.
+Trace expect_mesh_follows_plane(SceneDescription mesh, SceneDescription plane, const bool cube, const double radius,
+                                const double edge, const double r, const Array3& centre, const long steps,
+                                const std::string& name) {
+  for (SceneDescription* sc : {&mesh, &plane}) {
+    if (cube)
+      add_cube(*sc, edge, r, {centre[0], centre[1], centre[2]});
+    else
+      add_sphere(*sc, centre, radius, kDensity);
+  }
+  const Trace a = run(mesh, steps), b = run(plane, steps);
+  EXPECT_LT(largest_gap(a.position, b.position), 1e-11) << name;
+  EXPECT_LT(largest_gap(a.force, b.force), 1e-6 * mesh.grains[0].mass * kG) << name;
+  return a;
+}
+
 WallDescription vertical_square(const Material& m, double x0, double L) {
   WallDescription w;
   w.kind = WallKind::Mesh;
@@ -392,16 +411,7 @@ TEST(MeshWall, ATranslatingMeshActsAsTheMovingPlane) {
     mesh.walls = {two_triangles(m, L), pusher};
     plane.walls = {base_wall(m, kMeshRadius), pusher_plane};
     const Array3 centre{0, 0, kMeshRadius + half + 1e-4};
-    for (SceneDescription* sc : {&mesh, &plane}) {
-      if (cube)
-        add_cube(*sc, edge, r, {centre[0], centre[1], centre[2]});
-      else
-        add_sphere(*sc, centre, radius, kDensity);
-    }
-    const long steps = 2800;
-    const Trace a = run(mesh, steps), b = run(plane, steps);
-    EXPECT_LT(largest_gap(a.position, b.position), 1e-11) << (cube ? "cube" : "sphere");
-    EXPECT_LT(largest_gap(a.force, b.force), 1e-6 * mesh.grains[0].mass * kG) << (cube ? "cube" : "sphere");
+    const Trace a = expect_mesh_follows_plane(mesh, plane, cube, radius, edge, r, centre, 2800, cube ? "cube" : "sphere");
     // And it was pushed: more than 1 mm along x by the end.
     EXPECT_GT(a.position.back().x(), 1e-3) << (cube ? "cube" : "sphere");
   }
@@ -446,16 +456,7 @@ TEST(MeshWall, ATurningMeshActsAsTheTurningPlane) {
       mesh.walls = {floor};
       plane.walls = {base};
       const Array3 centre{tilt ? 0.0 : 0.008, tilt ? 0.01 : 0.0, kMeshRadius + half + 1e-4};
-      for (SceneDescription* sc : {&mesh, &plane}) {
-        if (cube)
-          add_cube(*sc, edge, r, {centre[0], centre[1], centre[2]});
-        else
-          add_sphere(*sc, centre, radius, kDensity);
-      }
-      const long steps = 2800;
-      const Trace a = run(mesh, steps), b = run(plane, steps);
-      EXPECT_LT(largest_gap(a.position, b.position), 1e-11) << name;
-      EXPECT_LT(largest_gap(a.force, b.force), 1e-6 * mesh.grains[0].mass * kG) << name;
+      const Trace a = expect_mesh_follows_plane(mesh, plane, cube, radius, edge, r, centre, 2800, name);
       // And it moved with the floor: carried round (the turntable), lifted
       // as the floor under it rose (the tilt).
       if (tilt)
