@@ -127,7 +127,8 @@ int run_sweep_locally(const std::string& dir, int jobs, int threads, bool retry_
   };
   auto say = [&](const std::string& text) { std::cerr << (terminal ? "\r\033[K" : "") << text << "\n"; };
 
-  while (next < queue.size() || !running.empty()) {
+  // After a signal no run starts: the loop ends once the running ones have stopped, pending runs left pending.
+  while ((!sweep_signal && next < queue.size()) || !running.empty()) {
     if (sweep_signal && !forwarded) {
       // Each task passes it on to its run, which ends with a checkpoint.
       for (const Running& r : running) ::kill(r.pid, SIGTERM);

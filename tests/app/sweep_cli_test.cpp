@@ -131,28 +131,44 @@ TEST(Sweep, AnInterruptedSweepEndsWithTheResultsOfAnUninterruptedOne) {
   const Result full = talus("sweep run '" + sweep.string() + "' --out '" + whole.string() + "' --jobs 2");
   ASSERT_EQ(full.code, 0) << full.output;
 
-  // The same sweep, sent SIGINT once its second run's file is being written.
+  // The same sweep one run at a time, sent SIGINT once its second run's file is being written: the
+  // second run stops with a checkpoint, the third has not started, and the sweep ends at once.
   const fs::path log = work_dir() / "parted_log.txt";
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
     if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) _exit(99);
     setenv("OMP_PROC_BIND", "false", 1);
-    execl(TALUS_BINARY, TALUS_BINARY, "sweep", "run", sweep.c_str(), "--out", parted.c_str(), "--jobs", "2",
+    execl(TALUS_BINARY, TALUS_BINARY, "sweep", "run", sweep.c_str(), "--out", parted.c_str(), "--jobs", "1",
           static_cast<char*>(nullptr));
     _exit(98);
   }
   const auto start = std::chrono::steady_clock::now();
-  while (!fs::exists(parted / "runs" / kIds[2] / "run.h5.part") &&
+  while (!fs::exists(parted / "runs" / kIds[1] / "run.h5.part") &&
          std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(child, SIGINT);
+  // A sweep that waited for its pending runs would never exit: give it two minutes, then fail.
+  const auto signalled = std::chrono::steady_clock::now();
   int wait_status = 0;
-  waitpid(child, &wait_status, 0);
+  pid_t ended = 0;
+  while ((ended = waitpid(child, &wait_status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - signalled < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (ended == 0) {
+    kill(child, SIGKILL);
+    waitpid(child, &wait_status, 0);
+  }
   const std::string parted_log = read_file(log);
+  ASSERT_EQ(ended, child) << "the sweep did not exit within 2 minutes of SIGINT\n" << parted_log;
   ASSERT_TRUE(WIFEXITED(wait_status)) << parted_log;
   ASSERT_EQ(WEXITSTATUS(wait_status), 130) << parted_log;
+  const std::vector<talus::io::ManifestEntry> stopped = talus::io::refresh_manifest(parted.string());
+  ASSERT_EQ(stopped.size(), 3u);
+  EXPECT_EQ(stopped[0].state, talus::io::RunState::Done) << parted_log;
+  EXPECT_EQ(stopped[1].state, talus::io::RunState::Stopped) << parted_log;
+  EXPECT_EQ(stopped[2].state, talus::io::RunState::Pending) << parted_log;
   const Result status = talus("sweep status '" + parted.string() + "'");
   EXPECT_NE(status.output.find("stopped"), std::string::npos) << status.output << parted_log;
 
