@@ -7,9 +7,12 @@
 # Binaries: .carry/sweep_talus.tar.xz (bench/gpu/pack.sh build/cuda sweep_talus talus).
 # The first call plans the sweep there (the cost model's prediction is then
 # the card's); later calls unpack .carry/NAME.tar.xz (the NAME.tar.xz this
-# script returned, moved to .carry/). JOBS runs share the card at once
-# (several small columns fill it better than one). After SECONDS (default
-# 540) the sweep is sent SIGINT: each running run ends with a checkpoint.
+# script returned, moved to .carry/). JOBS (default 1) runs share the card
+# at once: without MPS the card time-slices between processes, and three
+# small columns stepped 4x slower in all than one alone (bench/README.md,
+# "Several runs on one card"). After SECONDS (default 540; leave about 2
+# minutes of the call for planning a new sweep and 1 for packing) the
+# sweep is sent SIGINT: each running run ends with a checkpoint.
 # Returned to $OUT: NAME.tar.xz (the directory without the frames of runs
 # already analysed; a file over 15 MB comes in parts NAME.tar.xz.00, .01:
 # `cat` them), sweep.log, status.txt, card.txt, and the report's two tables when a run is done
