@@ -1007,6 +1007,43 @@ TEST(Cli, ASquareTubeLiftedOffAColumnReleasesItStably) {
   EXPECT_LT(*std::max_element(overlap.begin(), overlap.end()), 0.5 * 0.0008333);
 }
 
+// The lifted circular tube (configs/examples/lifted_tube.toml): an open
+// cylinder around the column, still for 0.02 s, then lifted at 0.5 m/s, run
+// to rest. While still it holds the column (every centre inside its radius);
+// its pose follows the schedule; the column comes to rest (the rest rule,
+// well before the 2 s limit) spread beyond twice the tube's radius.
+TEST(Cli, ACircularTubeLiftedOffAColumnReleasesItToRest) {
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/configs/examples/lifted_tube.toml";
+  const fs::path out = work_dir() / "lifted_circle";
+  const auto run = talus("run '" + scene + "' --out '" + out.string() + "' --force");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find("rest: kinetic energy below"), std::string::npos) << run.output;
+  const double radius = 0.02820947917738782;
+  const auto time = dataset(out / "run.h5", "frames/time");
+  const auto pose = dataset(out / "run.h5", "frames/wall_pose");  // [frame][wall][x y z nx ny nz]
+  const auto position = dataset(out / "run.h5", "frames/position");  // [frame][grain][3]
+  ASSERT_GE(time.size(), 3u);
+  ASSERT_EQ(pose.size(), time.size() * 2 * 6);
+  const std::size_t grains = position.size() / (3 * time.size());
+  ASSERT_GT(grains, 100u);
+  EXPECT_LT(time.back(), 1.5);
+  auto widest = [&](std::size_t frame) {
+    double r = 0;
+    for (std::size_t g = 0; g < grains; ++g) {
+      const double* x = &position[(frame * grains + g) * 3];
+      r = std::max(r, std::hypot(x[0], x[1]));
+    }
+    return r;
+  };
+  for (std::size_t f = 0; f < time.size(); ++f) {
+    EXPECT_NEAR(pose[(f * 2 + 1) * 6 + 2], 0.5 * std::max(0.0, time[f] - 0.02), 1e-12) << "frame " << f;
+    if (time[f] < 0.025) {
+      EXPECT_LT(widest(f), radius) << "frame " << f << ": the tube, risen 2.5 mm at most, holds the column";
+    }
+  }
+  EXPECT_GT(widest(time.size() - 1), 2 * radius);
+}
+
 // A checkpoint written before a scene key existed (its recorded scene lacks
 // the line) resumes: the key's default keeps the old behaviour, so the
 // recorded scene is compared as this talus writes it. The resumed run ends

@@ -399,6 +399,24 @@ TEST(ResolvedScene, ShippedConfigsParse) {
   EXPECT_GE(scenes, 20);
 }
 
+// configs/README.md has a row for every scene and sweep file shipped under
+// configs/, named by its path there in backquotes.
+TEST(ResolvedScene, ConfigsReadmeNamesEveryShippedFile) {
+  const std::filesystem::path configs = std::filesystem::path(TALUS_SOURCE_DIR) / "configs";
+  std::ifstream in(configs / "README.md");
+  ASSERT_TRUE(in) << "configs/README.md is missing";
+  std::ostringstream text;
+  text << in.rdbuf();
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(configs)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    const std::string name = std::filesystem::relative(entry.path(), configs).generic_string();
+    EXPECT_NE(text.str().find("`" + name + "`"), std::string::npos) << "configs/README.md has no row for " << name;
+  }
+  EXPECT_GE(files, 25);
+}
+
 TEST(SceneReference, DocumentMatchesTheKeyTable) {
   std::ifstream in(std::string(TALUS_SOURCE_DIR) + "/io/scene_reference.md");
   ASSERT_TRUE(in) << "io/scene_reference.md is missing";
