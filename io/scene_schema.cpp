@@ -867,8 +867,9 @@ std::vector<TableSpec> build_tables() {
                                   "the largest bounding radius (written out when the scene is built)")
                          .positive());
     t.keys.push_back(optional_integer(simulation_at, &SimulationSettings::pairs_per_grain, "pairs_per_grain",
-                                      "Candidate pair (and contact history) slots per grain; a full buffer stops the "
-                                      "run and says how many are needed.")
+                                      "Candidate pair (and contact history) slots per grain the run starts with; a "
+                                      "rebuild that needs more grows the buffers to a quarter more than it needs, "
+                                      "which changes no result, only memory.")
                          .unit("-")
                          .derived("8 for spheres only, 16 with polyhedra (written out when the scene is built)")
                          .range(1.0, 4096.0, true, true));

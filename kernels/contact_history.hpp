@@ -22,6 +22,12 @@ struct ContactHistory {
   ContactHistory() = default;
   explicit ContactHistory(int pair_capacity)
       : capacity(pair_capacity), tangential_displacement("tangential_displacement", pair_capacity) {}
+
+  // Room for pair_capacity pairs, the history held kept.
+  void reserve_pairs(int pair_capacity) {
+    capacity = pair_capacity;
+    Kokkos::resize(tangential_displacement, pair_capacity);
+  }
 };
 
 struct HistoryStatus {

@@ -44,6 +44,18 @@ struct PairList {
         row_count("pair_row_count", grains + 1),
         reference_position("pair_reference_position", grains),
         shift{DeviceView<Vec3*>("pair_image_base", box.any() ? pair_capacity : 0), first, second, image, box} {}
+
+  // Room for pair_capacity pairs, the pairs held kept (a list that must
+  // outlive the growth: the old list a rebuild carries history from).
+  void reserve_pairs(int pair_capacity) {
+    capacity = pair_capacity;
+    Kokkos::resize(first, pair_capacity);
+    Kokkos::resize(second, pair_capacity);
+    Kokkos::resize(as_second_pair, pair_capacity);
+    if (shift.base.extent(0) > 0) Kokkos::resize(shift.base, pair_capacity);
+    shift.first = first;
+    shift.second = second;
+  }
 };
 
 namespace detail {

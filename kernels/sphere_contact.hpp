@@ -194,6 +194,17 @@ class SphereContacts {
 
   ContactWork work() const { return {}; }  // no feature pairs
 
+  // Room for pair_capacity candidate pairs in every per-pair buffer, the
+  // history of the current list kept (kernels/step.hpp grows the lists).
+  void grow_pairs(int pair_capacity) {
+    Kokkos::resize(forces, pair_capacity);
+    if constexpr (Physics::track_energy) Kokkos::resize(pair_lost, pair_capacity);
+    if constexpr (Physics::friction) {
+      history_[0].reserve_pairs(pair_capacity);
+      history_[1].reserve_pairs(pair_capacity);
+    }
+  }
+
   // The pair list was rebuilt from `old_list` into `new_list`.
   HistoryStatus on_rebuild(const PairList& old_list, const PairList& new_list) {
     if constexpr (Physics::friction) {

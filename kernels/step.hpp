@@ -30,7 +30,9 @@
 #include <kernels/wall_motion.hpp>
 #include <kernels/state.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -89,6 +91,10 @@ class StepEngine {
   virtual long rebuild_count() const = 0;
   virtual ContactWork contact_work() const = 0;
   virtual int pair_count() const = 0;
+  // Candidate pair slots the lists hold now, and how often they grew (a
+  // rebuild that needed more than the scene's pairs_per_grain gave).
+  virtual int pair_capacity() const = 0;
+  virtual long pair_growths() const = 0;
   virtual std::string physics_name() const = 0;
 
   // Checkpoints (kernels/engine_state.hpp). rebuild_now() rebuilds the
@@ -309,6 +315,8 @@ class Step final : public StepEngine {
   long rebuild_count() const override { return rebuilds_; }
   ContactWork contact_work() const override { return contacts_.work(); }
   int pair_count() const override { return lists_[current_].pair_count; }
+  int pair_capacity() const override { return lists_[current_].capacity; }
+  long pair_growths() const override { return pair_growths_; }
   std::string physics_name() const override { return Physics::name(); }
 
   void rebuild_now() override { rebuild(); }
@@ -505,6 +513,29 @@ class Step final : public StepEngine {
     Kokkos::deep_copy(mesh_.mesh_frame, frames);
   }
 
+  // The candidate pairs need more slots than the lists hold: room for a
+  // quarter more (so that growth is rare) in both lists and every per-pair
+  // buffer, the current list and its history kept. Capacities never change
+  // a run's arithmetic: the bits are those of a run that had the room from
+  // the start.
+  void grow_pairs(const int needed) {
+    const long wanted = static_cast<long>(needed) + needed / 4;
+    const int capacity = static_cast<int>(std::min<long>(wanted, std::numeric_limits<int>::max()));
+    try {
+      lists_[0].reserve_pairs(capacity);
+      lists_[1].reserve_pairs(capacity);
+      contacts_.grow_pairs(capacity);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("candidate pair buffer: the pair list needs " + std::to_string(needed) +
+                               " candidate pairs and room for " + std::to_string(capacity) +
+                               " could not be allocated (" + e.what() +
+                               "); the run is larger than this device's memory: run fewer grains or on a "
+                               "device with more memory");
+    }
+    settings_.pair_capacity = capacity;
+    ++pair_growths_;
+  }
+
   static PeriodicBox periodic_box(const StepSettings& st) {
     PeriodicBox b;
     for (int a = 0; a < 3; ++a) b.periodic[a] = st.periodic[a] ? 1 : 0;
@@ -526,9 +557,11 @@ class Step final : public StepEngine {
       throw GrainLeftDomain(msg.str(), outside);
     }
     PairList& fresh = lists_[1 - current_];
-    const int needed = build_pair_list(bins_, s_.position, s_.bounding_radius, settings_.skin, fresh);
-    if (needed > fresh.capacity)
-      throw std::runtime_error(HistoryStatus{false, needed, fresh.capacity}.message());
+    int needed = build_pair_list(bins_, s_.position, s_.bounding_radius, settings_.skin, fresh);
+    if (needed > fresh.capacity) {
+      grow_pairs(needed);
+      needed = build_pair_list(bins_, s_.position, s_.bounding_radius, settings_.skin, fresh);
+    }
     const HistoryStatus st = contacts_.on_rebuild(lists_[current_], fresh);
     if (!st.ok) throw std::runtime_error(st.message());
     current_ = 1 - current_;
@@ -547,6 +580,7 @@ class Step final : public StepEngine {
   DeviceView<ContactDissipation*> grain_lost_;       // running totals (TrackEnergy)
   DeviceView<ContactDissipation*> grain_lost_last_;  // the last step's (TrackEnergy)
   long rebuilds_ = 0;
+  long pair_growths_ = 0;
   std::vector<RigidWall> walls_;  // at t = 0
   bool walls_move_ = false;
   std::int64_t steps_done_ = 0;   // since t = 0, resumes included

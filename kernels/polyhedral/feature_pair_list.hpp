@@ -35,6 +35,13 @@ struct FeaturePairList {
     }
   }
 
+  // Room for pair_capacity candidate grain pairs, the offsets and pair
+  // clearances held kept.
+  void reserve_pairs(int pair_capacity) {
+    Kokkos::resize(offset, pair_capacity + 1);
+    Kokkos::resize(pair_clearance, pair_capacity);
+  }
+
   // Room for feature_capacity entries; the entries held are lost (a
   // relisting fills the list afresh). Offsets and pair clearances are kept.
   void reserve_entries(int feature_capacity) {

@@ -172,6 +172,20 @@ class PolyhedralContacts {
       polyhedral::measure_walls<Physics::friction>(s, shapes_, cache_, walls_, wall_history_, table, r);
   }
 
+  // Room for pair_capacity candidate grain pairs in every per-pair buffer,
+  // the current listing kept (kernels/step.hpp grows the pair lists).
+  void grow_pairs(int pair_capacity) {
+    Kokkos::resize(forces, pair_capacity);
+    if constexpr (Physics::track_energy) Kokkos::resize(pair_lost, pair_capacity);
+    Kokkos::resize(counts_, pair_capacity + 1);
+    Kokkos::resize(exact_.begin, pair_capacity);
+    Kokkos::resize(exact_.size, pair_capacity);
+    Kokkos::resize(exact_.rest_clearance, pair_capacity);
+    lists_[0].reserve_pairs(pair_capacity);
+    lists_[1].reserve_pairs(pair_capacity);
+    pair_capacity_ = pair_capacity;
+  }
+
   // Diagnostics of the current listing.
   ContactWork work() const {
     return {relists_, exact_evaluations_, lists_[current_].count,

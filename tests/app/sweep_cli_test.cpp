@@ -184,12 +184,12 @@ TEST(Sweep, AnInterruptedSweepEndsWithTheResultsOfAnUninterruptedOne) {
 }
 
 TEST(Sweep, AFailedRunIsMarkedWithItsReasonAndTheOthersGoOn) {
-  // Room for one candidate pair per grain: the run's first pair list overflows it.
+  // Gravity upwards at 100 g: the grains leave the domain's top within 0.01 s and the run fails.
   const fs::path sweep = write_file("failing.toml", column_sweep("0.02") + R"(
 [[series]]
-name = "cramped"
+name = "launched"
 scene = ")" + (fs::path(TALUS_SOURCE_DIR) / "configs/default.toml").string() + R"("
-set = ["simulation.duration=0.02", "simulation.pairs_per_grain=1"]
+set = ["simulation.duration=0.02", "gravity=[0, 0, 1000]"]
 [[series.axis]]
 key = "generators.column.height"
 values = [0.05]
@@ -200,11 +200,11 @@ values = [0.05]
   const std::vector<talus::io::ManifestEntry> entries = talus::io::refresh_manifest(out.string());
   ASSERT_EQ(entries.size(), 4u);
   for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(entries[k].state, talus::io::RunState::Done) << entries[k].id;
-  EXPECT_EQ(entries[3].id, "cramped_height0.05");
+  EXPECT_EQ(entries[3].id, "launched_height0.05");
   EXPECT_EQ(entries[3].state, talus::io::RunState::Failed);
   EXPECT_NE(entries[3].reason.find("talus run: "), std::string::npos) << entries[3].reason;
-  EXPECT_NE(entries[3].reason.find("logs/cramped_height0.05.log"), std::string::npos) << entries[3].reason;
-  EXPECT_NE(run.output.find("failed     cramped_height0.05: "), std::string::npos) << run.output;
+  EXPECT_NE(entries[3].reason.find("logs/launched_height0.05.log"), std::string::npos) << entries[3].reason;
+  EXPECT_NE(run.output.find("failed     launched_height0.05: "), std::string::npos) << run.output;
   // Left as it is unless asked: a second call runs nothing.
   const Result again = talus("sweep run '" + sweep.string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(again.code, 1) << again.output;

@@ -3,6 +3,7 @@
 // overflow, material combination, the time step rules.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 #include <set>
 #include <utility>
@@ -169,22 +170,48 @@ TEST(ContactHistory, CarriedByPairAcrossRebuildAndOverflowReported) {
   EXPECT_NE(st.message().find(std::to_string(after.pair_count)), std::string::npos);
 }
 
-TEST(Simulation, CapacityOverflowIsAnErrorNamingTheNeed) {
+// A rebuild that finds more candidate pairs than the list holds grows the
+// lists and the per-pair buffers instead of stopping the run, the current
+// list's springs kept. A poured bed with friction starts with the slots its
+// first list needs; as it settles its pairs outgrow them at a later rebuild,
+// and the run is bitwise the one that had room from the start.
+TEST(Simulation, ACandidatePairListThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
   SphereBedSpec spec;
   spec.grain_count = 500;
   spec.grains_across = 8;
-  spec.spacing = 1.01;
+  spec.spacing = 1.3;  // apart at the start: the pairs come as the bed packs
   spec.jitter = 0.004;
-  spec.grain_material = make_material(1e3, 0, 0.5, 0);
+  spec.grain_material = make_material(1e3, 5e2, 0.5, 0.4);
   spec.wall_material = spec.grain_material;
-  SimulationSettings settings;
-  settings.pairs_per_grain = 1;
-  try {
-    Simulation sim(make_poured_sphere_bed(spec), settings);
-    FAIL() << "expected a capacity error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("need a slot"), std::string::npos) << e.what();
-  }
+  const SceneDescription bed = make_poured_sphere_bed(spec);
+  const int first_pairs = Simulation(bed).candidate_pairs();
+  const int grains = static_cast<int>(bed.grains.size());
+  auto run = [&](int pairs_per_grain, long& growths_at_start, long& growths, int& capacity) {
+    SimulationSettings settings;
+    settings.pairs_per_grain = pairs_per_grain;
+    Simulation sim(bed, settings);
+    growths_at_start = sim.step_engine().pair_growths();
+    sim.run_steps(30000);
+    growths = sim.step_engine().pair_growths();
+    capacity = sim.step_engine().pair_capacity();
+    auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sim.step_engine().state().position);
+    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sim.step_engine().state().velocity);
+    std::vector<double> out;
+    for (int i = 0; i < grains; ++i) out.insert(out.end(), {p(i).x, p(i).y, p(i).z, v(i).x, v(i).y, v(i).z});
+    return out;
+  };
+  long small_start = 0, small_growths = 0, roomy_start = 0, roomy_growths = 0;
+  int small_capacity = 0, roomy_capacity = 0;
+  const int fitting = std::max(1, (first_pairs + grains - 1) / grains);
+  const std::vector<double> small = run(fitting, small_start, small_growths, small_capacity);
+  const std::vector<double> roomy = run(32, roomy_start, roomy_growths, roomy_capacity);
+  ASSERT_EQ(small.size(), roomy.size());
+  EXPECT_EQ(std::memcmp(small.data(), roomy.data(), small.size() * sizeof(double)), 0);
+  EXPECT_EQ(small_start, 0);
+  EXPECT_GE(small_growths, 1) << "the bed's candidate pairs never outgrew the " << fitting << " slots a grain";
+  EXPECT_GT(small_capacity, fitting * grains);
+  EXPECT_EQ(roomy_growths, 0);
+  EXPECT_EQ(roomy_capacity, 32 * grains);
 }
 
 TEST(Simulation, GrainLeavingTheDomainIsAnError) {

@@ -178,5 +178,48 @@ TEST(VoronoiPile, AListingThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
   }
 }
 
+// A rebuild that finds more candidate grain pairs than the lists hold grows
+// them and every per-pair buffer (by a quarter more than it needs) instead of
+// stopping the run, with the current list, its feature pairs and history
+// kept. The pile's grains, moved apart by a quarter of their spacing, fall
+// onto each other with just the slots their first list needs, so the growth
+// comes at a later rebuild, with contacts and springs to carry; the run is
+// bitwise the one that had room from the start, in both parallelisms.
+TEST(VoronoiPile, ACandidatePairListThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
+  struct Outcome {
+    HostState state;
+    int capacity;
+    long growths_at_start, growths;
+  };
+  auto poured = []() {
+    Pile p = make_pile(7);
+    for (auto& g : p.scene.grains)
+      for (double& x : g.position) x *= 1.25;  // about the base's centre (0, 0, 0)
+    return p;
+  };
+  auto run = [&](GrainPairParallelism form, int pairs_per_grain) {
+    Pile p = poured();
+    p.settings.parallelism = form;
+    p.settings.pairs_per_grain = pairs_per_grain;
+    auto engine = make_step_engine(p.scene, p.settings).engine;
+    const long at_start = engine->pair_growths();
+    engine->advance(1500);
+    return Outcome{host_state(*engine), engine->pair_capacity(), at_start, engine->pair_growths()};
+  };
+  Pile p = poured();
+  const int grains = static_cast<int>(p.scene.grains.size());
+  const int first_pairs = make_step_engine(p.scene, p.settings).engine->pair_count();
+  const int fitting = std::max(1, (first_pairs + grains - 1) / grains);  // slots a grain the first list fits in
+  for (const GrainPairParallelism form : {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
+    const Outcome small = run(form, fitting), roomy = run(form, 64);
+    expect_bitwise_equal(small.state, roomy.state);
+    EXPECT_EQ(small.growths_at_start, 0);
+    EXPECT_GE(small.growths, 1) << "the pile's candidate pairs never outgrew the " << fitting << " slots a grain";
+    EXPECT_GT(small.capacity, fitting * grains);
+    EXPECT_EQ(roomy.growths, 0);
+    EXPECT_EQ(roomy.capacity, 64 * grains);
+  }
+}
+
 }  // namespace
 }  // namespace talus::test
