@@ -1,20 +1,25 @@
 #!/usr/bin/env bash
 # talus bench on the GPU machine: the standard scenes (configs/bench/), each
-# result as JSON and as a measurement of the cost model, to $OUT.
+# result as JSON and as a measurement of the cost model, packed into
+# $OUT/bench_results.tar.gz.
 #   bash bench/gpu/bench_scenes.sh [TARBALL [SECONDS]]   (.carry/TARBALL.tar.xz, default bench,
 #                                                       from bench/gpu/pack.sh build/cuda bench talus)
 # In order, while SECONDS of wall time (default 540) last: the MechSys-
 # equivalent column from its packing; the H = 2 cm column's mid-collapse
 # checkpoint (bench/make_bench_checkpoints.sh) and the bench from it; the
-# H = 10 cm column from its packing; the H = 10 cm checkpoint, as far as
+# H = 10 cm column from its packing; the 1e5 octahedra in the drum from
+# their placement; the H = 10 cm checkpoint, as far as
 # time allows (its run directory goes back to $OUT, to go on with later);
 # then bench/scaling.py, as far as time allows.
 set -uo pipefail
 name=${1:-bench}
 budget=${2:-540}
 root=/tmp/talus-bench
-out=${OUT:-$root/out}
-mkdir -p "$root" "$out"
+# At most 8 files come back from a device call: the results go to one
+# directory, packed into $OUT/bench_results.tar.gz at the end.
+back=${OUT:-$root/out}
+out=$root/results
+mkdir -p "$root" "$out" "$back"
 tar -C "$root" -xJf ".carry/$name.tar.xz" || { echo "cannot unpack .carry/$name.tar.xz"; exit 1; }
 export LD_LIBRARY_PATH=$root/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 export TALUS_COST_MODEL=$out/cost_model.toml
@@ -37,6 +42,7 @@ echo "H2 checkpoint rc=$?"; grep -v '^t = ' "$out/checkpoint_H2cm.log" | tail -3
   bench column_H2cm configs/bench/column_H2cm.toml --from "$root/runs/column_H2cm/checkpoint.bin" \
     --warmup 200 --steps 2000 --profile-steps 200
 [ "$(left)" -gt 60 ] && bench column_H10cm_packing configs/bench/column_H10cm.toml --warmup 100 --steps 1000 --profile-steps 200
+[ "$(left)" -gt 90 ] && bench drum_octahedra_1e5 configs/bench/drum_octahedra_1e5.toml --warmup 20 --steps 200 --profile-steps 50
 if [ "$(left)" -gt 90 ]; then
   bash bench/make_bench_checkpoints.sh --talus "$talus" --out "$root/runs" --stop-after $(( $(left) - 40 )) \
     column_H10cm > "$out/checkpoint_H10cm.log" 2>&1
@@ -48,3 +54,4 @@ if [ "$(left)" -gt 60 ]; then
   echo "scaling rc=$?"; cat "$out/scaling.log"
 fi
 echo "done with $(left) s left"
+tar -C "$root" -czf "$back/bench_results.tar.gz" results && ls -la "$back"
