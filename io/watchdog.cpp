@@ -45,6 +45,11 @@ RunUnstable::RunUnstable(const Instability& i, long step, double time)
                          " s): " + i.what + (i.grains.empty() ? "" : "; grains " + list_of(i.grains)) + ". " + i.hint),
       instability_(i) {}
 
+double Watchdog::dissipated_since_start(const EnergyReport& now) const {
+  return std::max(0.0, static_cast<double>((now.dissipated_damping - start_.dissipated_damping) +
+                                           (now.dissipated_friction - start_.dissipated_friction)));
+}
+
 Watchdog::Watchdog(const EnergyReport& start, double smallest_sphero_radius)
     : start_(start), smallest_sphero_radius_(smallest_sphero_radius) {}
 
@@ -58,7 +63,8 @@ Watchdog::Finding Watchdog::assess(const EnergyReport& now) const {
   const double available = start_.kinetic() + start_.elastic + gravity_work + wall_work_;
   // A floor of round-off on the potential energy, for a scene that starts at rest with nothing to give.
   const double floor = 1e-9 * std::fabs(static_cast<double>(start_.gravitational_potential)) + 1e-300;
-  if (now.kinetic() + now.elastic > kEnergyFactor * available + floor) return Finding::Energy;
+  if (now.kinetic() + now.elastic + dissipated_since_start(now) > kEnergyFactor * available + floor)
+    return Finding::Energy;
   return Finding::None;
 }
 
@@ -97,7 +103,10 @@ Instability Watchdog::describe(Finding f, const EnergyReport& now, const GrainFr
     case Finding::Energy: {
       const double gravity_work =
           std::max(0.0, static_cast<double>(start_.gravitational_potential - now.gravitational_potential));
-      i.what = "kinetic plus elastic energy " + number(now.kinetic() + now.elastic) + " J is more than " +
+      const double dissipated = dissipated_since_start(now);
+      i.what = "kinetic plus elastic energy " + number(now.kinetic() + now.elastic) + " J" +
+               (dissipated > 0 ? ", with the " + number(dissipated) + " J damping and friction are counted to "
+                                 "have dissipated since the start," : "") + " is more than " +
                number(kEnergyFactor) + " times what the run had to give (" +
                number(start_.kinetic() + start_.elastic + gravity_work + wall_work_) +
                " J: its kinetic and elastic energy at the start and the work of gravity" +

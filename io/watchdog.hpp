@@ -7,10 +7,13 @@
 //     times the smallest sphero-radius (a sphere's: its radius), twice it
 //     being where two grains' cores meet (the overlap is 2 r less the cores'
 //     distance) and the contact normal is lost;
-//   - energy from nowhere: kinetic plus elastic energy exceeds
-//     kEnergyFactor times what the run had to give (the kinetic and
-//     elastic energy at its start plus the work gravity and moving walls
-//     have done since), which only an unstable step can produce;
+//   - energy from nowhere: kinetic plus elastic energy, plus what damping
+//     and friction are counted to have dissipated since the start (where
+//     the run keeps that account), exceeds kEnergyFactor times what the run
+//     had to give (the kinetic and elastic energy at its start plus the
+//     work gravity and moving walls have done since), which only an
+//     unstable step can produce (a dashpot stepped too coarsely on the
+//     lightest grains shows it first in what it dissipates);
 //   - a grain leaving the domain (the engine's GrainLeftDomain).
 // Each finding names the step, the time, the grains and a hint.
 #include <optional>
@@ -66,6 +69,7 @@ class Watchdog {
  private:
   enum class Finding { None, NonFinite, Overlap, Energy };
   Finding assess(const EnergyReport& now) const;
+  double dissipated_since_start(const EnergyReport& now) const;  // damping and friction, J (bookkeeping on)
   Instability describe(Finding f, const EnergyReport& now, const GrainFrame& frame) const;
   EnergyReport start_;
   double smallest_sphero_radius_;

@@ -99,6 +99,16 @@ TEST(Watchdog, EnergyFromNowhereNamesTheFastestGrains) {
   ASSERT_TRUE(found);
   EXPECT_EQ(found->grains, (std::vector<long>{1, 2, 3}));
   EXPECT_NE(found->what.find("more than 2 times"), std::string::npos) << found->what;
+  // What damping and friction are counted to have dissipated since the start is energy the run had to give too.
+  EnergyReport damped = at_rest(0.7);
+  damped.translational_kinetic = 0.2;
+  damped.dissipated_damping = 0.4;
+  damped.dissipated_friction = 0.35;  // 0.95 J with the kinetic energy: below 2 x 0.5 J
+  EXPECT_FALSE(dog.check(damped, [&] { return f; }));
+  damped.dissipated_damping = 0.5;  // 1.05 J
+  const auto overdamped = dog.check(damped, [&] { return f; });
+  ASSERT_TRUE(overdamped);
+  EXPECT_NE(overdamped->what.find("counted to have dissipated"), std::string::npos) << overdamped->what;
   // Rising again (potential energy above the start's) gives nothing: the bound is the start's own.
   EnergyReport risen = at_rest(1.5);
   risen.translational_kinetic = 0.41;
