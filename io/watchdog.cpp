@@ -112,8 +112,9 @@ Instability Watchdog::describe(Finding f, const EnergyReport& now, const GrainFr
                " J: its kinetic and elastic energy at the start and the work of gravity" +
                (wall_work_ > 0 ? " and of the moving walls" : "") + " since)";
       i.grains = fastest(frame, 3);
-      i.hint = "Energy from nowhere comes from an unstable step: lower simulation.safety_factor (or simulation.dt); "
-               "the grains named are the fastest";
+      i.hint = "Energy from nowhere comes from an unstable step: lower simulation.safety_factor (or simulation.dt), "
+               "or, where simulation.dt_mass scales dt by a heavier grain than the lightest, set dt_mass = "
+               "\"lightest\" (a Voronoi packing's slivers need it); the grains named are the fastest";
       break;
     }
     case Finding::None: break;
