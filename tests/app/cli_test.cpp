@@ -1530,7 +1530,7 @@ TEST(Cli, AnalyzeJoinsTheResumedPiecesOfARun) {
   const std::string column = R"([simulation]
 end = "duration"
 duration = 0.05
-safety_factor = 0.1
+safety_factor = 0.05
 seed = 3
 [[materials]]
 name = "grain"
