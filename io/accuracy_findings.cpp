@@ -83,6 +83,19 @@ std::string value_text(const StudySetting& s) {
   return "sphero_radius " + g(s.value) + " d";
 }
 
+// The probe's keys are optional (a findings file written before study.py stability has none).
+void read_probe(const toml::table& t, const std::string& where, StudySetting& s) {
+  if (!t.contains("probed_seeds")) return;
+  s.probed_seeds = static_cast<int>(number(t, "probed_seeds", where));
+  s.stopped_seeds = static_cast<int>(number(t, "stopped_seeds", where));
+  s.probe_duration = number(t, "probe_duration", where);
+}
+
+std::string unstable_text(const StudySetting& s) {
+  return "unstable in the study: the watchdog stopped " + std::to_string(s.stopped_seeds) + " of " +
+         std::to_string(s.probed_seeds) + " seeds within " + g(s.probe_duration) + " s";
+}
+
 }  // namespace
 
 std::string accuracy_findings_path(const std::string& source_dir) {
@@ -118,6 +131,7 @@ std::optional<AccuracyFindings> read_accuracy_findings(const std::string& path) 
     r.seeds = static_cast<int>(number(*reference, "seeds", path + ": reference"));
     r.steps = number(*reference, "steps", path + ": reference");
     r.core_seconds = number(*reference, "core_seconds", path + ": reference");
+    read_probe(*reference, path + ": reference", r);
     f.references.push_back(r);
   }
   if (const toml::array* settings = root["settings"].as_array()) {
@@ -138,6 +152,7 @@ std::optional<AccuracyFindings> read_accuracy_findings(const std::string& path) 
       s.edge_spread = number(*t, "edge_spread", where);
       s.vertex_change = number(*t, "vertex_change", where);
       s.vertex_spread = number(*t, "vertex_spread", where);
+      read_probe(*t, where, s);
       f.settings.push_back(s);
     }
   }
@@ -169,13 +184,17 @@ std::string format_study_neighbours(const AccuracyFindings& f, const Scene& scen
     const auto describe = [&](const StudySetting& s) {
       const double ratio = s.steps / at->steps;
       std::string out = value_text(s) + ": " + (ratio < 1 ? g(1 / ratio) + "x fewer" : g(ratio) + "x more") +
-                        " steps, R_inf ";
+                        " steps, ";
+      // A setting the watchdog stopped buys nothing, whatever the run-out of its other seeds.
+      if (s.stopped_seeds > 0) return out + unstable_text(s);
+      out += "R_inf ";
       if (s.name == "reference") return out + "the reference's";
       return out + "edge " + (s.edge_change >= 0 ? "+" : "") + g(s.edge_change) + " +- " + g(s.edge_spread) +
              " %, vertex " + (s.vertex_change >= 0 ? "+" : "") + g(s.vertex_change) + " +- " + g(s.vertex_spread) +
              " % from the reference";
     };
-    lines << "           " << value_text(*at) << (at->name == "reference" ? " (the study's reference)" : "") << ": ";
+    lines << "           " << value_text(*at) << (at->name == "reference" ? " (the study's reference)" : "")
+          << (at->stopped_seeds > 0 ? " (" + unstable_text(*at) + ")" : "") << ": ";
     lines << "cheaper " << (at != axis.begin() ? describe(*(at - 1)) : std::string("none in the study"));
     lines << "; dearer " << (at + 1 != axis.end() ? describe(*(at + 1)) : std::string("none in the study")) << "\n";
   }

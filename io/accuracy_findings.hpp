@@ -5,7 +5,8 @@
 // the run-out (R_inf along edges and vertices, the deposit's height) from
 // the reference, paired by seed, with its spread. talus inspect and talus run
 // tell a column scene whose settings the study covered what the next
-// cheaper and the next dearer setting cost and change.
+// cheaper and the next dearer setting cost and change, and which of them
+// the watchdog stopped as unstable.
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ struct StudySetting {
   int seeds = 0;
   double steps = 0, core_seconds = 0;
   double edge_change = 0, edge_spread = 0, vertex_change = 0, vertex_spread = 0;  // % from the reference
+  // study.py stability: of probed_seeds runs of the collapse's first
+  // probe_duration seconds, how many the watchdog stopped (none probed: 0, 0).
+  int probed_seeds = 0, stopped_seeds = 0;
+  double probe_duration = 0;
 };
 
 struct AccuracyFindings {

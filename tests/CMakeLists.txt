@@ -122,4 +122,8 @@ if(TALUS_BUILD_HOST_TESTS)
   # The study report (app/plots/report.py) on a synthetic study of known finite-size scaling.
   add_test(NAME Report.SyntheticStudy COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
   set_tests_properties(Report.SyntheticStudy PROPERTIES PROCESSORS 1)
+  # bench/accuracy/study.py stability: the probe, its counts in findings.toml and talus inspect's line.
+  add_test(NAME Accuracy.StabilityProbe
+           COMMAND ${TALUS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/test_stability_probe.py $<TARGET_FILE:talus>)
+  set_tests_properties(Accuracy.StabilityProbe PROPERTIES PROCESSORS 1 ENVIRONMENT "OMP_NUM_THREADS=1")
 endif()

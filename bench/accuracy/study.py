@@ -6,6 +6,8 @@ that a change of the run-out is compared with the run-to-run scatter.
   /usr/bin/python3 bench/accuracy/study.py run --scale cpu [--knobs stiffness,safety] [--seeds 3]
         [--only SETTINGS] [--jobs 2] [--threads 1] [--talus BIN] [--out DIR] [--stop-after S] [--dry-run]
   /usr/bin/python3 bench/accuracy/study.py report DIR      # DIR/report.md, DIR/error_vs_time.png
+  /usr/bin/python3 bench/accuracy/study.py stability --scale cpu [--seeds 3] [--probe 0.05] [--out DIR]
+        [--findings FILE]   # which settings the watchdog stops (DIR/stability.json, and into FILE)
 
 Scales (both the paper's square column, configs/paper/square_5cm.toml):
   cpu  side 2 cm, H = 2 cm, cells of d = 4 mm (about 100 grains): 2 CPU cores
@@ -17,6 +19,14 @@ in KNOBS below. Every run is `talus run` then `talus analyze` in
 DIR/<setting>/seed<k>/; its wall time, steps and state are in study.json
 there. A second call skips finished runs and resumes stopped ones (runs cut
 by --stop-after) from their checkpoints.
+
+`stability` runs every setting's seeds for the first PROBE seconds of the
+collapse (simulation.max_duration) and records which of them talus stops as
+unstable (exit 4: the watchdog's energy-from-nowhere, overlap or non-finite
+check; io/watchdog.hpp). A setting stopped so is no cheaper setting, whatever
+its run-out; one that passes the probe may still go unstable later. The
+counts go into DIR/stability.json, into the findings.toml that `report` writes
+beside it, and, with --findings, into an existing findings.toml.
 """
 import argparse
 import json
@@ -135,6 +145,78 @@ def cmd_run(a):
             print(f"[{i + 1}/{len(jobs)}] {f.result()}", flush=True)
 
 
+EXIT_UNSTABLE = 4  # talus run: the watchdog stopped the run (app/commands.hpp)
+
+
+def probe_one(talus, scale, name, setting, seed, out, probe, threads):
+    """One setting and seed run for the first `probe` seconds: (stopped by the watchdog, its message)."""
+    sets, resolved = overrides(scale, setting, seed)
+    if resolved["dt_rule"] != "min":
+        sets.append(f"simulation.dt_mass={resolved['dt_rule']}")
+    sets += [f"simulation.max_duration={probe:g}", "output.checkpoint_interval=0", f"output.frame_interval={probe:g}"]
+    run_dir = out / "probes" / name / f"seed{seed}"
+    command = [talus, "run", str(SCENE)] + sum((["--set", s] for s in sets), []) + \
+              ["--threads", str(threads), "--out", str(run_dir), "--force"]
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    p = subprocess.run(command, capture_output=True, text=True, env=dict(os.environ, OMP_PROC_BIND="false"))
+    if p.returncode not in (0, EXIT_UNSTABLE):
+        sys.exit(f"study.py: {name} seed {seed}: talus run exit {p.returncode}:\n{p.stderr[-2000:]}")
+    message = next((l.strip() for l in p.stderr.splitlines() if "went unstable" in l), "")
+    return p.returncode == EXIT_UNSTABLE, message
+
+
+def stability_keys(entry):
+    """The findings.toml keys of one setting's probe (io/accuracy_findings.hpp)."""
+    return [f"probed_seeds = {entry['probed']}", f"stopped_seeds = {entry['stopped']}",
+            f"probe_duration = {entry['probe']:g}"]
+
+
+def merge_stability(findings, stability):
+    """Puts each probed setting's counts into an existing findings.toml, after its name line."""
+    lines, out, section = findings.read_text().splitlines(), [], None
+    for line in lines:
+        if any(line.startswith(k + " =") for k in ("probed_seeds", "stopped_seeds", "probe_duration")):
+            continue  # an earlier merge's
+        out.append(line)
+        if line == "[reference]":
+            section = "reference"
+        elif line.startswith("name = "):
+            section = line.split('"')[1]
+        else:
+            continue
+        if section in stability:
+            out += stability_keys(stability[section])
+    findings.write_text("\n".join(out) + "\n")
+
+
+def cmd_stability(a):
+    talus = a.talus or str(TOP / "build/openmp/app/talus")
+    out = Path(a.out or f"runs/accuracy_{a.scale}")
+    settings = [("reference", {})] + [s for k in KNOBS for s in KNOBS[k]]
+    jobs = [(name, setting, seed) for name, setting in settings for seed in range(1, a.seeds + 1)]
+    print(f"{len(jobs)} probes of {a.probe:g} s into {out / 'probes'}, {a.jobs} at a time", flush=True)
+    stability = {}
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        futures = [(n, k, pool.submit(probe_one, talus, a.scale, n, s, k, out, a.probe, a.threads))
+                   for n, s, k in jobs]
+        for i, (name, seed, f) in enumerate(futures):
+            stopped, message = f.result()
+            e = stability.setdefault(name, {"probed": 0, "stopped": 0, "probe": a.probe, "messages": {}})
+            e["probed"] += 1
+            if stopped:
+                e["stopped"] += 1
+                e["messages"][str(seed)] = message
+            print(f"[{i + 1}/{len(jobs)}] {name} seed {seed}: " + ("unstable: " + message if stopped else "stable"),
+                  flush=True)
+    (out / "stability.json").write_text(json.dumps(stability, indent=1))
+    print("\n| setting | seeds stopped by the watchdog within the probe |\n|---|---|")
+    for name, e in stability.items():
+        print(f"| {name} | {e['stopped']} of {e['probed']} |")
+    if a.findings:
+        merge_stability(Path(a.findings), stability)
+        print(f"wrote {out / 'stability.json'}, merged into {a.findings}")
+
+
 def direction_means(runout):
     """Mean R_inf of the edge and of the vertex directions, and the deposit's height."""
     by_kind = {}
@@ -183,6 +265,8 @@ def write_findings(out, rows, ref_by_seed, scatter):
             change_mean, spread = mean_std(paired) if paired else (float("nan"), float("nan"))
             text += [f"{q}_change = {change_mean:.3g}", f"{q}_spread = {spread:.3g}"]
     (out / "findings.toml").write_text("\n".join(text) + "\n")
+    if (out / "stability.json").exists():
+        merge_stability(out / "findings.toml", json.loads((out / "stability.json").read_text()))
 
 
 def cmd_report(a):
@@ -228,6 +312,13 @@ def cmd_report(a):
     scatter = {q: 100 * ref[q][1] / ref[q][0] for q in quantities}
     lines += ["", "Scatter of the reference over seeds (std / mean: what one run of a setting may differ by): " +
               ", ".join(f"{q} {scatter[q]:.1f} %" for q in quantities), ""]
+    if (out / "stability.json").exists():
+        stability = json.loads((out / "stability.json").read_text())
+        lines += ["Stability (`study.py stability`): seeds the watchdog stopped within the probe's first seconds "
+                  "of the collapse; a setting with any is no cheaper setting.", "",
+                  "| setting | stopped | probe |", "|---|---|---|"]
+        lines += [f"| {n} | {e['stopped']} of {e['probed']} | {e['probe']:g} s |" for n, e in stability.items()]
+        lines.append("")
     (out / "report.md").write_text("\n".join(lines) + "\n")
     write_findings(out, rows, ref_by_seed, scatter)
     print("\n".join(lines))
@@ -273,6 +364,16 @@ def main():
     rep = sub.add_parser("report", help="tables and the error-against-time plot of a study directory")
     rep.add_argument("dir")
     rep.set_defaults(func=cmd_report)
+    st = sub.add_parser("stability", help="which settings the watchdog stops in the collapse's first seconds")
+    st.add_argument("--scale", choices=SCALES, default="cpu")
+    st.add_argument("--seeds", type=int, default=3)
+    st.add_argument("--probe", type=float, default=0.05, help="simulated seconds of each probe (default 0.05)")
+    st.add_argument("--jobs", type=int, default=2, help="probes at a time")
+    st.add_argument("--threads", type=int, default=1, help="threads per probe")
+    st.add_argument("--talus", help="the talus binary (default build/openmp/app/talus)")
+    st.add_argument("--out", help="study directory (default runs/accuracy_<scale>)")
+    st.add_argument("--findings", help="an existing findings.toml to put the counts into")
+    st.set_defaults(func=cmd_stability)
     a = p.parse_args()
     a.func(a)
 

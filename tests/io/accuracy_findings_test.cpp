@@ -121,6 +121,27 @@ TEST(AccuracyFindings, NothingForSettingsOrScenesTheStudyDidNotRun) {
   EXPECT_FALSE(talus::io::read_accuracy_findings((talus::test::work_dir() / "none.toml").string()).has_value());
 }
 
+// study.py stability's counts: a neighbour the watchdog stopped is named
+// unstable instead of its run-out, and a scene at such a setting is told so.
+TEST(AccuracyFindings, ASettingTheWatchdogStoppedIsToldUnstable) {
+  std::string text = kFindings;
+  const std::string probe_015 = "name = \"safety_0.15\"\nprobed_seeds = 3\nstopped_seeds = 3\nprobe_duration = 0.05\n";
+  text.replace(text.find("name = \"safety_0.15\"\n"), std::string("name = \"safety_0.15\"\n").size(), probe_015);
+  const std::string probe_007 = "name = \"safety_0.07\"\nprobed_seeds = 3\nstopped_seeds = 1\nprobe_duration = 0.05\n";
+  text.replace(text.find("name = \"safety_0.07\"\n"), std::string("name = \"safety_0.07\"\n").size(), probe_007);
+  const auto f = talus::io::read_accuracy_findings(write_file("probed_findings.toml", text).string());
+  ASSERT_TRUE(f.has_value());
+  const auto at_007 = talus::io::parse_scene_text(kColumn, "column.toml");
+  const std::string lines = talus::io::format_study_neighbours(*f, at_007);
+  EXPECT_NE(lines.find("safety_factor 0.07 (unstable in the study: the watchdog stopped 1 of 3 seeds within 0.05 s): "
+                       "cheaper safety_factor 0.15: 2x fewer steps, unstable in the study: the watchdog stopped 3 of "
+                       "3 seeds within 0.05 s; dearer safety_factor 0.035: 2x more steps, R_inf the reference's"),
+            std::string::npos)
+      << lines;
+  // Without the probe's keys (the file of ASettingTheStudyRan...), no word of stability.
+  EXPECT_EQ(talus::io::format_study_neighbours(findings(), at_007).find("unstable"), std::string::npos);
+}
+
 TEST(AccuracyFindings, AMalformedFileIsNamedWithTheKey) {
   std::string text = kFindings;
   text.replace(text.find("steps = 500000"), 14, "steps = \"many\"");
