@@ -59,6 +59,11 @@ bool all_spheres(const std::vector<Shape>& shapes);
 // slots per grain are 8 for spheres and 16 for sphero-polyhedra.
 double default_skin(const std::vector<Shape>& shapes);
 int default_pairs_per_grain(const std::vector<Shape>& shapes);
+// Spring records per candidate grain pair of sphero-polyhedra at the start
+// (kernels/polyhedral/feature_pair_history.hpp; they grow as a run needs):
+// a fresh Voronoi packing's face-to-face neighbours need 10 to 11 at their
+// first step, the MechSys-equivalent column 15 after 120 steps.
+inline constexpr int kSpringsPerPairAtStart = 16;
 
 // Rounded box: core box of edge lengths (a, b, c) centred at the origin,
 // axis-aligned, dilated by r. Throws std::invalid_argument unless a, b, c > 0

@@ -226,6 +226,7 @@ BuiltStep make_step_engine(const SceneDescription& scene, const SimulationSettin
   PolyhedralSetup setup;
   setup.shapes = make_shape_table(scene);
   setup.feature_pair_capacity = static_cast<int>(feature_capacity);
+  setup.springs_per_pair = settings.springs_per_pair;
   setup.margin = in.step.skin;
   setup.skip_by_clearance = settings.skip_by_clearance;
   setup.parallelism = settings.parallelism;

@@ -10,6 +10,7 @@
 // calling analysis hooks every N steps.
 #include "core/impact_bound.hpp"
 #include "core/scene_description.hpp"
+#include "core/shape.hpp"
 
 #include <kernels/energy.hpp>
 #include <kernels/materials.hpp>
@@ -28,6 +29,7 @@ struct SimulationSettings {
   double time_step_safety = 0.05;   // automatic dt = safety * sqrt(m_min / Kn_max)
   int pairs_per_grain = 0;          // candidate pair (and history) slots per grain; 0: core::default_pairs_per_grain
   int feature_pairs_per_grain = 1000;  // listed feature pair slots per grain (sphero-polyhedra)
+  int springs_per_pair = core::kSpringsPerPairAtStart;  // spring records per candidate grain pair at the start (they grow)
   bool track_energy = true;         // dissipation bookkeeping (energy balance)
   bool record_wall_loads = false;   // the load on each wall at the end of each advance (kernels/wall_load.hpp)
   long rest_check_interval = 100;   // steps between kinetic energy checks in run_until_rest

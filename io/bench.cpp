@@ -164,6 +164,8 @@ BenchResult run_bench(const Scene& scene, const BuiltScene& built, const BenchOp
   r.listed_feature_pairs_per_grain = static_cast<double>(listing.listed_feature_pairs) / grains;
   r.feature_pair_slots_per_grain = static_cast<double>(listing.feature_pair_slots) / grains;
   r.feature_pair_growths = listing.feature_pair_growths;
+  r.spring_records_per_pair = listing.spring_records_per_pair;
+  r.spring_growths = listing.spring_growths;
   r.touching_pairs_per_grain = 2.0 * energy.pair_contacts / grains;
   r.wall_contacts_per_grain = energy.wall_contacts / grains;
   r.kinetic_energy = energy.kinetic();
@@ -222,6 +224,9 @@ std::string format_bench(const BenchResult& r) {
         << " exact feature pair evaluations per step; " << r.listed_feature_pairs_per_grain
         << " feature pairs listed per grain, " << r.feature_pair_slots_per_grain
         << " slots per grain in the two lists (grown " << r.feature_pair_growths << " times)";
+  if (r.polyhedra && r.spring_records_per_pair > 0)
+    out << "; " << r.spring_records_per_pair << " spring records per candidate pair (grown " << r.spring_growths
+        << " times)";
   out << "\n";
   out << "contacts   " << r.touching_pairs_per_grain << " touching partners per grain, " << r.wall_contacts_per_grain
       << " wall contacts per grain, " << r.candidate_pairs_per_grain << " candidate pairs per grain; max overlap "
@@ -297,6 +302,8 @@ std::string bench_json(const BenchResult& r) {
   number("listed_feature_pairs_per_grain", r.listed_feature_pairs_per_grain);
   number("feature_pair_slots_per_grain", r.feature_pair_slots_per_grain);
   integer("feature_pair_growths", r.feature_pair_growths);
+  integer("spring_records_per_pair", r.spring_records_per_pair);
+  integer("spring_growths", r.spring_growths);
   number("candidate_pairs_per_grain", r.candidate_pairs_per_grain);
   number("touching_partners_per_grain", r.touching_pairs_per_grain);
   number("wall_contacts_per_grain", r.wall_contacts_per_grain);

@@ -69,6 +69,8 @@ struct BenchResult {
   // slots the two alternating lists hold (they grow as listings need).
   double listed_feature_pairs_per_grain = 0, feature_pair_slots_per_grain = 0;
   std::int64_t feature_pair_growths = 0;
+  std::int64_t spring_records_per_pair = 0;  // with friction: records of a grain pair's springs (feature_pair_history.hpp)
+  std::int64_t spring_growths = 0;
   // At the end of the timed window.
   double candidate_pairs_per_grain = 0;   // pair list rows (each pair once) per grain
   double touching_pairs_per_grain = 0;    // 2 x touching grain pairs / grains: partners per grain

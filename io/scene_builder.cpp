@@ -492,7 +492,11 @@ double estimated_bytes_per_grain(const Scene& scene, bool polyhedra) {
   // Periodic axes: each grain's image, each pair slot's image base in both lists.
   const double periodic = scene.domain.periodic.empty() ? 0.0 : 24.0 + 48.0 * pair_slots;
   if (!polyhedra) return 512.0 + 160.0 * pair_slots + periodic;
-  return 8192.0 + 144.0 * pair_slots +
+  // Polyhedra: each candidate pair slot also holds its spring records (the
+  // engine's count to start, kernels/polyhedral/feature_pair_history.hpp; a
+  // run may grow them).
+  const double springs = static_cast<double>(core::kSpringsPerPairAtStart);
+  return 8192.0 + (145.0 + springs * kSpringRecordBytes) * pair_slots +
          kFeaturePairSlotBytes * static_cast<double>(scene.simulation.feature_pairs_per_grain) + periodic;
 }
 

@@ -79,8 +79,12 @@ BuiltScene build_scene(Scene& scene);
 double estimated_device_bytes(const Scene& scene, const BuiltScene& built);
 // The same for one grain (state, pair and feature pair buffers; no shape).
 double estimated_bytes_per_grain(const Scene& scene, bool polyhedra);
-// Bytes of one feature pair slot in that estimate (the two lists and their history).
-constexpr double kFeaturePairSlotBytes = 200.0;
+// Bytes of one feature pair slot in that estimate (the two lists, their
+// touching flags and the step's per-entry scratch; the springs are per
+// candidate pair: kSpringRecordBytes).
+constexpr double kFeaturePairSlotBytes = 110.0;
+// Bytes of one spring record (id, xi, last point) in each of the two lists.
+constexpr double kSpringRecordBytes = 2.0 * 56.0;
 
 // Memory this machine can give a run now: MemAvailable (Linux), else its
 // physical memory; 0 where neither is known.

@@ -21,6 +21,8 @@ struct ContactWork {
   long listed_feature_pairs = 0;
   long feature_pair_slots = 0;
   long feature_pair_growths = 0;
+  long spring_records_per_pair = 0;  // sphero-polyhedra with friction: the springs' block of a grain pair
+  long spring_growths = 0;
 };
 
 struct EnergyReport {

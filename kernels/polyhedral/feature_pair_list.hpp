@@ -3,6 +3,7 @@
 // (docs/polyhedral_step.md, "Listing"), with their clearances and history.
 #include <kernels/config.hpp>
 #include <kernels/feature_pairs.hpp>
+#include <kernels/polyhedral/feature_pair_history.hpp>
 #include <kernels/vec3.hpp>
 
 #include <cstdint>
@@ -19,27 +20,26 @@ struct FeaturePairList {
   DeviceView<int*> pair_of;               // capacity: the candidate grain pair (pair list slot) of each entry
   DeviceView<Real*> clearance;            // capacity: skip while P_i + P_j < clearance (clearance.hpp)
   DeviceView<Real*> pair_clearance;       // pair capacity: skip the whole grain pair while P_i + P_j < it
-  DeviceView<Vec3*> xi;                   // capacity (friction only)
   DeviceView<std::uint8_t*> touching;     // capacity (friction only): touched at the last step
-  DeviceView<Vec3*> last_point;           // capacity (friction only): contact point at the last step
+  FeaturePairHistory springs;             // per grain pair (friction only): the touching entries' springs
 
   FeaturePairList() = default;
-  FeaturePairList(int pair_capacity, int feature_capacity, bool with_history)
+  FeaturePairList(int pair_capacity, int feature_capacity, bool with_history, int springs_per_pair)
       : capacity(feature_capacity), offset("feature_pair_offset", pair_capacity + 1), id("feature_pair_id", feature_capacity),
         pair_of("feature_pair_grain_pair", feature_capacity), clearance("feature_pair_clearance", feature_capacity),
         pair_clearance("feature_pair_pair_clearance", pair_capacity) {
     if (with_history) {
-      xi = DeviceView<Vec3*>("feature_pair_xi", feature_capacity);
       touching = DeviceView<std::uint8_t*>("feature_pair_touching", feature_capacity);
-      last_point = DeviceView<Vec3*>("feature_pair_last_point", feature_capacity);
+      springs = FeaturePairHistory(pair_capacity, springs_per_pair);
     }
   }
 
-  // Room for pair_capacity candidate grain pairs, the offsets and pair
-  // clearances held kept.
+  // Room for pair_capacity candidate grain pairs, the offsets, pair
+  // clearances and springs held kept.
   void reserve_pairs(int pair_capacity) {
     Kokkos::resize(offset, pair_capacity + 1);
     Kokkos::resize(pair_clearance, pair_capacity);
+    if (springs.allocated()) springs.reserve(pair_capacity, springs.records);
   }
 
   // Room for feature_capacity entries; the entries held are lost (a
@@ -50,11 +50,7 @@ struct FeaturePairList {
     Kokkos::realloc(id, feature_capacity);
     Kokkos::realloc(pair_of, feature_capacity);
     Kokkos::realloc(clearance, feature_capacity);
-    if (xi.data() != nullptr) {
-      Kokkos::realloc(xi, feature_capacity);
-      Kokkos::realloc(touching, feature_capacity);
-      Kokkos::realloc(last_point, feature_capacity);
-    }
+    if (touching.data() != nullptr) Kokkos::realloc(touching, feature_capacity);
   }
 };
 

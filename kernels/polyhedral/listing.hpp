@@ -139,48 +139,49 @@ inline void fill_feature_pairs_per_pair(const GrainState& s, const ShapeTable& t
 
 // History of every new feature pair from the old list: same grain pair (i, j)
 // (rows of both pair lists sorted by second grain) and same feature pair id
-// (ids ascending within a grain pair); zero where there is none.
+// (ids ascending within a grain pair); none where there is none. A new grain
+// pair's block gets the springs of its entries that touched, in its entries'
+// order; the rest of the block is free.
 inline void carry_feature_history(const PairList& old_pairs, const FeaturePairList& old_features,
                                   const PairList& new_pairs, const FeaturePairList& new_features) {
   auto old_row = old_pairs.row_offset;
   auto old_second = old_pairs.second;
   auto old_offset = old_features.offset;
   auto old_id = old_features.id;
-  auto old_xi = old_features.xi;
   auto old_touching = old_features.touching;
-  auto old_point = old_features.last_point;
+  const FeaturePairHistory old_springs = old_features.springs;
   auto new_first = new_pairs.first;
   auto new_second = new_pairs.second;
   auto new_offset = new_features.offset;
   auto new_id = new_features.id;
-  auto new_xi = new_features.xi;
   auto new_touching = new_features.touching;
-  auto new_point = new_features.last_point;
+  const FeaturePairHistory new_springs = new_features.springs;
   const bool have_old = old_pairs.pair_count > 0 && old_features.count > 0;
   Kokkos::parallel_for(
       "talus::polyhedral::listing::carry_history", Kokkos::RangePolicy<ExecSpace>(0, new_pairs.pair_count),
       KOKKOS_LAMBDA(const int k) {
-        int old_begin = 0, old_end = 0;
+        int old_begin = 0, old_end = 0, slot = -1;
         if (have_old) {
-          const int slot = find_pair_slot(old_row, old_second, new_first(k), new_second(k));
+          slot = find_pair_slot(old_row, old_second, new_first(k), new_second(k));
           if (slot >= 0) {
             old_begin = old_offset(slot);
             old_end = old_offset(slot + 1);
           }
         }
+        int r = 0;
         for (int m = new_offset(k); m < new_offset(k + 1); ++m) {
           const FeaturePairId id = new_id(m);
           const int o = lower_bound(old_id, old_begin, old_end, id);
-          if (o < old_end && old_id(o) == id) {
-            new_xi(m) = old_xi(o);
-            new_touching(m) = old_touching(o);
-            new_point(m) = old_point(o);
-          } else {
-            new_xi(m) = Vec3{0, 0, 0};
-            new_touching(m) = 0;
-            new_point(m) = Vec3{0, 0, 0};
-          }
+          const bool touched = o < old_end && old_id(o) == id && old_touching(o);
+          new_touching(m) = touched ? 1 : 0;
+          if (!touched) continue;
+          const int from = old_springs.find(slot, id);
+          new_springs.id(k, r) = id;
+          new_springs.xi(k, r) = old_springs.xi(slot, from);
+          new_springs.last_point(k, r) = old_springs.last_point(slot, from);
+          ++r;
         }
+        for (; r < new_springs.records; ++r) new_springs.id(k, r) = kFreeRecord;
       });
 }
 

@@ -32,7 +32,8 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
   const PairShift shift = list.shift;
   auto offset = fp.offset;
   auto ids = fp.id;
-  auto xi_view = fp.xi;
+  auto touching = fp.touching;
+  const FeaturePairHistory springs = fp.springs;
   auto laws = table.grain_grain;
   auto material = s.material_id;
   const GrainState st = s;
@@ -45,7 +46,8 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
   DeviceView<int*> pair_contacts("pair_contacts", np);
   Kokkos::parallel_for(
       "talus::polyhedral::measure::pairs", Policy(0, np), KOKKOS_LAMBDA(const int k) {
-        (void)xi_view;  // nvcc: a capture may not be first used inside `if constexpr`
+        (void)touching;  // nvcc: a capture may not be first used inside `if constexpr`
+        (void)springs;
         const int i = first(k), j = second(k);
         const GrainPose gi = cached_pose(st, shapes, cache, i), gj = cached_pose(st, shapes, cache, j, shift(k));
         const PairLaw law = laws(material(i), material(j));
@@ -55,7 +57,8 @@ PairMeasure measure_feature_pairs(const GrainState& s, const ShapeTable& t, cons
           const PolyhedralContactGeometry g = feature_pair_contact(shapes, gi, gj, ids(m));
           if (g.overlap > 0) {
             Vec3 xi{0, 0, 0};
-            if constexpr (Friction) xi = xi_view(m);
+            if constexpr (Friction)
+              if (touching(m)) xi = springs.xi(k, springs.find(k, ids(m)));
             e += contact_elastic_energy<Friction>(law, g.overlap, xi);
             if (g.overlap > mx) mx = g.overlap;
             ++c;

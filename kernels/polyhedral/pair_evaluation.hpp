@@ -11,6 +11,15 @@
 // stopping pair whose last contact point is nearest to its new one (ties:
 // first in list order); each stopping pair hands over once. A stopping pair
 // that no starting pair takes forgets its history.
+//
+// Springs (feature_pair_history.hpp): a grain pair keeps a record for each
+// entry that touched at the last step. A hand-over passes the stopping
+// entry's record to the starting one; an ending contact frees its record; a
+// contact starting afresh takes a free one. A grain pair whose entries that
+// touched at the last step or touch now outnumber its records is left as it
+// was and deferred: the evaluation reports the records it needs, the caller
+// makes room and evaluates the deferred grain pairs alone (the same
+// arithmetic, so the run is the run that had room).
 #include <kernels/contact_kinematics.hpp>
 #include <kernels/contact_law.hpp>
 #include <kernels/materials.hpp>
@@ -47,6 +56,8 @@ struct PairEvaluation {
   DeviceView<Real*> path;  // P_i
   bool skip;
   Entries entries;
+  DeviceView<std::uint8_t*> deferred;  // per grain pair: left for want of records
+  bool deferred_only = false;          // evaluate the deferred grain pairs alone
 
   // Hands over history among the entries of grain pair k at this step (the
   // header).
@@ -61,20 +72,34 @@ struct PairEvaluation {
       for (int b = begin; b < end; ++b) {
         const int o = entries.entry(b);
         if (!fp.touching(o) || touches(o)) continue;  // not stopping (or already handed over)
-        const Real d2 = norm2(fp.last_point(o) - p);
+        const Real d2 = norm2(fp.springs.last_point(k, fp.springs.find(k, fp.id(o))) - p);
         if (best < 0 || d2 < best_d2) {
           best = o;
           best_d2 = d2;
         }
       }
       if (best < 0) return;  // every stopping pair has handed over
-      fp.xi(m) = fp.xi(best);
-      fp.xi(best) = Vec3{0, 0, 0};
+      fp.springs.id(k, fp.springs.find(k, fp.id(best))) = fp.id(m);  // the spring moves; its point is renewed below
       fp.touching(best) = 0;
     }
   }
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k) const {
+  // Records grain pair k needs this step: its entries that touched at the
+  // last step or touch now (those that touched are all on the exact list).
+  KOKKOS_INLINE_FUNCTION int springs_needed(const int k) const {
+    int n = 0;
+    for (int a = entries.begin(k); a < entries.end(k); ++a) {
+      const int m = entries.entry(a);
+      n += (touches(m) || fp.touching(m)) ? 1 : 0;
+    }
+    return n;
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int k, int& most_needed) const {
+    if (deferred_only) {
+      if (!deferred(k)) return;
+      deferred(k) = 0;
+    }
     const int i = first(k), j = second(k);
     if (skip && path(i) + path(j) < fp.pair_clearance(k)) {
       // Every feature pair is apart and none touched at the last step (the
@@ -95,6 +120,12 @@ struct PairEvaluation {
     PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
 
     if constexpr (friction) {
+      const int needed = springs_needed(k);
+      if (needed > fp.springs.records) {
+        deferred(k) = 1;
+        if (needed > most_needed) most_needed = needed;
+        return;
+      }
       // The geometry pass ran first, so that starting contacts can inherit
       // the history of stopping ones before any force is computed.
       bool starting = false, stopping = false;
@@ -113,9 +144,10 @@ struct PairEvaluation {
         // Not touching: only a contact that touched at the last step ends.
         if constexpr (friction) {
           if (fp.touching(m)) {
-            Vec3 xi = fp.xi(m);
+            const int r = fp.springs.find(k, fp.id(m));
+            Vec3 xi = fp.springs.xi(k, r);
             end_contact<friction, energy>(law, xi, lost);
-            fp.xi(m) = xi;
+            fp.springs.id(k, r) = kFreeRecord;
             fp.touching(m) = 0;
           }
         }
@@ -123,7 +155,12 @@ struct PairEvaluation {
       }
       const PolyhedralContactGeometry c = geometry(m);
       Vec3 xi{0, 0, 0};
-      if constexpr (friction) xi = fp.xi(m);
+      int r = -1;
+      if constexpr (friction) {
+        r = fp.springs.find(k, fp.id(m));
+        if (r < 0) r = fp.springs.take(k, fp.id(m));  // a contact starting afresh
+        xi = fp.springs.xi(k, r);
+      }
       const Vec3 arm_i = c.point - gi.position, arm_j = c.point - gj.position;
       const Vec3 v_rel = relative_contact_velocity(vi, wi, arm_i, vj, wj, arm_j);
       Real vn_predicted = 0;
@@ -143,8 +180,8 @@ struct PairEvaluation {
       rec.torque_on_second += cross(arm_j, f);
       if constexpr (friction) {
         fp.touching(m) = 1;
-        fp.last_point(m) = c.point;
-        fp.xi(m) = xi;
+        fp.springs.last_point(k, r) = c.point;
+        fp.springs.xi(k, r) = xi;
       }
     }
     forces(k) = rec;

@@ -59,8 +59,9 @@ class PolyhedralContacts {
       throw std::invalid_argument("PolyhedralContacts: the feature pair capacity must be > 0");
     polyhedral::check_shape_ids(s, shapes_);
     const int capacity = setup.feature_pair_capacity;
-    lists_[0] = FeaturePairList(pair_capacity, capacity, Physics::friction);
-    lists_[1] = FeaturePairList(pair_capacity, capacity, Physics::friction);
+    lists_[0] = FeaturePairList(pair_capacity, capacity, Physics::friction, setup.springs_per_pair);
+    lists_[1] = FeaturePairList(pair_capacity, capacity, Physics::friction, setup.springs_per_pair);
+    deferred_ = DeviceView<std::uint8_t*>("feature_pair_deferred", pair_capacity);
     touches_ = DeviceView<std::uint8_t*>("feature_pair_touches", capacity);
     geometry_ = DeviceView<PolyhedralContactGeometry*>("feature_pair_geometry", capacity);
     exact_.entry = DeviceView<int*>("feature_pair_exact", capacity);
@@ -108,11 +109,9 @@ class PolyhedralContacts {
       int exact = 0;
       Kokkos::parallel_reduce("talus::polyhedral::geometry::per_pair", Range(0, list.pair_count), pass, exact);
       exact_evaluations_ += exact;
-      polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
-          shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
-          touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
-          motion_.path, skip_,    {fp, exact_}};
-      Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+      evaluate_pairs({shapes_, s, list.first, list.second, list.shift, table.grain_grain, fp, touches_, geometry_,
+                      forces, pair_lost, history_dt, prediction_dt, motion_.path, skip_, {fp, exact_}, deferred_},
+                     list.pair_count);
       return;
     }
     // Geometry as scan (a team per grain pair lists the exact evaluations),
@@ -127,11 +126,9 @@ class PolyhedralContacts {
                                                   fp,      motion_.path, touches_, geometry_,  exact_.entry};
     Kokkos::parallel_for("talus::polyhedral::geometry::exact", Range(0, exact), geometry);
     exact_evaluations_ += exact;
-    polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries> eval{
-        shapes_,    s,          list.first,    list.second,  list.shift, table.grain_grain, fp,
-        touches_,   geometry_,  forces,        pair_lost,    history_dt,        prediction_dt,
-        motion_.path, skip_,    {fp, exact_}};
-    Kokkos::parallel_for("talus::polyhedral::pairs::evaluate", Range(0, list.pair_count), eval);
+    evaluate_pairs({shapes_, s, list.first, list.second, list.shift, table.grain_grain, fp, touches_, geometry_,
+                    forces, pair_lost, history_dt, prediction_dt, motion_.path, skip_, {fp, exact_}, deferred_},
+                   list.pair_count);
   }
 
   // The grains' periodic images (kernels/periodic_box.hpp), before the first
@@ -181,6 +178,7 @@ class PolyhedralContacts {
     Kokkos::resize(exact_.begin, pair_capacity);
     Kokkos::resize(exact_.size, pair_capacity);
     Kokkos::resize(exact_.rest_clearance, pair_capacity);
+    Kokkos::resize(deferred_, pair_capacity);
     lists_[0].reserve_pairs(pair_capacity);
     lists_[1].reserve_pairs(pair_capacity);
     pair_capacity_ = pair_capacity;
@@ -189,7 +187,8 @@ class PolyhedralContacts {
   // Diagnostics of the current listing.
   ContactWork work() const {
     return {relists_, exact_evaluations_, lists_[current_].count,
-            static_cast<long>(lists_[0].capacity) + lists_[1].capacity, growths_};
+            static_cast<long>(lists_[0].capacity) + lists_[1].capacity, growths_, lists_[current_].springs.records,
+            spring_growths_};
   }
   const FeaturePairList& feature_pairs() const { return lists_[current_]; }
 
@@ -224,8 +223,13 @@ class PolyhedralContacts {
     if (total > fresh.capacity) grow_entries(fresh, total);
     polyhedral::fill_feature_pairs_per_pair(state_, shapes_, cache_, new_pairs, margin_, fresh, parallelism_);
     fresh.count = total;
-    if constexpr (Physics::friction)
+    if constexpr (Physics::friction) {
+      // The fresh list's blocks hold what the current one's do.
+      const FeaturePairHistory& held = lists_[current_].springs;
+      if (fresh.springs.records < held.records)
+        fresh.springs.reserve(static_cast<int>(fresh.springs.id.extent(0)), held.records);
       polyhedral::carry_feature_history(old_pairs, lists_[current_], new_pairs, fresh);
+    }
     polyhedral::set_pair_clearance(new_pairs, fresh, Physics::friction);
     polyhedral::reset_motion_reference(state_, motion_, image_, box_);  // the poses are the new reference
     current_ = 1 - current_;
@@ -239,9 +243,8 @@ class PolyhedralContacts {
   void grow_entries(FeaturePairList& list, const int needed) {
     const long wanted = static_cast<long>(needed) + needed / 4;
     const int capacity = static_cast<int>(std::min<long>(wanted, std::numeric_limits<int>::max()));
-    const long entry_bytes = sizeof(FeaturePairId) + sizeof(int) + sizeof(Real) +
-                             (Physics::friction ? 2 * sizeof(Vec3) + 1 : 0) + 1 + sizeof(PolyhedralContactGeometry) +
-                             sizeof(int);
+    const long entry_bytes = sizeof(FeaturePairId) + sizeof(int) + sizeof(Real) + (Physics::friction ? 1 : 0) + 1 +
+                             sizeof(PolyhedralContactGeometry) + sizeof(int);
     try {
       list.reserve_entries(capacity);
       if (static_cast<long>(touches_.extent(0)) < capacity) {
@@ -260,6 +263,27 @@ class PolyhedralContacts {
     ++growths_;
   }
 
+  // The pair evaluation; grain pairs that need more spring records than a
+  // block holds are deferred, the blocks of both lists grown to a quarter
+  // more than the most needed, and the deferred pairs evaluated alone.
+  void evaluate_pairs(const polyhedral::PairEvaluation<Physics, polyhedral::ExactEntries>& eval, const int pairs) {
+    using Range = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
+    int needed = 0;
+    Kokkos::parallel_reduce("talus::polyhedral::pairs::evaluate", Range(0, pairs), eval, Kokkos::Max<int>(needed));
+    if constexpr (Physics::friction) {
+      if (needed <= eval.fp.springs.records) return;
+      const int records = needed + (needed + 3) / 4;
+      for (FeaturePairList& l : lists_) l.springs.reserve(static_cast<int>(l.springs.id.extent(0)), records);
+      ++spring_growths_;
+      auto retry = eval;
+      retry.fp.springs = lists_[current_].springs;
+      retry.deferred_only = true;
+      int again = 0;
+      Kokkos::parallel_reduce("talus::polyhedral::pairs::evaluate_deferred", Range(0, pairs), retry,
+                              Kokkos::Max<int>(again));
+    }
+  }
+
   GrainState state_;  // the step's state views (shared handles)
   ShapeTable shapes_;
   Real margin_ = 0;
@@ -271,7 +295,9 @@ class PolyhedralContacts {
   long relists_ = 0;
   long exact_evaluations_ = 0;
   long growths_ = 0;
+  long spring_growths_ = 0;
   FeaturePairList lists_[2];
+  DeviceView<std::uint8_t*> deferred_;  // per grain pair: left by the evaluation for want of spring records
   // This step's overlap > 0 of every listed feature pair, and the geometry
   // of those that touch (kept apart: most entries are skipped, and the
   // per-pair loops then read one byte per entry, not the whole geometry).

@@ -32,6 +32,7 @@ inline int grain_pair_lanes() { return Kokkos::SpaceAccessibility<Kokkos::HostSp
 struct PolyhedralSetup {
   ShapeTable shapes;
   int feature_pair_capacity = 0;
+  int springs_per_pair = 16;  // spring records per candidate grain pair at the start (they grow as needed; the engine passes core::kSpringsPerPairAtStart)
   Real margin = 0;
   bool skip_by_clearance = true;  // the geometry pass's skip; off only to test that it changes nothing
   GrainPairParallelism parallelism = default_grain_pair_parallelism();  // the other one only to test it

@@ -1625,7 +1625,8 @@ const std::vector<std::string> kBenchFields = {
     "kokkos_version", "date", "warmup_steps", "timed_steps", "stopped_early", "wall_seconds", "seconds_per_step",
     "particle_steps_per_second", "pair_list_rebuilds_per_step", "feature_listings_per_step",
     "exact_evaluations_per_step", "listed_feature_pairs_per_grain", "feature_pair_slots_per_grain",
-    "feature_pair_growths", "candidate_pairs_per_grain", "touching_partners_per_grain",
+    "feature_pair_growths", "spring_records_per_pair", "spring_growths", "candidate_pairs_per_grain",
+    "touching_partners_per_grain",
     "wall_contacts_per_grain", "kinetic_energy", "max_overlap", "device_memory_space", "device_peak_bytes",
     "device_bytes_per_grain", "device_total_bytes", "host_peak_bytes", "host_bytes_per_grain", "device_allocations_at_peak", "profiled_steps",
     "profiled_seconds_per_step", "kernels"};

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
 
 namespace talus::test {
 namespace {
@@ -87,18 +88,43 @@ struct Fixture {
     const FeaturePairList& fp = contacts->feature_pairs();
     auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.id);
     auto touch = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.touching);
-    auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.xi);
     std::vector<Touching> out;
     for (int m = 0; m < fp.count; ++m)
-      if (touch(m)) out.push_back({m, feature_pair_kind(ids(m)), xi(m)});
+      if (touch(m)) out.push_back({m, feature_pair_kind(ids(m)), xi_at(m)});
     return out;
   }
+  // Whether the entry in list slot `slot` holds a spring record.
+  bool has_record(int slot) const {
+    const FeaturePairList& fp = contacts->feature_pairs();
+    auto pair_of = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.pair_of);
+    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.id);
+    auto records = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.springs.id);
+    for (int r = 0; r < static_cast<int>(records.extent(1)); ++r)
+      if (records(pair_of(slot), r) == ids(slot)) return true;
+    return false;
+  }
+  // The spring record of the entry in list slot `slot` (it must touch).
+  std::pair<int, int> record_of(int slot) const {
+    const FeaturePairList& fp = contacts->feature_pairs();
+    auto pair_of = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.pair_of);
+    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.id);
+    auto records = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.springs.id);
+    const int k = pair_of(slot);
+    for (int r = 0; r < static_cast<int>(records.extent(1)); ++r)
+      if (records(k, r) == ids(slot)) return {k, r};
+    ADD_FAILURE() << "list slot " << slot << " has no spring record";
+    return {k, 0};
+  }
   Vec3 xi_at(int slot) const {
+    const auto [k, r] = record_of(slot);
     Vec3 v;
-    Kokkos::deep_copy(v, Kokkos::subview(contacts->feature_pairs().xi, slot));
+    Kokkos::deep_copy(v, Kokkos::subview(contacts->feature_pairs().springs.xi, k, r));
     return v;
   }
-  void set_xi(int slot, const Vec3& v) { Kokkos::deep_copy(Kokkos::subview(contacts->feature_pairs().xi, slot), v); }
+  void set_xi(int slot, const Vec3& v) {
+    const auto [k, r] = record_of(slot);
+    Kokkos::deep_copy(Kokkos::subview(contacts->feature_pairs().springs.xi, k, r), v);
+  }
   void move_grain(int i, const Vec3& shift, const Quat& turn = {1, 0, 0, 0}) {
     auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
     auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.orientation);
@@ -132,7 +158,7 @@ TEST(FeatureHistory, HandedOverWhenACornerSlidesOverAnEdge) {
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].kind, FeatureKind::EdgeVertex);
   expect_vec_eq(after[0].xi, xi, 1e-20);
-  expect_vec_eq(f.xi_at(before[0].slot), Vec3{0, 0, 0}, 0);  // the ended pair forgot it
+  EXPECT_FALSE(f.has_record(before[0].slot));  // the ended pair forgot it
   // And back: the vertex–face pair takes it again.
   f.move_grain(1, {-2 * eps, 0, 0});
   f.evaluate();
@@ -188,11 +214,13 @@ TEST(FeatureHistory, ContactOpeningAtARelistingEndsInBothParallelisms) {
     f.evaluate();
     EXPECT_EQ(f.contacts->work().feature_listings, 2);
     EXPECT_TRUE(f.touching().empty());
-    // The relisting moved the entries to new slots: every slot's xi is zero.
+    // The relisting moved the entries to new slots, and the contact ended:
+    // no spring record is held.
     const FeaturePairList& fp = f.contacts->feature_pairs();
     ASSERT_GT(fp.count, 0);
-    auto xi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.xi);
-    for (int m = 0; m < fp.count; ++m) expect_vec_eq(xi(m), Vec3{0, 0, 0}, 0);
+    auto records = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fp.springs.id);
+    for (std::size_t k = 0; k < records.extent(0); ++k)
+      for (std::size_t r = 0; r < records.extent(1); ++r) EXPECT_EQ(records(k, r), kFreeRecord);
   }
 }
 

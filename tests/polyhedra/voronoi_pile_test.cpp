@@ -178,6 +178,33 @@ TEST(VoronoiPile, AListingThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
   }
 }
 
+// A grain pair whose touching feature pairs outnumber its spring records is
+// deferred, the records of every grain pair grown and the pair evaluated
+// alone: with one record a grain pair to start, the pile (in both
+// parallelisms) grows its blocks and is bitwise the run that had 32.
+TEST(VoronoiPile, SpringRecordsThatRunOutGrowAndChangeNoBit) {
+  struct Outcome {
+    HostState state;
+    ContactWork work;
+  };
+  auto run = [](GrainPairParallelism form, int springs) {
+    Pile p = make_pile(7);
+    p.settings.parallelism = form;
+    p.settings.springs_per_pair = springs;
+    auto engine = make_step_engine(p.scene, p.settings).engine;
+    engine->advance(400);
+    return Outcome{host_state(*engine), engine->contact_work()};
+  };
+  for (const GrainPairParallelism form : {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
+    const Outcome small = run(form, 1), roomy = run(form, 32);
+    expect_bitwise_equal(small.state, roomy.state);
+    EXPECT_GE(small.work.spring_growths, 1);
+    EXPECT_GT(small.work.spring_records_per_pair, 1);
+    EXPECT_EQ(roomy.work.spring_growths, 0);
+    EXPECT_EQ(roomy.work.spring_records_per_pair, 32);
+  }
+}
+
 // A rebuild that finds more candidate grain pairs than the lists hold grows
 // them and every per-pair buffer (by a quarter more than it needs) instead of
 // stopping the run, with the current list, its feature pairs and history
