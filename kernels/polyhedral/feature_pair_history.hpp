@@ -29,10 +29,14 @@ struct FeaturePairHistory {
       : records(records_per_pair), id("feature_spring_id", pair_capacity, records_per_pair),
         xi("feature_spring_xi", pair_capacity, records_per_pair),
         last_point("feature_spring_last_point", pair_capacity, records_per_pair) {
-    clear(0, pair_capacity);
+    free_beyond(0, 0);
   }
 
   bool allocated() const { return id.data() != nullptr; }
+
+  // Records a block grows to when a grain pair needs `needed`: a quarter
+  // more, so that growth is rare.
+  static int grown(const int needed) { return needed + (needed + 3) / 4; }
 
   // Record of feature pair `f` in grain pair k's block, or -1.
   KOKKOS_INLINE_FUNCTION int find(const int k, const FeaturePairId f) const {
@@ -61,24 +65,19 @@ struct FeaturePairHistory {
     Kokkos::resize(xi, pair_capacity, records_per_pair);
     Kokkos::resize(last_point, pair_capacity, records_per_pair);
     records = records_per_pair;
-    // Kokkos::resize leaves what it adds uninitialised: free it.
+    free_beyond(old_pairs, old_records);  // Kokkos::resize leaves what it adds uninitialised
+  }
+
+  // Frees every record outside the first `pairs` grain pairs' first `kept`
+  // records (public: a device lambda's enclosing function may not be private).
+  void free_beyond(const int pairs, const int kept) const {
     const auto ids = id;
     Kokkos::parallel_for(
         "talus::polyhedral::history::free_added",
-        Kokkos::MDRangePolicy<ExecSpace, Kokkos::Rank<2>>({0, 0}, {pair_capacity, records_per_pair}),
+        Kokkos::MDRangePolicy<ExecSpace, Kokkos::Rank<2>>({0, 0}, {static_cast<int>(id.extent(0)), records}),
         KOKKOS_LAMBDA(const int k, const int r) {
-          if (k >= old_pairs || r >= old_records) ids(k, r) = kFreeRecord;
+          if (k >= pairs || r >= kept) ids(k, r) = kFreeRecord;
         });
-  }
-
-  // Frees every record of grain pairs [begin, end).
-  void clear(int begin, int end) const {
-    if (end <= begin) return;
-    const auto ids = id;
-    Kokkos::parallel_for(
-        "talus::polyhedral::history::clear",
-        Kokkos::MDRangePolicy<ExecSpace, Kokkos::Rank<2>>({begin, 0}, {end, records}),
-        KOKKOS_LAMBDA(const int k, const int r) { ids(k, r) = kFreeRecord; });
   }
 };
 

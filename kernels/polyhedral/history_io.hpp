@@ -114,7 +114,7 @@ inline void import_feature_history(const PairList& list, FeaturePairList& fp, co
                              std::to_string(sorted.size()) +
                              " feature pair springs of the state are not listed at its poses");
   FeaturePairHistory& springs = fp.springs;
-  if (most > springs.records) springs.reserve(static_cast<int>(springs.id.extent(0)), most + (most + 3) / 4);
+  if (most > springs.records) springs.reserve(static_cast<int>(springs.id.extent(0)), FeaturePairHistory::grown(most));
   auto id = Kokkos::create_mirror_view(springs.id);
   auto xi = Kokkos::create_mirror_view(springs.xi);
   auto point = Kokkos::create_mirror_view(springs.last_point);

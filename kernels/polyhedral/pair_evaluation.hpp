@@ -84,17 +84,6 @@ struct PairEvaluation {
     }
   }
 
-  // Records grain pair k needs this step: its entries that touched at the
-  // last step or touch now (those that touched are all on the exact list).
-  KOKKOS_INLINE_FUNCTION int springs_needed(const int k) const {
-    int n = 0;
-    for (int a = entries.begin(k); a < entries.end(k); ++a) {
-      const int m = entries.entry(a);
-      n += (touches(m) || fp.touching(m)) ? 1 : 0;
-    }
-    return n;
-  }
-
   KOKKOS_INLINE_FUNCTION void operator()(const int k, int& most_needed) const {
     if (deferred_only) {
       if (!deferred(k)) return;
@@ -120,20 +109,23 @@ struct PairEvaluation {
     PairForce rec{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
 
     if constexpr (friction) {
-      const int needed = springs_needed(k);
+      // The geometry pass ran first, so that starting contacts can inherit
+      // the history of stopping ones before any force is computed. The
+      // records needed: entries that touched at the last step or touch now
+      // (those that touched are all on the exact list).
+      bool starting = false, stopping = false;
+      int needed = 0;
+      for (int a = begin; a < end; ++a) {
+        const int m = entries.entry(a);
+        const bool now = touches(m), before = fp.touching(m);
+        if (now && !before) starting = true;
+        if (!now && before) stopping = true;
+        needed += (now || before) ? 1 : 0;
+      }
       if (needed > fp.springs.records) {
         deferred(k) = 1;
         if (needed > most_needed) most_needed = needed;
         return;
-      }
-      // The geometry pass ran first, so that starting contacts can inherit
-      // the history of stopping ones before any force is computed.
-      bool starting = false, stopping = false;
-      for (int a = begin; a < end && !(starting && stopping); ++a) {
-        const int m = entries.entry(a);
-        const bool now = touches(m);
-        if (now && !fp.touching(m)) starting = true;
-        if (!now && fp.touching(m)) stopping = true;
       }
       if (starting && stopping) hand_over(k);
     }

@@ -272,8 +272,8 @@ class PolyhedralContacts {
     Kokkos::parallel_reduce("talus::polyhedral::pairs::evaluate", Range(0, pairs), eval, Kokkos::Max<int>(needed));
     if constexpr (Physics::friction) {
       if (needed <= eval.fp.springs.records) return;
-      const int records = needed + (needed + 3) / 4;
-      for (FeaturePairList& l : lists_) l.springs.reserve(static_cast<int>(l.springs.id.extent(0)), records);
+      for (FeaturePairList& l : lists_)
+        l.springs.reserve(static_cast<int>(l.springs.id.extent(0)), FeaturePairHistory::grown(needed));
       ++spring_growths_;
       auto retry = eval;
       retry.fp.springs = lists_[current_].springs;

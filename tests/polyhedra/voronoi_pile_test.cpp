@@ -153,21 +153,28 @@ TEST(VoronoiPile, TeamPerGrainPairIsTheThreadPerPairRun) {
 // never enters the arithmetic, so 400 steps (relistings included) that start
 // with 10 slots per grain and grow are bitwise those that had 1000 from the
 // start, in both parallelisms (the team form's scratch grows too).
+// 400 steps of the pile in one parallelism with its settings changed by
+// `configure`: the state and the contact work at the end.
+struct PileOutcome {
+  HostState state;
+  ContactWork work;
+};
+template <class Configure>
+PileOutcome advance_pile(GrainPairParallelism form, const Configure& configure) {
+  Pile p = make_pile(7);
+  p.settings.parallelism = form;
+  configure(p.settings);
+  auto engine = make_step_engine(p.scene, p.settings).engine;
+  engine->advance(400);
+  return PileOutcome{host_state(*engine), engine->contact_work()};
+}
+
 TEST(VoronoiPile, AListingThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
-  struct Outcome {
-    HostState state;
-    ContactWork work;
-  };
   auto run = [](GrainPairParallelism form, int slots_per_grain) {
-    Pile p = make_pile(7);
-    p.settings.parallelism = form;
-    p.settings.feature_pairs_per_grain = slots_per_grain;
-    auto engine = make_step_engine(p.scene, p.settings).engine;
-    engine->advance(400);
-    return Outcome{host_state(*engine), engine->contact_work()};
+    return advance_pile(form, [&](SimulationSettings& s) { s.feature_pairs_per_grain = slots_per_grain; });
   };
   for (const GrainPairParallelism form : {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
-    const Outcome small = run(form, 10), roomy = run(form, 1000);
+    const PileOutcome small = run(form, 10), roomy = run(form, 1000);
     expect_bitwise_equal(small.state, roomy.state);
     const long grains = static_cast<long>(small.state.position.size());
     EXPECT_GT(small.work.listed_feature_pairs, 10 * grains);  // 10 slots a grain were too few
@@ -183,20 +190,11 @@ TEST(VoronoiPile, AListingThatOutgrowsItsBufferGrowsItAndChangesNoBit) {
 // alone: with one record a grain pair to start, the pile (in both
 // parallelisms) grows its blocks and is bitwise the run that had 32.
 TEST(VoronoiPile, SpringRecordsThatRunOutGrowAndChangeNoBit) {
-  struct Outcome {
-    HostState state;
-    ContactWork work;
-  };
   auto run = [](GrainPairParallelism form, int springs) {
-    Pile p = make_pile(7);
-    p.settings.parallelism = form;
-    p.settings.springs_per_pair = springs;
-    auto engine = make_step_engine(p.scene, p.settings).engine;
-    engine->advance(400);
-    return Outcome{host_state(*engine), engine->contact_work()};
+    return advance_pile(form, [&](SimulationSettings& s) { s.springs_per_pair = springs; });
   };
   for (const GrainPairParallelism form : {GrainPairParallelism::ThreadPerPair, GrainPairParallelism::TeamPerPair}) {
-    const Outcome small = run(form, 1), roomy = run(form, 32);
+    const PileOutcome small = run(form, 1), roomy = run(form, 32);
     expect_bitwise_equal(small.state, roomy.state);
     EXPECT_GE(small.work.spring_growths, 1);
     EXPECT_GT(small.work.spring_records_per_pair, 1);
