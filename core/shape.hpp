@@ -61,8 +61,9 @@ double default_skin(const std::vector<Shape>& shapes);
 int default_pairs_per_grain(const std::vector<Shape>& shapes);
 // Spring records per candidate grain pair of sphero-polyhedra at the start
 // (kernels/polyhedral/feature_pair_history.hpp; they grow as a run needs):
-// a fresh Voronoi packing's face-to-face neighbours need 10 to 11 at their
-// first step, the MechSys-equivalent column 15 after 120 steps.
+// enough that a fresh Voronoi packing, whose neighbours face each other at
+// zero gap, does not grow them at its first step (bench/OPTIMISATION.md,
+// change 5, has the counts).
 inline constexpr int kSpringsPerPairAtStart = 16;
 
 // Rounded box: core box of edge lengths (a, b, c) centred at the origin,
